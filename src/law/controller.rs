@@ -1,0 +1,358 @@
+//! The sampled law of controller.md section 6, one communication step at a time.
+
+use super::parameters::{Discretization, Exponents, InertiaEstimate, ParameterError, Parameters};
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// What the law reads at the start of a step `t -> t + h`. All slices have length
+/// `n`, except `m_hat`: row-major `n x n`, read only with [`InertiaEstimate::Model`].
+#[derive(Debug, Clone, Copy)]
+pub struct Measurement<'a> {
+    pub t: f64,
+    pub q: &'a [f64],
+    pub qdot: &'a [f64],
+    pub qddot: &'a [f64],
+    pub q_d: &'a [f64],
+    pub q_d_dot: &'a [f64],
+    pub q_d_ddot: &'a [f64],
+    pub q_d_dddot: &'a [f64],
+    pub f_hat: &'a [f64],
+    pub m_hat: Option<&'a [f64]>,
+}
+
+/// Why a step was refused. The controller's state is then left as it was.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StepError {
+    /// `h` must be finite and > 0.
+    StepSize(f64),
+    /// A quantity of the law came out NaN or infinite (inputs too large).
+    NonFinite(&'static str),
+    /// [`InertiaEstimate::Model`] needs the `M_hat` input.
+    MissingNominalInertia,
+    /// `M_hat` is not symmetric positive definite.
+    NominalInertiaNotPositiveDefinite,
+}
+
+impl fmt::Display for StepError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StepError::StepSize(h) => write!(f, "step size h = {h}: must be finite and > 0"),
+            StepError::NonFinite(what) => write!(
+                f,
+                "{what} is not finite: the inputs of this step are too large for the law"
+            ),
+            StepError::MissingNominalInertia => {
+                write!(f, "inertia_estimate = 1 needs the nominal inertia M_hat")
+            }
+            StepError::NominalInertiaNotPositiveDefinite => write!(
+                f,
+                "M_hat is not symmetric positive definite (inertia_estimate = 1 needs a nominal inertia matrix)"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for StepError {}
+
+/// Everything that evolves from step to step: enough to continue a run
+/// bit for bit (the FMU state is built from it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ControllerState {
+    /// The integral `z` of `psi`, with `z(t0) = 0`.
+    pub z: Vec<f64>,
+    /// `e''(t0)`, remembered at the first step so that `s(t0) = 0`.
+    pub e_ddot_0: Vec<f64>,
+    pub started: bool,
+    /// The torque `v`, integrated from `v' = Mh u + F_hat`.
+    pub v: Vec<f64>,
+}
+
+/// The law's quantities at the start of the last accepted step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StepReport {
+    pub e: Vec<f64>,
+    pub e_dot: Vec<f64>,
+    pub e_ddot: Vec<f64>,
+    pub psi: Vec<f64>,
+    /// The integral sliding variable `s = e'' - e''(t0) + z`.
+    pub s: Vec<f64>,
+    pub u0: Vec<f64>,
+    pub u: Vec<f64>,
+    /// `v' = Mh u + F_hat`, held over the step: `v(t + h) = v(t) + h v'`.
+    pub vdot: Vec<f64>,
+    /// The torque at the start of the step.
+    pub v_start: Vec<f64>,
+    pub e_norm: f64,
+    pub s_norm: f64,
+    /// The bound `E` of (5).
+    pub bound_e: f64,
+    pub beta: f64,
+    pub kappa: f64,
+}
+
+impl StepReport {
+    fn zeros(n: usize) -> Self {
+        StepReport {
+            e: vec![0.0; n],
+            e_dot: vec![0.0; n],
+            e_ddot: vec![0.0; n],
+            psi: vec![0.0; n],
+            s: vec![0.0; n],
+            u0: vec![0.0; n],
+            u: vec![0.0; n],
+            vdot: vec![0.0; n],
+            v_start: vec![0.0; n],
+            e_norm: 0.0,
+            s_norm: 0.0,
+            bound_e: 0.0,
+            beta: 0.0,
+            kappa: 0.0,
+        }
+    }
+
+    fn first_non_finite(&self) -> Option<&'static str> {
+        let vectors: [(&'static str, &[f64]); 4] = [
+            ("psi", &self.psi),
+            ("s", &self.s),
+            ("u", &self.u),
+            ("v'", &self.vdot),
+        ];
+        vectors
+            .iter()
+            .find(|(_, xs)| xs.iter().any(|x| !x.is_finite()))
+            .map(|(name, _)| *name)
+            .or_else(|| (!self.kappa.is_finite()).then_some("kappa"))
+    }
+}
+
+/// `|x|^g sign(x)`: for `g = a/b` with odd a, b the real branch of `x^(a/b)`.
+pub fn signed_power(x: f64, g: f64) -> f64 {
+    x.abs().powf(g).copysign(x)
+}
+
+pub fn norm(x: &[f64]) -> f64 {
+    x.iter().map(|xi| xi * xi).sum::<f64>().sqrt()
+}
+
+/// The finite-time controller for `n` joints. Allocates at construction only.
+#[derive(Debug, Clone)]
+pub struct Controller {
+    n: usize,
+    parameters: Parameters,
+    exponents: Exponents,
+    mu: f64,
+    rho: f64,
+    state: ControllerState,
+    report: StepReport,
+    candidate: StepReport,
+    cholesky_scratch: Vec<f64>,
+}
+
+impl Controller {
+    /// Checks the parameters and starts with `v = v_start`, `z = 0`.
+    pub fn new(parameters: &Parameters, v_start: &[f64]) -> Result<Self, ParameterError> {
+        parameters.check()?;
+        let n = v_start.len();
+        assert!(n >= 1, "a controller needs at least one joint");
+        let mut controller = Controller {
+            n,
+            parameters: parameters.clone(),
+            exponents: Exponents::from_pair(parameters.a, parameters.b),
+            mu: parameters.mu(),
+            rho: parameters.rho(),
+            state: ControllerState {
+                z: vec![0.0; n],
+                e_ddot_0: vec![0.0; n],
+                started: false,
+                v: v_start.to_vec(),
+            },
+            report: StepReport::zeros(n),
+            candidate: StepReport::zeros(n),
+            cholesky_scratch: vec![0.0; n * n],
+        };
+        controller.report.v_start.copy_from_slice(v_start);
+        Ok(controller)
+    }
+
+    pub fn dof(&self) -> usize {
+        self.n
+    }
+
+    pub fn parameters(&self) -> &Parameters {
+        &self.parameters
+    }
+
+    pub fn mu(&self) -> f64 {
+        self.mu
+    }
+
+    pub fn rho(&self) -> f64 {
+        self.rho
+    }
+
+    /// The torque now (after the last accepted step).
+    pub fn torque(&self) -> &[f64] {
+        &self.state.v
+    }
+
+    pub fn report(&self) -> &StepReport {
+        &self.report
+    }
+
+    pub fn state(&self) -> &ControllerState {
+        &self.state
+    }
+
+    /// Restores a state taken from a controller with the same parameters and `n`.
+    pub fn restore(&mut self, state: ControllerState, report: StepReport) {
+        assert_eq!(state.v.len(), self.n, "state is for another number of joints");
+        self.state = state;
+        self.report = report;
+    }
+
+    /// One step `t -> t + h` from the inputs at `t`: on success `v` and `z` advance
+    /// and [`Controller::report`] describes the step; on error nothing changes.
+    pub fn step(&mut self, m: &Measurement, h: f64) -> Result<(), StepError> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(StepError::StepSize(h));
+        }
+        self.check_lengths(m);
+        self.evaluate(m, h)?;
+        if let Some(quantity) = self.candidate.first_non_finite() {
+            return Err(StepError::NonFinite(quantity));
+        }
+        std::mem::swap(&mut self.report, &mut self.candidate);
+        let state = &mut self.state;
+        if !state.started {
+            state.e_ddot_0.copy_from_slice(&self.report.e_ddot);
+            state.started = true;
+        }
+        for i in 0..self.n {
+            state.v[i] += h * self.report.vdot[i];
+            state.z[i] += h * self.report.psi[i];
+        }
+        Ok(())
+    }
+
+    fn check_lengths(&self, m: &Measurement) {
+        let n = self.n;
+        for (name, xs) in [
+            ("q", m.q),
+            ("qdot", m.qdot),
+            ("qddot", m.qddot),
+            ("q_d", m.q_d),
+            ("q_d_dot", m.q_d_dot),
+            ("q_d_ddot", m.q_d_ddot),
+            ("q_d_dddot", m.q_d_dddot),
+            ("F_hat", m.f_hat),
+        ] {
+            assert_eq!(xs.len(), n, "measurement {name} has the wrong length");
+        }
+        if let Some(m_hat) = m.m_hat {
+            assert_eq!(m_hat.len(), n * n, "M_hat must have n * n entries");
+        }
+    }
+
+    /// Sections 4-6 into `self.candidate`, from the committed state.
+    fn evaluate(&mut self, m: &Measurement, h: f64) -> Result<(), StepError> {
+        let p = &self.parameters;
+        let x = self.exponents;
+        let state = &self.state;
+        let r = &mut self.candidate;
+        for i in 0..self.n {
+            r.e[i] = m.q[i] - m.q_d[i];
+            r.e_dot[i] = m.qdot[i] - m.q_d_dot[i];
+            r.e_ddot[i] = m.qddot[i] - m.q_d_ddot[i];
+            r.psi[i] = p.k3 * signed_power(r.e_ddot[i], x.alpha3)
+                + p.k2 * signed_power(r.e_dot[i], x.alpha2)
+                + p.k1 * signed_power(r.e[i], x.alpha1);
+            let e_ddot_0 = if state.started {
+                state.e_ddot_0[i]
+            } else {
+                r.e_ddot[i]
+            };
+            r.s[i] = r.e_ddot[i] - e_ddot_0 + state.z[i];
+            r.u0[i] = m.q_d_dddot[i] - r.psi[i];
+        }
+        let speed = norm(m.qdot);
+        r.bound_e = p.c3 * speed * norm(m.qddot)
+            + p.c4 * speed * speed * speed
+            + p.c5 * speed
+            + p.alpha1_0
+            + p.alpha1_1 * m.t;
+        r.beta = p.lambda_max_inv_m * (norm(m.f_hat) + r.bound_e);
+        r.kappa = (self.rho * norm(&r.u0) + r.beta + p.eta) / (1.0 - self.rho);
+        r.e_norm = norm(&r.e);
+        r.s_norm = norm(&r.s);
+
+        let unit_gain = if r.s_norm == 0.0 {
+            0.0
+        } else {
+            let gain = match p.discretization {
+                Discretization::Implicit => r.kappa.min(r.s_norm / h),
+                Discretization::Explicit => r.kappa,
+            };
+            gain / r.s_norm
+        };
+        for i in 0..self.n {
+            r.u[i] = r.u0[i] - unit_gain * r.s[i];
+        }
+
+        match p.inertia_estimate {
+            InertiaEstimate::Scalar => {
+                for i in 0..self.n {
+                    r.vdot[i] = self.mu * r.u[i] + m.f_hat[i];
+                }
+            }
+            InertiaEstimate::Model => {
+                let m_hat = m.m_hat.ok_or(StepError::MissingNominalInertia)?;
+                if !is_symmetric_positive_definite(m_hat, self.n, &mut self.cholesky_scratch) {
+                    return Err(StepError::NominalInertiaNotPositiveDefinite);
+                }
+                for i in 0..self.n {
+                    let row = &m_hat[i * self.n..(i + 1) * self.n];
+                    let mhat_u: f64 = row.iter().zip(&r.u).map(|(mij, uj)| mij * uj).sum();
+                    r.vdot[i] = mhat_u + m.f_hat[i];
+                }
+            }
+        }
+        r.v_start.copy_from_slice(&state.v);
+        Ok(())
+    }
+}
+
+/// Symmetric (to a relative 1e-9) and positive definite (Cholesky succeeds).
+/// `scratch` holds `n * n` numbers; nothing is allocated.
+pub fn is_symmetric_positive_definite(m: &[f64], n: usize, scratch: &mut [f64]) -> bool {
+    let scale = m.iter().fold(0.0f64, |acc, x| acc.max(x.abs()));
+    if !scale.is_finite() || scale == 0.0 {
+        return false;
+    }
+    for i in 0..n {
+        for j in 0..i {
+            if (m[i * n + j] - m[j * n + i]).abs() > 1e-9 * scale {
+                return false;
+            }
+        }
+    }
+    let l = &mut scratch[..n * n];
+    for j in 0..n {
+        let mut diagonal = m[j * n + j];
+        for k in 0..j {
+            diagonal -= l[j * n + k] * l[j * n + k];
+        }
+        if !(diagonal > 0.0) {
+            return false;
+        }
+        let pivot = diagonal.sqrt();
+        l[j * n + j] = pivot;
+        for i in j + 1..n {
+            let mut entry = m[i * n + j];
+            for k in 0..j {
+                entry -= l[i * n + k] * l[j * n + k];
+            }
+            l[i * n + j] = entry / pivot;
+        }
+    }
+    true
+}

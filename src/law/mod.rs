@@ -1,0 +1,13 @@
+//! The finite-time robust tracking law of controller.md: pure Rust, no FFI, no
+//! allocation in [`Controller::step`].
+
+mod controller;
+mod parameters;
+
+pub use controller::{
+    is_symmetric_positive_definite, norm, signed_power, Controller, ControllerState,
+    Measurement, StepError, StepReport,
+};
+pub use parameters::{
+    Discretization, Exponents, Field, InertiaEstimate, ParameterError, Parameters, Value,
+};

@@ -1,0 +1,13 @@
+//! Plants, references and the closed loop that tests, benchmarks and the demo
+//! run the controller in.
+
+pub mod baselines;
+pub mod bounds;
+mod closed_loop;
+pub mod plant;
+pub mod reference;
+
+pub use closed_loop::{
+    integrate, simulate, simulate_with_model, ControllerError, Hold, Sample, SimConfig,
+    StepSchedule, Summary, TorqueSegment, Trace, TrackingController, SETTLING_THRESHOLDS,
+};

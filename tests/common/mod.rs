@@ -1,0 +1,71 @@
+//! Scenarios shared by the integration tests.
+#![allow(dead_code)]
+
+use finite_time_controller::law::{Controller, Discretization, Parameters};
+use finite_time_controller::sim::plant::PlanarArm;
+use finite_time_controller::sim::reference::Sinusoids;
+use finite_time_controller::sim::{simulate, Hold, SimConfig, Trace};
+
+pub fn section7_parameters(discretization: Discretization) -> Parameters {
+    Parameters {
+        discretization,
+        ..Parameters::default()
+    }
+}
+
+/// controller.md section 7 through the library.
+pub fn section7_run(discretization: Discretization, hold: Hold) -> Trace {
+    let mut controller = Controller::new(&section7_parameters(discretization), &[0.0, 0.0]).unwrap();
+    simulate(
+        &mut controller,
+        &PlanarArm::section7(),
+        &Sinusoids::section7(),
+        &SimConfig::section7(hold),
+    )
+    .unwrap()
+}
+
+use finite_time_controller::law::InertiaEstimate;
+use finite_time_controller::sim::bounds::{self, ArmBounds};
+use finite_time_controller::sim::plant::Plant;
+
+/// Parameters for an arm from its sampled bounds (with a 1.2 margin) and its
+/// disturbance's derivative bound over `horizon`.
+pub fn parameters_for(arm: &PlanarArm, horizon: f64) -> (Parameters, ArmBounds) {
+    let sampled = bounds::estimate(arm, 400, 7).with_margin(1.2);
+    let (alpha1_0, alpha1_1) = arm.disturbance.derivative_bound(horizon);
+    let parameters = Parameters {
+        lambda_min_inv_m: sampled.lambda_min_inv_m,
+        lambda_max_inv_m: sampled.lambda_max_inv_m,
+        c3: sampled.c3,
+        c4: sampled.c4,
+        c5: sampled.c5 + arm.disturbance.velocity_gain(),
+        alpha1_0,
+        alpha1_1,
+        inertia_estimate: InertiaEstimate::Scalar,
+        ..Parameters::default()
+    };
+    (parameters, sampled)
+}
+
+/// A 7-link arm whose links taper gently; its rotor inertias keep M well
+/// conditioned, so the scalar estimate works.
+pub fn seven_link_arm() -> PlanarArm {
+    PlanarArm::tapered(7, 3.0, 0.8, 0.45, 0.9, 1.0)
+}
+
+/// Sinusoids of `amplitude` about `offset`, a different frequency per joint.
+pub fn joint_sinusoids(n: usize, amplitude: f64, offset: f64) -> Sinusoids {
+    Sinusoids {
+        offsets: vec![offset; n],
+        amplitudes: vec![amplitude; n],
+        frequencies: (0..n).map(|i| 0.6 + 0.15 * i as f64).collect(),
+        phases: (0..n).map(|i| 0.4 * i as f64).collect(),
+    }
+}
+
+/// The torque that makes `q'' = q_d''(0)` at the start, so that a run from
+/// `q = q_d(0)`, `q' = q_d'(0)` starts with `e = e' = e'' = 0`.
+pub fn exact_initial_torque(plant: &dyn Plant, r0: &finite_time_controller::sim::reference::ReferenceSample) -> Vec<f64> {
+    plant.inverse_dynamics(0.0, &r0.q, &r0.qdot, &r0.qddot).as_slice().to_vec()
+}
