@@ -134,7 +134,7 @@ impl Field {
         Field::Discretization,
     ];
 
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             Field::A => "a",
             Field::B => "b",
@@ -156,7 +156,7 @@ impl Field {
     }
 
     /// Integer-valued parameters (FMI Integer); the others are Real.
-    pub fn is_integer(self) -> bool {
+    pub const fn is_integer(self) -> bool {
         matches!(
             self,
             Field::A | Field::B | Field::InertiaEstimate | Field::Discretization

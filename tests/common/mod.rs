@@ -69,3 +69,28 @@ pub fn joint_sinusoids(n: usize, amplitude: f64, offset: f64) -> Sinusoids {
 pub fn exact_initial_torque(plant: &dyn Plant, r0: &finite_time_controller::sim::reference::ReferenceSample) -> Vec<f64> {
     plant.inverse_dynamics(0.0, &r0.q, &r0.qdot, &r0.qddot).as_slice().to_vec()
 }
+
+/// The controller's shared library built with these tests (beside the test
+/// executable), so the FMU under test is always the code under test.
+pub fn shared_library() -> std::path::PathBuf {
+    let exe = std::env::current_exe().expect("the test knows its executable");
+    let path = exe
+        .parent()
+        .expect("the test executable has a folder")
+        .join(format!("libfinite_time_controller.{}", std::env::consts::DLL_EXTENSION));
+    assert!(path.exists(), "{} is missing: the cdylib is built with the tests", path.display());
+    path
+}
+
+/// An FMU for `dof` joints in a temporary folder, removed on drop.
+pub struct PackagedFmu {
+    _folder: tempfile::TempDir,
+    pub path: std::path::PathBuf,
+}
+
+pub fn package(dof: usize) -> PackagedFmu {
+    let folder = tempfile::tempdir().unwrap();
+    let path = folder.path().join("FiniteTimeController.fmu");
+    finite_time_controller::package::write_fmu(dof, &shared_library(), &path).unwrap();
+    PackagedFmu { _folder: folder, path }
+}

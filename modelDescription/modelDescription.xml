@@ -1,0 +1,209 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="FiniteTimeController" guid="{132bd3c8-a403-ee26-2757-fa49c2d5d823}" description="Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque" version="0.1.0" generationTool="finite-time-controller 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="FiniteTimeController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
+  <UnitDefinitions>
+    <Unit name="rad">
+      <BaseUnit rad="1"/>
+    </Unit>
+    <Unit name="rad/s">
+      <BaseUnit s="-1" rad="1"/>
+    </Unit>
+    <Unit name="rad/s2">
+      <BaseUnit s="-2" rad="1"/>
+    </Unit>
+    <Unit name="rad/s3">
+      <BaseUnit s="-3" rad="1"/>
+    </Unit>
+    <Unit name="N.m">
+      <BaseUnit kg="1" m="2" s="-2"/>
+    </Unit>
+    <Unit name="N.m/s">
+      <BaseUnit kg="1" m="2" s="-3"/>
+    </Unit>
+    <Unit name="N.m/s2">
+      <BaseUnit kg="1" m="2" s="-4"/>
+    </Unit>
+    <Unit name="kg.m2">
+      <BaseUnit kg="1" m="2"/>
+    </Unit>
+    <Unit name="1/(kg.m2)">
+      <BaseUnit kg="-1" m="-2"/>
+    </Unit>
+  </UnitDefinitions>
+  <LogCategories>
+    <Category name="logStatusError" description="refused calls and values: which variable, which value, what was expected"/>
+    <Category name="logStatusWarning" description="calls accepted with a caveat"/>
+    <Category name="logCalls" description="every FMI call and its status (debug logging)"/>
+  </LogCategories>
+  <DefaultExperiment startTime="0" stopTime="6" stepSize="0.001"/>
+  <ModelVariables>
+    <ScalarVariable name="a" valueReference="0" description="numerator of the exponent a/b; odd, a &lt; b &lt; 2a" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="7"/>
+    </ScalarVariable>
+    <ScalarVariable name="b" valueReference="1" description="denominator of the exponent a/b; odd" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="9"/>
+    </ScalarVariable>
+    <ScalarVariable name="k1" valueReference="2" description="gain on e^[alpha1]; k2 k3 &gt; k1" causality="parameter" variability="fixed" initial="exact">
+      <Real start="125.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="k2" valueReference="3" description="gain on e&apos;^[alpha2]" causality="parameter" variability="fixed" initial="exact">
+      <Real start="75.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="k3" valueReference="4" description="gain on e&apos;&apos;^[alpha3]" causality="parameter" variability="fixed" initial="exact">
+      <Real start="15.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="lambda_min_invM" valueReference="5" description="lower bound of the eigenvalues of M(q)^-1 over the workspace" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/(kg.m2)" start="0.3"/>
+    </ScalarVariable>
+    <ScalarVariable name="lambda_max_invM" valueReference="6" description="upper bound of the eigenvalues of M(q)^-1 over the workspace" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="1/(kg.m2)" start="1.76"/>
+    </ScalarVariable>
+    <ScalarVariable name="c3" valueReference="7" description="bound (5): coefficient of ||q&apos;|| ||q&apos;&apos;||" causality="parameter" variability="fixed" initial="exact">
+      <Real start="4.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="c4" valueReference="8" description="bound (5): coefficient of ||q&apos;||^3" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="c5" valueReference="9" description="bound (5): coefficient of ||q&apos;||" causality="parameter" variability="fixed" initial="exact">
+      <Real start="30.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="alpha1_0" valueReference="10" description="bound on ||dD/dt||: alpha1(t) = alpha1_0 + alpha1_1 t" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m/s" start="2.5098824189185422"/>
+    </ScalarVariable>
+    <ScalarVariable name="alpha1_1" valueReference="11" description="growth rate of alpha1(t)" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m/s2" start="1.8027756377319946"/>
+    </ScalarVariable>
+    <ScalarVariable name="eta" valueReference="12" description="reaching margin of the sliding variable" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s3" start="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="inertia_estimate" valueReference="13" description="0: Mh = mu I from the eigenvalue bounds; 1: Mh = the M_hat input" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="rho_model" valueReference="14" description="declared bound on ||M^-1 M_hat - I|| (&lt; 1), used when inertia_estimate = 1" causality="parameter" variability="fixed" initial="exact">
+      <Real start="0.5"/>
+    </ScalarVariable>
+    <ScalarVariable name="discretization" valueReference="15" description="0: implicit unit vector (no chattering); 1: explicit sign (for comparison)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mu" valueReference="16" description="scalar inertia estimate 2 / (lambda_min_invM + lambda_max_invM)" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real unit="kg.m2"/>
+    </ScalarVariable>
+    <ScalarVariable name="rho" valueReference="17" description="bound in force on ||M^-1 Mh - I||: from the eigenvalue bounds, or rho_model" causality="calculatedParameter" variability="fixed" initial="calculated">
+      <Real/>
+    </ScalarVariable>
+    <ScalarVariable name="v_start[1]" valueReference="18" description="torque at the start time" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="v_start[2]" valueReference="19" description="torque at the start time" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q[1]" valueReference="20" description="measured joint position" causality="input" variability="continuous">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q[2]" valueReference="21" description="measured joint position" causality="input" variability="continuous">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="qdot[1]" valueReference="22" description="measured joint velocity" causality="input" variability="continuous">
+      <Real unit="rad/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="qdot[2]" valueReference="23" description="measured joint velocity" causality="input" variability="continuous">
+      <Real unit="rad/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="qddot[1]" valueReference="24" description="measured joint acceleration" causality="input" variability="continuous">
+      <Real unit="rad/s2" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="qddot[2]" valueReference="25" description="measured joint acceleration" causality="input" variability="continuous">
+      <Real unit="rad/s2" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_d[1]" valueReference="26" description="desired joint position" causality="input" variability="continuous">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_d[2]" valueReference="27" description="desired joint position" causality="input" variability="continuous">
+      <Real unit="rad" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_d_dot[1]" valueReference="28" description="first derivative of the desired position" causality="input" variability="continuous">
+      <Real unit="rad/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_d_dot[2]" valueReference="29" description="first derivative of the desired position" causality="input" variability="continuous">
+      <Real unit="rad/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_d_ddot[1]" valueReference="30" description="second derivative of the desired position" causality="input" variability="continuous">
+      <Real unit="rad/s2" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_d_ddot[2]" valueReference="31" description="second derivative of the desired position" causality="input" variability="continuous">
+      <Real unit="rad/s2" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_d_dddot[1]" valueReference="32" description="third derivative of the desired position" causality="input" variability="continuous">
+      <Real unit="rad/s3" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_d_dddot[2]" valueReference="33" description="third derivative of the desired position" causality="input" variability="continuous">
+      <Real unit="rad/s3" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="F_hat[1]" valueReference="34" description="known estimate of F in M q&apos;&apos;&apos; + F = v&apos; (0 when no model is known)" causality="input" variability="continuous">
+      <Real unit="N.m/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="F_hat[2]" valueReference="35" description="known estimate of F in M q&apos;&apos;&apos; + F = v&apos; (0 when no model is known)" causality="input" variability="continuous">
+      <Real unit="N.m/s" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="M_hat[1,1]" valueReference="36" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
+      <Real unit="kg.m2" start="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="M_hat[1,2]" valueReference="37" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
+      <Real unit="kg.m2" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="M_hat[2,1]" valueReference="38" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
+      <Real unit="kg.m2" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="M_hat[2,2]" valueReference="39" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
+      <Real unit="kg.m2" start="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="v[1]" valueReference="40" description="joint torque command (no direct feedthrough; dv/dt via fmi2GetRealOutputDerivatives)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <ScalarVariable name="v[2]" valueReference="41" description="joint torque command (no direct feedthrough; dv/dt via fmi2GetRealOutputDerivatives)" causality="output" variability="continuous" initial="calculated">
+      <Real unit="N.m"/>
+    </ScalarVariable>
+    <ScalarVariable name="e[1]" valueReference="42" description="tracking error q - q_d at the start of the last step" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="e[2]" valueReference="43" description="tracking error q - q_d at the start of the last step" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="s[1]" valueReference="44" description="integral sliding variable at the start of the last step" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="s[2]" valueReference="45" description="integral sliding variable at the start of the last step" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="e_norm" valueReference="46" description="||e|| at the start of the last step" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad"/>
+    </ScalarVariable>
+    <ScalarVariable name="kappa" valueReference="47" description="robust gain of the last step" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s3"/>
+    </ScalarVariable>
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="41" dependencies=""/>
+      <Unknown index="42" dependencies=""/>
+      <Unknown index="43" dependencies=""/>
+      <Unknown index="44" dependencies=""/>
+      <Unknown index="45" dependencies=""/>
+      <Unknown index="46" dependencies=""/>
+      <Unknown index="47" dependencies=""/>
+      <Unknown index="48" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="17" dependencies="6 7"/>
+      <Unknown index="18" dependencies="6 7 14 15"/>
+      <Unknown index="41" dependencies="19"/>
+      <Unknown index="42" dependencies="20"/>
+      <Unknown index="43" dependencies=""/>
+      <Unknown index="44" dependencies=""/>
+      <Unknown index="45" dependencies=""/>
+      <Unknown index="46" dependencies=""/>
+      <Unknown index="47" dependencies=""/>
+      <Unknown index="48" dependencies=""/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>

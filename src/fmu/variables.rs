@@ -1,0 +1,315 @@
+//! The one table of the FMU's variables. The model description, the getters and
+//! setters, the FMU documentation and the README table are all made from it.
+
+use crate::law::Field;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ScalarType {
+    Real,
+    Integer,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    Fixed,
+    Continuous,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Initial {
+    Exact,
+    Calculated,
+}
+
+/// The inputs, in the order they are stored.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InputKind {
+    Q,
+    Qdot,
+    Qddot,
+    QD,
+    QDDot,
+    QDDdot,
+    QDDddot,
+    FHat,
+    MHat,
+}
+
+impl InputKind {
+    pub const ALL: [InputKind; 9] = [
+        InputKind::Q,
+        InputKind::Qdot,
+        InputKind::Qddot,
+        InputKind::QD,
+        InputKind::QDDot,
+        InputKind::QDDdot,
+        InputKind::QDDddot,
+        InputKind::FHat,
+        InputKind::MHat,
+    ];
+
+    /// Where this input starts in the flat input store of an `n`-joint instance.
+    pub fn offset(self, n: usize) -> usize {
+        (self as usize) * n
+    }
+
+    pub fn len(self, n: usize) -> usize {
+        if self == InputKind::MHat {
+            n * n
+        } else {
+            n
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OutputKind {
+    V,
+    E,
+    S,
+    ENorm,
+    Kappa,
+}
+
+/// Where a variable's value lives in an instance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Slot {
+    Parameter(Field),
+    TorqueStart(usize),
+    /// Index into the flat input store.
+    Input(usize),
+    Output(OutputKind, usize),
+    Mu,
+    Rho,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variable {
+    pub name: String,
+    pub value_reference: u32,
+    pub scalar_type: ScalarType,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Option<Initial>,
+    pub unit: Option<&'static str>,
+    pub description: String,
+    pub slot: Slot,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Shape {
+    Scalar,
+    PerJoint,
+    Matrix,
+}
+
+/// What a group of variables is bound to; [`Group::slot`] places one element.
+#[derive(Debug, Clone, Copy)]
+enum Binding {
+    Parameter(Field),
+    TorqueStart,
+    Input(InputKind),
+    Output(OutputKind),
+    Mu,
+    Rho,
+}
+
+/// One row of the table: a scalar, or a vector or matrix over the joints.
+struct Group {
+    name: &'static str,
+    shape: Shape,
+    scalar_type: ScalarType,
+    causality: Causality,
+    unit: Option<&'static str>,
+    description: &'static str,
+    binding: Binding,
+}
+
+impl Group {
+    /// The slot of element `flat` (row-major for a matrix) for `n` joints.
+    fn slot(&self, n: usize, flat: usize) -> Slot {
+        match self.binding {
+            Binding::Parameter(field) => Slot::Parameter(field),
+            Binding::TorqueStart => Slot::TorqueStart(flat),
+            Binding::Input(kind) => Slot::Input(kind.offset(n) + flat),
+            Binding::Output(kind) => Slot::Output(kind, flat),
+            Binding::Mu => Slot::Mu,
+            Binding::Rho => Slot::Rho,
+        }
+    }
+}
+
+const fn parameter(field: Field, unit: Option<&'static str>, description: &'static str) -> Group {
+    Group {
+        name: field.name(),
+        shape: Shape::Scalar,
+        scalar_type: if field.is_integer() {
+            ScalarType::Integer
+        } else {
+            ScalarType::Real
+        },
+        causality: Causality::Parameter,
+        unit,
+        description,
+        binding: Binding::Parameter(field),
+    }
+}
+
+const fn input(kind: InputKind, name: &'static str, unit: &'static str, description: &'static str) -> Group {
+    Group {
+        name,
+        shape: if matches!(kind, InputKind::MHat) {
+            Shape::Matrix
+        } else {
+            Shape::PerJoint
+        },
+        scalar_type: ScalarType::Real,
+        causality: Causality::Input,
+        unit: Some(unit),
+        description,
+        binding: Binding::Input(kind),
+    }
+}
+
+const fn output(kind: OutputKind, name: &'static str, unit: &'static str, description: &'static str) -> Group {
+    Group {
+        name,
+        shape: if matches!(kind, OutputKind::ENorm | OutputKind::Kappa) {
+            Shape::Scalar
+        } else {
+            Shape::PerJoint
+        },
+        scalar_type: ScalarType::Real,
+        causality: Causality::Output,
+        unit: Some(unit),
+        description,
+        binding: Binding::Output(kind),
+    }
+}
+
+const GROUPS: &[Group] = &[
+    parameter(Field::A, None, "numerator of the exponent a/b; odd, a < b < 2a"),
+    parameter(Field::B, None, "denominator of the exponent a/b; odd"),
+    parameter(Field::K1, None, "gain on e^[alpha1]; k2 k3 > k1"),
+    parameter(Field::K2, None, "gain on e'^[alpha2]"),
+    parameter(Field::K3, None, "gain on e''^[alpha3]"),
+    parameter(Field::LambdaMinInvM, Some("1/(kg.m2)"), "lower bound of the eigenvalues of M(q)^-1 over the workspace"),
+    parameter(Field::LambdaMaxInvM, Some("1/(kg.m2)"), "upper bound of the eigenvalues of M(q)^-1 over the workspace"),
+    parameter(Field::C3, None, "bound (5): coefficient of ||q'|| ||q''||"),
+    parameter(Field::C4, None, "bound (5): coefficient of ||q'||^3"),
+    parameter(Field::C5, None, "bound (5): coefficient of ||q'||"),
+    parameter(Field::Alpha1_0, Some("N.m/s"), "bound on ||dD/dt||: alpha1(t) = alpha1_0 + alpha1_1 t"),
+    parameter(Field::Alpha1_1, Some("N.m/s2"), "growth rate of alpha1(t)"),
+    parameter(Field::Eta, Some("rad/s3"), "reaching margin of the sliding variable"),
+    parameter(Field::InertiaEstimate, None, "0: Mh = mu I from the eigenvalue bounds; 1: Mh = the M_hat input"),
+    parameter(Field::RhoModel, None, "declared bound on ||M^-1 M_hat - I|| (< 1), used when inertia_estimate = 1"),
+    parameter(Field::Discretization, None, "0: implicit unit vector (no chattering); 1: explicit sign (for comparison)"),
+    Group {
+        name: "mu",
+        shape: Shape::Scalar,
+        scalar_type: ScalarType::Real,
+        causality: Causality::CalculatedParameter,
+        unit: Some("kg.m2"),
+        description: "scalar inertia estimate 2 / (lambda_min_invM + lambda_max_invM)",
+        binding: Binding::Mu,
+    },
+    Group {
+        name: "rho",
+        shape: Shape::Scalar,
+        scalar_type: ScalarType::Real,
+        causality: Causality::CalculatedParameter,
+        unit: None,
+        description: "bound in force on ||M^-1 Mh - I||: from the eigenvalue bounds, or rho_model",
+        binding: Binding::Rho,
+    },
+    Group {
+        name: "v_start",
+        shape: Shape::PerJoint,
+        scalar_type: ScalarType::Real,
+        causality: Causality::Parameter,
+        unit: Some("N.m"),
+        description: "torque at the start time",
+        binding: Binding::TorqueStart,
+    },
+    input(InputKind::Q, "q", "rad", "measured joint position"),
+    input(InputKind::Qdot, "qdot", "rad/s", "measured joint velocity"),
+    input(InputKind::Qddot, "qddot", "rad/s2", "measured joint acceleration"),
+    input(InputKind::QD, "q_d", "rad", "desired joint position"),
+    input(InputKind::QDDot, "q_d_dot", "rad/s", "first derivative of the desired position"),
+    input(InputKind::QDDdot, "q_d_ddot", "rad/s2", "second derivative of the desired position"),
+    input(InputKind::QDDddot, "q_d_dddot", "rad/s3", "third derivative of the desired position"),
+    input(InputKind::FHat, "F_hat", "N.m/s", "known estimate of F in M q''' + F = v' (0 when no model is known)"),
+    input(InputKind::MHat, "M_hat", "kg.m2", "nominal inertia matrix M_hat(q), read when inertia_estimate = 1"),
+    output(OutputKind::V, "v", "N.m", "joint torque command (no direct feedthrough; dv/dt via fmi2GetRealOutputDerivatives)"),
+    output(OutputKind::E, "e", "rad", "tracking error q - q_d at the start of the last step"),
+    output(OutputKind::S, "s", "rad/s2", "integral sliding variable at the start of the last step"),
+    output(OutputKind::ENorm, "e_norm", "rad", "||e|| at the start of the last step"),
+    output(OutputKind::Kappa, "kappa", "rad/s3", "robust gain of the last step"),
+];
+
+/// The largest number of joints one FMU is packaged for.
+pub const MAX_DOF: usize = 64;
+
+/// All variables of the FMU for `n` joints, value reference = position in the list.
+pub fn variables(n: usize) -> Vec<Variable> {
+    let mut list = Vec::new();
+    for group in GROUPS {
+        let (variability, initial) = match group.causality {
+            Causality::Parameter => (Variability::Fixed, Some(Initial::Exact)),
+            Causality::CalculatedParameter => (Variability::Fixed, Some(Initial::Calculated)),
+            Causality::Input => (Variability::Continuous, None),
+            Causality::Output => (Variability::Continuous, Some(Initial::Calculated)),
+        };
+        let mut push = |name: String, flat: usize| {
+            list.push(Variable {
+                name,
+                value_reference: list.len() as u32,
+                scalar_type: group.scalar_type,
+                causality: group.causality,
+                variability,
+                initial,
+                unit: group.unit,
+                description: group.description.to_string(),
+                slot: group.slot(n, flat),
+            })
+        };
+        match group.shape {
+            Shape::Scalar => push(group.name.to_string(), 0),
+            Shape::PerJoint => {
+                for i in 0..n {
+                    push(format!("{}[{}]", group.name, i + 1), i);
+                }
+            }
+            Shape::Matrix => {
+                for i in 0..n {
+                    for j in 0..n {
+                        push(format!("{}[{},{}]", group.name, i + 1, j + 1), i * n + j);
+                    }
+                }
+            }
+        }
+    }
+    list
+}
+
+/// The units the table uses, with their SI base-unit exponents
+/// `(kg, m, s, rad)`, for the description's UnitDefinitions.
+pub const UNITS: &[(&str, [i32; 4])] = &[
+    ("rad", [0, 0, 0, 1]),
+    ("rad/s", [0, 0, -1, 1]),
+    ("rad/s2", [0, 0, -2, 1]),
+    ("rad/s3", [0, 0, -3, 1]),
+    ("N.m", [1, 2, -2, 0]),
+    ("N.m/s", [1, 2, -3, 0]),
+    ("N.m/s2", [1, 2, -4, 0]),
+    ("kg.m2", [1, 2, 0, 0]),
+    ("1/(kg.m2)", [-1, -2, 0, 0]),
+];

@@ -1,0 +1,160 @@
+"""Co-simulates FiniteTimeController.fmu through fmpy (an importer this project
+did not write) with a Python model of the 2-DOF vertical arm, and asserts
+convergence, torque continuity, bit-identical rollback and error handling.
+
+    python3 tests/python/fmpy_cosim.py path/to/FiniteTimeController.fmu
+"""
+import math
+import shutil
+import sys
+
+from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, defaultCallbacks
+from fmpy.validation import validate_fmu
+
+G, M1, M2, L1, L2, JM = 9.81, 2.0, 1.0, 1.0, 0.8, 0.5
+LC1, LC2, I1, I2 = L1 / 2, L2 / 2, M1 * L1**2 / 12, M2 * L2**2 / 12
+
+
+def acceleration(t, q, dq, v):
+    """q'' of M q'' + H + G + D = v for the arm of controller.md section 7."""
+    c2, s2 = math.cos(q[1]), math.sin(q[1])
+    m11 = I1 + I2 + M1 * LC1**2 + M2 * (L1**2 + LC2**2 + 2 * L1 * LC2 * c2) + JM
+    m12 = I2 + M2 * (LC2**2 + L1 * LC2 * c2)
+    m22 = I2 + M2 * LC2**2 + JM
+    hh = M2 * L1 * LC2 * s2
+    bias = [
+        -hh * (2 * dq[0] * dq[1] + dq[1] ** 2)
+        + G * ((M1 * LC1 + M2 * L1) * math.cos(q[0]) + M2 * LC2 * math.cos(q[0] + q[1]))
+        + 0.5 * (1 + t) * math.sin(2 * t),
+        hh * dq[0] ** 2 + G * M2 * LC2 * math.cos(q[0] + q[1]) + 0.5 * (1 + t) * math.cos(3 * t),
+    ]
+    r0, r1 = v[0] - bias[0], v[1] - bias[1]
+    det = m11 * m22 - m12 * m12
+    return [(m22 * r0 - m12 * r1) / det, (m11 * r1 - m12 * r0) / det]
+
+
+def reference(t):
+    a, w = (0.5, 0.4), (1.0, 1.5)
+    return (
+        [a[i] * math.sin(w[i] * t) for i in range(2)],
+        [a[i] * w[i] * math.cos(w[i] * t) for i in range(2)],
+        [-a[i] * w[i] ** 2 * math.sin(w[i] * t) for i in range(2)],
+        [-a[i] * w[i] ** 3 * math.cos(w[i] * t) for i in range(2)],
+    )
+
+
+def rk4(t, h, q, dq, v, vdot, substeps):
+    dt = h / substeps
+    x = q + dq
+
+    def f(tau, y):
+        torque = [v[i] + tau * vdot[i] for i in range(2)]
+        return y[2:] + acceleration(t + tau, y[:2], y[2:], torque)
+
+    for k in range(substeps):
+        tau = k * dt
+        k1 = f(tau, x)
+        k2 = f(tau + dt / 2, [x[i] + dt / 2 * k1[i] for i in range(4)])
+        k3 = f(tau + dt / 2, [x[i] + dt / 2 * k2[i] for i in range(4)])
+        k4 = f(tau + dt, [x[i] + dt * k3[i] for i in range(4)])
+        x = [x[i] + dt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]) for i in range(4)]
+    return x[:2], x[2:]
+
+
+def main(path):
+    problems = validate_fmu(path)
+    assert not problems, f"fmpy.validate_fmu reports {problems}"
+    print("fmpy.validate_fmu: no problems")
+
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    unzipdir = extract(path)
+    messages = []
+
+    def logger(env, name, status, category, message):
+        messages.append((status, category.decode(), message.decode()))
+
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = fmi2CallbackLoggerTYPE(logger)
+    callbacks.allocateMemory = defaultCallbacks.allocateMemory
+    callbacks.freeMemory = defaultCallbacks.freeMemory
+
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier=md.coSimulation.modelIdentifier, instanceName="ftc")
+    fmu.instantiate(callbacks=callbacks)
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+
+    inputs = [vr[f"{b}[{i}]"] for b in ("q", "qdot", "qddot", "q_d", "q_d_dot", "q_d_ddot", "q_d_dddot") for i in (1, 2)]
+    v_ref = [vr["v[1]"], vr["v[2]"]]
+    h, steps = 1e-3, 6000
+    t, q, dq = 0.0, [0.3, -0.4], [0.0, 0.0]
+    v = fmu.getReal(v_ref)
+    errors, torques, state = [], [list(v)], None
+    for k in range(steps):
+        ddq = acceleration(t, q, dq, v)
+        qd = reference(t)
+        fmu.setReal(inputs, q + dq + ddq + qd[0] + qd[1] + qd[2] + qd[3])
+        if k == 3000:
+            state = fmu.getFMUstate()
+            fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            first_try = fmu.getReal(v_ref)
+            fmu.setFMUstate(state)
+        fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        v_next = fmu.getReal(v_ref)
+        if k == 3000:
+            assert v_next == first_try, f"rollback is not bit-identical: {v_next} vs {first_try}"
+            serialized = fmu.serializeFMUstate(state)
+            fmu.freeFMUstate(state)
+        vdot = fmu.getRealOutputDerivatives(v_ref, [1, 1])
+        q, dq = rk4(t, h, q, dq, v, vdot, 4)
+        t += h
+        v = v_next
+        torques.append(list(v))
+        e = [q[i] - reference(t)[0][i] for i in range(2)]
+        errors.append((t, math.hypot(*e)))
+
+    late = max(err for (tt, err) in errors if tt >= 3.0)
+    steps_v = [max(abs(b[i] - a[i]) for i in range(2)) for a, b in zip(torques, torques[1:])]
+    variation = sum(abs(b[i] - a[i]) for a, b in zip(torques, torques[1:]) for i in range(2))
+    print(f"||e|| on [3, 6] s at most {late:.2e}; max |dv| per step {max(steps_v):.3f} N m; total variation {variation:.1f} N m")
+    assert late <= 1e-4, late
+    assert max(steps_v) < 0.5, max(steps_v)
+    assert variation < 300.0, variation
+
+    # A serialized state restored into a fresh instance repeats the step bit for bit.
+    second = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier=md.coSimulation.modelIdentifier, instanceName="ftc2")
+    second.instantiate(callbacks=callbacks)
+    second.setupExperiment(startTime=0.0)
+    second.enterInitializationMode()
+    second.exitInitializationMode()
+    restored = second.deSerializeFMUstate(serialized)
+    second.setFMUstate(restored)
+    second.freeFMUstate(restored)
+    second.doStep(currentCommunicationPoint=3000 * h, communicationStepSize=h)
+    assert second.getReal(v_ref) == first_try, "a deserialized state does not repeat the step"
+    second.terminate()
+    second.freeInstance()
+    print("rollback and serialized state: bit-identical")
+
+    # A NaN input is refused with fmi2Error and the instance goes on.
+    before = fmu.getReal(v_ref)
+    try:
+        fmu.setReal([vr["q[1]"]], [float("nan")])
+        raise AssertionError("a NaN input was accepted")
+    except FMICallException as error:
+        assert error.status == 3, error.status
+    assert any("q[1] = NaN" in m for (_, _, m) in messages), messages
+    assert fmu.getReal(v_ref) == before
+    print("NaN input refused with fmi2Error; outputs unchanged")
+
+    fmu.terminate()
+    fmu.freeInstance()
+    shutil.rmtree(unzipdir, ignore_errors=True)
+    print("fmpy co-simulation: ok")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])
