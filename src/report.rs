@@ -15,11 +15,11 @@ pub fn summary_table(rows: &[(&str, Summary)]) -> String {
     let mut out = String::new();
     let thresholds: Vec<String> = rows
         .first()
-        .map(|(_, s)| s.settling.iter().map(|(threshold, _)| format!("<= {threshold:.0e}")).collect())
+        .map(|(_, s)| s.settling.iter().map(|(threshold, _)| format!("≤ {threshold:.0e} from")).collect())
         .unwrap_or_default();
     let _ = writeln!(
         out,
-        "| run | ||e|| {} | final ||e|| | max |dv| per step | total variation of v | peak |v| |",
+        "| run | ‖e‖ {} | final ‖e‖ | max Δv per step | total variation of v | peak torque |",
         thresholds.join(" | ")
     );
     let _ = writeln!(out, "|---|{}---|---|---|---|", "---|".repeat(thresholds.len()));
@@ -103,6 +103,7 @@ pub fn plot_tracking_error(path: &Path, runs: &[(&str, &Trace)]) -> Result<(), S
     }
     chart
         .configure_series_labels()
+        .position(SeriesLabelPosition::LowerLeft)
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .draw()
