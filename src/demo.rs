@@ -13,11 +13,22 @@ use crate::sim::{simulate, Hold, SimConfig, Trace};
 use std::path::Path;
 
 /// One co-simulation of the section-7 scenario through an instance of `fmu`.
-pub fn cosimulate_section7(fmu: &Fmu, parameters: &Parameters, hold: Hold) -> Result<Trace, String> {
-    let slave = fmu.instantiate("controller", false).map_err(|e| e.to_string())?;
+pub fn cosimulate_section7(
+    fmu: &Fmu,
+    parameters: &Parameters,
+    hold: Hold,
+) -> Result<Trace, String> {
+    let slave = fmu
+        .instantiate("controller", false)
+        .map_err(|e| e.to_string())?;
     let mut controller = FmuController::new(fmu, &slave, parameters, &[0.0, 0.0])?;
-    simulate(&mut controller, &PlanarArm::section7(), &Sinusoids::section7(), &SimConfig::section7(hold))
-        .map_err(|e| e.to_string())
+    simulate(
+        &mut controller,
+        &PlanarArm::section7(),
+        &Sinusoids::section7(),
+        &SimConfig::section7(hold),
+    )
+    .map_err(|e| e.to_string())
 }
 
 /// Runs the main job, writes under `out_dir`, and returns the text to print.
@@ -36,8 +47,13 @@ pub fn run(out_dir: &Path) -> Result<String, String> {
     let zero_order = cosimulate_section7(&fmu, &implicit, Hold::ZeroOrder)?;
     let explicit_sign = cosimulate_section7(&fmu, &explicit, Hold::ZeroOrder)?;
     let mut pd = PdComputedTorque::new(2, implicit.mu(), 10.0);
-    let pd_trace = simulate(&mut pd, &PlanarArm::section7(), &Sinusoids::section7(), &SimConfig::section7(Hold::ZeroOrder))
-        .map_err(|e| e.to_string())?;
+    let pd_trace = simulate(
+        &mut pd,
+        &PlanarArm::section7(),
+        &Sinusoids::section7(),
+        &SimConfig::section7(Hold::ZeroOrder),
+    )
+    .map_err(|e| e.to_string())?;
 
     let runs: [(&str, &Trace); 4] = [
         ("FMU, implicit, first-order hold", &first_order),
@@ -45,7 +61,8 @@ pub fn run(out_dir: &Path) -> Result<String, String> {
         ("FMU, explicit sign, zero-order hold", &explicit_sign),
         ("PD computed torque (same bounds)", &pd_trace),
     ];
-    std::fs::create_dir_all(out_dir).map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
+    std::fs::create_dir_all(out_dir)
+        .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
     let files = [
         ("section7_first_order_hold.csv", &first_order),
         ("section7_zero_order_hold.csv", &zero_order),
@@ -59,7 +76,10 @@ pub fn run(out_dir: &Path) -> Result<String, String> {
     report::plot_torque(&out_dir.join("torque.svg"), &runs[..2])?;
     report::plot_torque(&out_dir.join("torque_explicit_sign.svg"), &runs[2..3])?;
 
-    let rows: Vec<(&str, _)> = runs.iter().map(|(label, trace)| (*label, trace.summary())).collect();
+    let rows: Vec<(&str, _)> = runs
+        .iter()
+        .map(|(label, trace)| (*label, trace.summary()))
+        .collect();
     Ok(format!(
         "FMU: {}\n2-DOF vertical arm of controller.md section 7, h = 1 ms, 6 s, disturbance 0.5 (1 + t) (sin 2t, cos 3t)\n\n{}\nwrote {}/*.csv, tracking_error.svg, torque.svg, torque_explicit_sign.svg\n",
         fmu_path.display(),

@@ -15,14 +15,23 @@ pub fn summary_table(rows: &[(&str, Summary)]) -> String {
     let mut out = String::new();
     let thresholds: Vec<String> = rows
         .first()
-        .map(|(_, s)| s.settling.iter().map(|(threshold, _)| format!("≤ {threshold:.0e} from")).collect())
+        .map(|(_, s)| {
+            s.settling
+                .iter()
+                .map(|(threshold, _)| format!("≤ {threshold:.0e} from"))
+                .collect()
+        })
         .unwrap_or_default();
     let _ = writeln!(
         out,
         "| run | ‖e‖ {} | final ‖e‖ | max Δv per step | total variation of v | peak torque |",
         thresholds.join(" | ")
     );
-    let _ = writeln!(out, "|---|{}---|---|---|---|", "---|".repeat(thresholds.len()));
+    let _ = writeln!(
+        out,
+        "|---|{}---|---|---|---|",
+        "---|".repeat(thresholds.len())
+    );
     for (label, summary) in rows {
         let settling: Vec<String> = summary.settling.iter().map(|(_, t)| seconds(*t)).collect();
         let _ = writeln!(
@@ -68,11 +77,18 @@ fn draw_error(e: impl std::fmt::Display) -> String {
     format!("plotting: {e}")
 }
 
+fn end_time(runs: &[(&str, &Trace)]) -> f64 {
+    runs.iter()
+        .filter_map(|(_, t)| t.samples.last())
+        .map(|s| s.t)
+        .fold(0.0, f64::max)
+}
+
 /// `||e||` of each run against time, on a log scale.
 pub fn plot_tracking_error(path: &Path, runs: &[(&str, &Trace)]) -> Result<(), String> {
     let root = SVGBackend::new(path, (900, 520)).into_drawing_area();
     root.fill(&WHITE).map_err(draw_error)?;
-    let end = runs.iter().filter_map(|(_, t)| t.samples.last()).map(|s| s.t).fold(0.0, f64::max);
+    let end = end_time(runs);
     let floor = 1e-9;
     let top = runs
         .iter()
@@ -96,7 +112,10 @@ pub fn plot_tracking_error(path: &Path, runs: &[(&str, &Trace)]) -> Result<(), S
     for (k, (label, trace)) in runs.iter().enumerate() {
         let color = COLORS[k % COLORS.len()];
         chart
-            .draw_series(LineSeries::new(trace.samples.iter().map(|s| (s.t, s.e_norm.max(floor))), &color))
+            .draw_series(LineSeries::new(
+                trace.samples.iter().map(|s| (s.t, s.e_norm.max(floor))),
+                &color,
+            ))
             .map_err(draw_error)?
             .label(*label)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));
@@ -115,7 +134,7 @@ pub fn plot_tracking_error(path: &Path, runs: &[(&str, &Trace)]) -> Result<(), S
 pub fn plot_torque(path: &Path, runs: &[(&str, &Trace)]) -> Result<(), String> {
     let root = SVGBackend::new(path, (900, 520)).into_drawing_area();
     root.fill(&WHITE).map_err(draw_error)?;
-    let end = runs.iter().filter_map(|(_, t)| t.samples.last()).map(|s| s.t).fold(0.0, f64::max);
+    let end = end_time(runs);
     let (low, high) = runs
         .iter()
         .flat_map(|(_, t)| t.samples.iter().flat_map(|s| s.v.iter().copied()))
@@ -128,7 +147,12 @@ pub fn plot_torque(path: &Path, runs: &[(&str, &Trace)]) -> Result<(), String> {
         .y_label_area_size(60)
         .build_cartesian_2d(0.0..end, (low - pad)..(high + pad))
         .map_err(draw_error)?;
-    chart.configure_mesh().x_desc("t [s]").y_desc("v [N m]").draw().map_err(draw_error)?;
+    chart
+        .configure_mesh()
+        .x_desc("t [s]")
+        .y_desc("v [N m]")
+        .draw()
+        .map_err(draw_error)?;
     let mut color_index = 0;
     for (label, trace) in runs {
         let n = trace.samples.first().map_or(0, |s| s.v.len());
@@ -136,7 +160,10 @@ pub fn plot_torque(path: &Path, runs: &[(&str, &Trace)]) -> Result<(), String> {
             let color = COLORS[color_index % COLORS.len()];
             color_index += 1;
             chart
-                .draw_series(LineSeries::new(trace.samples.iter().map(|s| (s.t, s.v[joint])), &color))
+                .draw_series(LineSeries::new(
+                    trace.samples.iter().map(|s| (s.t, s.v[joint])),
+                    &color,
+                ))
                 .map_err(draw_error)?
                 .label(format!("{label}, v[{}]", joint + 1))
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color));

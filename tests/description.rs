@@ -1,16 +1,18 @@
 //! The model description: generated from the table, kept in the repository for
 //! n = 2, read by an independent parser (fmi-schema) for several n.
 
-use fmi_schema::fmi2::{Causality, Fmi2ModelDescription, ScalarVariableElement, Variability};
 use finite_time_controller::fmu::description::{model_description, path_from_file_uri};
 use finite_time_controller::fmu::documentation::markdown_table;
 use finite_time_controller::fmu::variables::variables;
+use fmi_schema::fmi2::{Causality, Fmi2ModelDescription, ScalarVariableElement, Variability};
 use std::path::Path;
 
 #[test]
 fn the_kept_description_is_the_generators_output() {
-    let kept = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("modelDescription/modelDescription.xml"))
-        .expect("modelDescription/modelDescription.xml is kept in the repository");
+    let kept = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("modelDescription/modelDescription.xml"),
+    )
+    .expect("modelDescription/modelDescription.xml is kept in the repository");
     assert!(
         kept == model_description(2).0,
         "modelDescription/modelDescription.xml differs from the generator's output for n = 2; \
@@ -22,7 +24,8 @@ fn the_kept_description_is_the_generators_output() {
 fn fmi_schema_parses_every_description() {
     for n in [1, 2, 6, 7] {
         let (text, guid) = model_description(n);
-        let parsed: Fmi2ModelDescription = text.parse().unwrap_or_else(|e| panic!("n = {n}: {e:?}"));
+        let parsed: Fmi2ModelDescription =
+            text.parse().unwrap_or_else(|e| panic!("n = {n}: {e:?}"));
         assert_eq!(parsed.guid, guid);
         assert_eq!(parsed.fmi_version, "2.0");
         assert_eq!(parsed.model_name, "FiniteTimeController");
@@ -36,23 +39,41 @@ fn fmi_schema_parses_every_description() {
             assert_eq!(parsed.name, ours.name);
             assert_eq!(parsed.value_reference, ours.value_reference);
         }
-        let inputs = list.iter().filter(|v| v.causality == Causality::Input).count();
+        let inputs = list
+            .iter()
+            .filter(|v| v.causality == Causality::Input)
+            .count();
         assert_eq!(inputs, 8 * n + n * n);
-        let outputs: Vec<_> = list.iter().filter(|v| v.causality == Causality::Output).collect();
+        let outputs: Vec<_> = list
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+            .collect();
         assert_eq!(outputs.len(), 3 * n + 2);
         assert_eq!(parsed.model_structure.outputs.unknowns.len(), outputs.len());
         for unknown in &parsed.model_structure.outputs.unknowns {
             // fmi-schema reads a missing list as empty too, so the text is checked as well.
-            assert!(unknown.dependencies.is_empty(), "outputs have no direct feedthrough");
+            assert!(
+                unknown.dependencies.is_empty(),
+                "outputs have no direct feedthrough"
+            );
             let declared = format!("<Unknown index=\"{}\" dependencies=\"\"/>", unknown.index);
             assert!(text.contains(&declared), "{declared} is missing");
         }
         for v in list.iter().filter(|v| v.causality == Causality::Input) {
             assert_eq!(v.variability, Some(Variability::Continuous));
-            assert!(matches!(&v.elem, ScalarVariableElement::Real(real) if real.start.is_some()), "{} has a start", v.name);
+            assert!(
+                matches!(&v.elem, ScalarVariableElement::Real(real) if real.start.is_some()),
+                "{} has a start",
+                v.name
+            );
         }
-        let m_hat_diagonal = list.iter().find(|v| v.name == format!("M_hat[{n},{n}]")).unwrap();
-        assert!(matches!(&m_hat_diagonal.elem, ScalarVariableElement::Real(real) if real.start == Some(1.0)));
+        let m_hat_diagonal = list
+            .iter()
+            .find(|v| v.name == format!("M_hat[{n},{n}]"))
+            .unwrap();
+        assert!(
+            matches!(&m_hat_diagonal.elem, ScalarVariableElement::Real(real) if real.start == Some(1.0))
+        );
     }
 }
 
@@ -65,21 +86,39 @@ fn the_guid_changes_when_and_only_when_the_description_does() {
             assert_ne!(a, b);
         }
     }
-    assert_eq!(model_description(3), model_description(3), "the generator is deterministic");
+    assert_eq!(
+        model_description(3),
+        model_description(3),
+        "the generator is deterministic"
+    );
 }
 
 #[test]
 fn file_uris_decode() {
-    assert_eq!(path_from_file_uri("file:///tmp/a%20b/resources").unwrap(), Path::new("/tmp/a b/resources"));
-    assert_eq!(path_from_file_uri("file://localhost/x/resources/").unwrap(), Path::new("/x/resources/"));
-    assert_eq!(path_from_file_uri("file:/x/resources").unwrap(), Path::new("/x/resources"));
-    assert!(path_from_file_uri("http://x/resources").unwrap_err().contains("expected a file: URI"));
-    assert!(path_from_file_uri("file:///x%zz").unwrap_err().contains("bad percent escape"));
+    assert_eq!(
+        path_from_file_uri("file:///tmp/a%20b/resources").unwrap(),
+        Path::new("/tmp/a b/resources")
+    );
+    assert_eq!(
+        path_from_file_uri("file://localhost/x/resources/").unwrap(),
+        Path::new("/x/resources/")
+    );
+    assert_eq!(
+        path_from_file_uri("file:/x/resources").unwrap(),
+        Path::new("/x/resources")
+    );
+    assert!(path_from_file_uri("http://x/resources")
+        .unwrap_err()
+        .contains("expected a file: URI"));
+    assert!(path_from_file_uri("file:///x%zz")
+        .unwrap_err()
+        .contains("bad percent escape"));
 }
 
 #[test]
 fn the_readme_variable_table_is_the_generated_one() {
-    let readme = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+    let readme =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
     assert!(
         readme.contains(&markdown_table()),
         "README.md's variable table differs from the table in the code; regenerate it with \

@@ -15,10 +15,17 @@ fn two_joint_fmu_meets_the_library_bounds_and_reproduces_the_library() {
     let fmu = Fmu::load(&packaged.path).unwrap();
     assert_eq!(fmu.dof(), 2);
     let implicit = cosimulate_section7(&fmu, &Parameters::default(), Hold::ZeroOrder).unwrap();
-    let explicit = Parameters { discretization: Discretization::Explicit, ..Parameters::default() };
+    let explicit = Parameters {
+        discretization: Discretization::Explicit,
+        ..Parameters::default()
+    };
     let explicit = cosimulate_section7(&fmu, &explicit, Hold::ZeroOrder).unwrap();
     let (ours, theirs) = (implicit.summary(), explicit.summary());
-    assert!(implicit.max_error_after(3.0) <= 1e-4, "{:e}", implicit.max_error_after(3.0));
+    assert!(
+        implicit.max_error_after(3.0) <= 1e-4,
+        "{:e}",
+        implicit.max_error_after(3.0)
+    );
     assert!(ours.max_torque_step < 0.5);
     assert!(ours.total_variation * 5.0 <= theirs.total_variation);
 
@@ -30,7 +37,9 @@ fn two_joint_fmu_meets_the_library_bounds_and_reproduces_the_library() {
     }
 
     let first_order = cosimulate_section7(&fmu, &Parameters::default(), Hold::FirstOrder).unwrap();
-    let settled = first_order.settling_time(1e-6).expect("||e|| ends below 1e-6");
+    let settled = first_order
+        .settling_time(1e-6)
+        .expect("||e|| ends below 1e-6");
     assert!(settled < 4.0, "below 1e-6 only from {settled} s");
 }
 
@@ -43,7 +52,12 @@ fn seven_joint_fmu_meets_the_bound() {
     let (parameters, _) = parameters_for(&arm, 6.0);
     let reference = joint_sinusoids(7, 0.3, 0.2);
     let q0: Vec<f64> = reference.sample(0.0).q.iter().map(|q| q + 0.1).collect();
-    let config = SimConfig { q0, qdot0: vec![0.0; 7], v0: vec![0.0; 7], ..SimConfig::section7(Hold::ZeroOrder) };
+    let config = SimConfig {
+        q0,
+        qdot0: vec![0.0; 7],
+        v0: vec![0.0; 7],
+        ..SimConfig::section7(Hold::ZeroOrder)
+    };
     let slave = fmu.instantiate("seven", false).unwrap();
     let mut controller = FmuController::new(&fmu, &slave, &parameters, &config.v0).unwrap();
     let through_fmu = simulate(&mut controller, &arm, &reference, &config).unwrap();
@@ -52,7 +66,10 @@ fn seven_joint_fmu_meets_the_bound() {
 
     let mut library = Controller::new(&parameters, &config.v0).unwrap();
     let direct = simulate(&mut library, &arm, &reference, &config).unwrap();
-    assert_eq!(through_fmu.samples.last().unwrap().v, direct.samples.last().unwrap().v);
+    assert_eq!(
+        through_fmu.samples.last().unwrap().v,
+        direct.samples.last().unwrap().v
+    );
 }
 
 #[test]
@@ -60,9 +77,14 @@ fn variable_communication_steps() {
     let packaged = package(2);
     let fmu = Fmu::load(&packaged.path).unwrap();
     let slave = fmu.instantiate("variable", false).unwrap();
-    let mut controller = FmuController::new(&fmu, &slave, &Parameters::default(), &[0.0, 0.0]).unwrap();
+    let mut controller =
+        FmuController::new(&fmu, &slave, &Parameters::default(), &[0.0, 0.0]).unwrap();
     let config = SimConfig {
-        steps: StepSchedule::Variable { min: 2e-4, max: 1.5e-3, seed: 11 },
+        steps: StepSchedule::Variable {
+            min: 2e-4,
+            max: 1.5e-3,
+            seed: 11,
+        },
         ..SimConfig::section7(Hold::FirstOrder)
     };
     let trace = simulate(
@@ -73,9 +95,17 @@ fn variable_communication_steps() {
     )
     .unwrap();
     let steps: Vec<f64> = trace.samples.windows(2).map(|w| w[1].t - w[0].t).collect();
-    let (shortest, longest) = steps.iter().fold((f64::MAX, 0.0f64), |(a, b), h| (a.min(*h), b.max(*h)));
-    assert!(longest > 3.0 * shortest, "steps from {shortest} to {longest}");
+    let (shortest, longest) = steps
+        .iter()
+        .fold((f64::MAX, 0.0f64), |(a, b), h| (a.min(*h), b.max(*h)));
+    assert!(
+        longest > 3.0 * shortest,
+        "steps from {shortest} to {longest}"
+    );
     let late = trace.max_error_after(3.0);
     assert!(late <= 1e-4, "||e|| on [3, 6] s reaches {late:e}");
-    assert_eq!(slave.last_successful_time().unwrap(), trace.samples.last().unwrap().t);
+    assert_eq!(
+        slave.last_successful_time().unwrap(),
+        trace.samples.last().unwrap().t
+    );
 }

@@ -1,8 +1,8 @@
 //! The plant and reference models against independent formulas.
 
+use finite_time_controller::sim::bounds;
 use finite_time_controller::sim::plant::{Disturbance, PlanarArm, Plant};
 use finite_time_controller::sim::reference::{PointToPoint, Reference, Sinusoids};
-use finite_time_controller::sim::bounds;
 use nalgebra::{DMatrix, DVector};
 
 /// The closed-form 2-DOF vertical arm of controller.md section 7.
@@ -14,18 +14,28 @@ fn closed_form(q: &[f64], dq: &[f64]) -> (DMatrix<f64>, DVector<f64>) {
     let m12 = i2 + m2 * (lc2 * lc2 + l1 * lc2 * c2);
     let inertia = DMatrix::from_row_slice(2, 2, &[m11, m12, m12, i2 + m2 * lc2 * lc2 + jm]);
     let hh = m2 * l1 * lc2 * q[1].sin();
-    let h = [-hh * (2.0 * dq[0] * dq[1] + dq[1] * dq[1]), hh * dq[0] * dq[0]];
+    let h = [
+        -hh * (2.0 * dq[0] * dq[1] + dq[1] * dq[1]),
+        hh * dq[0] * dq[0],
+    ];
     let gravity = [
         g * ((m1 * lc1 + m2 * l1) * q[0].cos() + m2 * lc2 * (q[0] + q[1]).cos()),
         g * m2 * lc2 * (q[0] + q[1]).cos(),
     ];
-    (inertia, DVector::from_vec(vec![h[0] + gravity[0], h[1] + gravity[1]]))
+    (
+        inertia,
+        DVector::from_vec(vec![h[0] + gravity[0], h[1] + gravity[1]]),
+    )
 }
 
 #[test]
 fn planar_arm_matches_the_closed_form_two_link_arm() {
     let arm = PlanarArm::section7();
-    for (q, dq) in [([0.3, -0.4], [0.0, 0.0]), ([1.1, 2.0], [0.7, -1.3]), ([-2.0, 0.5], [3.0, 2.0])] {
+    for (q, dq) in [
+        ([0.3, -0.4], [0.0, 0.0]),
+        ([1.1, 2.0], [0.7, -1.3]),
+        ([-2.0, 0.5], [3.0, 2.0]),
+    ] {
         let (inertia, bias) = closed_form(&q, &dq);
         assert!((arm.inertia(&q) - inertia).norm() < 1e-12);
         let ours = arm.coriolis_centrifugal(&q, &dq) + arm.gravity(&q);
@@ -36,7 +46,10 @@ fn planar_arm_matches_the_closed_form_two_link_arm() {
 #[test]
 fn section7_eigenvalue_bounds_match_the_design_figures() {
     let (lmin, lmax) = bounds::inverse_inertia_eigenvalue_bounds(&PlanarArm::section7(), 2000, 1);
-    assert!((lmin - 0.301).abs() < 2e-3 && (lmax - 1.757).abs() < 2e-3, "({lmin}, {lmax})");
+    assert!(
+        (lmin - 0.301).abs() < 2e-3 && (lmax - 1.757).abs() < 2e-3,
+        "({lmin}, {lmax})"
+    );
     let defaults = finite_time_controller::law::Parameters::default();
     assert!(defaults.lambda_min_inv_m <= lmin && lmax <= defaults.lambda_max_inv_m);
 }
@@ -69,7 +82,16 @@ fn coriolis_terms_conserve_kinetic_energy() {
     };
     let start = energy(&q, &dq);
     for k in 0..200 {
-        finite_time_controller::sim::integrate(&arm, k as f64 * 1e-2, 1e-2, 10, &mut q, &mut dq, &[0.0; 4], &[0.0; 4]);
+        finite_time_controller::sim::integrate(
+            &arm,
+            k as f64 * 1e-2,
+            1e-2,
+            10,
+            &mut q,
+            &mut dq,
+            &[0.0; 4],
+            &[0.0; 4],
+        );
     }
     let drift = (energy(&q, &dq) - start).abs() / start;
     assert!(drift < 1e-6, "kinetic energy drifted by {drift:e}");
@@ -78,7 +100,11 @@ fn coriolis_terms_conserve_kinetic_energy() {
 fn check_derivatives(reference: &dyn Reference, times: &[f64]) {
     let d = 1e-5;
     for &t in times {
-        let (before, now, after) = (reference.sample(t - d), reference.sample(t), reference.sample(t + d));
+        let (before, now, after) = (
+            reference.sample(t - d),
+            reference.sample(t),
+            reference.sample(t + d),
+        );
         for i in 0..reference.dof() {
             let pairs = [
                 (&before.q, &after.q, now.qdot[i]),
@@ -87,7 +113,10 @@ fn check_derivatives(reference: &dyn Reference, times: &[f64]) {
             ];
             for (b, a, derivative) in pairs {
                 let numeric = (a[i] - b[i]) / (2.0 * d);
-                assert!((numeric - derivative).abs() < 1e-5 * (1.0 + derivative.abs()), "t = {t}: {numeric} vs {derivative}");
+                assert!(
+                    (numeric - derivative).abs() < 1e-5 * (1.0 + derivative.abs()),
+                    "t = {t}: {numeric} vs {derivative}"
+                );
             }
         }
     }
@@ -96,7 +125,12 @@ fn check_derivatives(reference: &dyn Reference, times: &[f64]) {
 #[test]
 fn references_have_consistent_derivatives() {
     check_derivatives(&Sinusoids::section7(), &[0.0, 0.7, 3.1]);
-    let p2p = PointToPoint { start: vec![0.0, 1.0], goal: vec![1.0, -1.0], t_start: 0.5, duration: 2.0 };
+    let p2p = PointToPoint {
+        start: vec![0.0, 1.0],
+        goal: vec![1.0, -1.0],
+        t_start: 0.5,
+        duration: 2.0,
+    };
     check_derivatives(&p2p, &[0.2, 0.6, 1.3, 2.4, 3.0]);
     let ends = (p2p.sample(0.5), p2p.sample(2.5));
     assert_eq!(ends.0.q, vec![0.0, 1.0]);
@@ -106,15 +140,26 @@ fn references_have_consistent_derivatives() {
 #[test]
 fn disturbance_derivative_bound_holds() {
     for growth_power in [0.5, 1.0, 2.0] {
-        let disturbance = Disturbance { growth_power, ..Disturbance::section7() };
+        let disturbance = Disturbance {
+            growth_power,
+            ..Disturbance::section7()
+        };
         let (alpha1_0, alpha1_1) = disturbance.derivative_bound(6.0);
         for k in 0..600 {
             let t = k as f64 * 0.01;
-            let rate = (disturbance.evaluate(t + 1e-6, &[0.0, 0.0]) - disturbance.evaluate(t - 1e-6, &[0.0, 0.0])) / 2e-6;
-            assert!(rate.norm() <= alpha1_0 + alpha1_1 * t + 1e-6, "p = {growth_power}, t = {t}");
+            let rate = (disturbance.evaluate(t + 1e-6, &[0.0, 0.0])
+                - disturbance.evaluate(t - 1e-6, &[0.0, 0.0]))
+                / 2e-6;
+            assert!(
+                rate.norm() <= alpha1_0 + alpha1_1 * t + 1e-6,
+                "p = {growth_power}, t = {t}"
+            );
         }
     }
     let (alpha1_0, alpha1_1) = Disturbance::section7().derivative_bound(6.0);
     let defaults = finite_time_controller::law::Parameters::default();
-    assert!((alpha1_0 - defaults.alpha1_0).abs() < 1e-12 && (alpha1_1 - defaults.alpha1_1).abs() < 1e-12);
+    assert!(
+        (alpha1_0 - defaults.alpha1_0).abs() < 1e-12
+            && (alpha1_1 - defaults.alpha1_1).abs() < 1e-12
+    );
 }

@@ -6,8 +6,11 @@ use finite_time_controller::law::{Controller, Field, Parameters, Value};
 fn refused(mut change: impl FnMut(&mut Parameters)) -> String {
     let mut parameters = Parameters::default();
     change(&mut parameters);
-    let error = parameters.check().expect_err("the parameters should be refused");
-    let via_constructor = Controller::new(&parameters, &[0.0, 0.0]).expect_err("refused at construction too");
+    let error = parameters
+        .check()
+        .expect_err("the parameters should be refused");
+    let via_constructor =
+        Controller::new(&parameters, &[0.0, 0.0]).expect_err("refused at construction too");
     assert_eq!(error.to_string(), via_constructor.to_string());
     error.to_string()
 }
@@ -15,8 +18,14 @@ fn refused(mut change: impl FnMut(&mut Parameters)) -> String {
 fn set_refused(field: Field, value: Value) -> String {
     let mut parameters = Parameters::default();
     let before = parameters.clone();
-    let message = parameters.set(field, value).expect_err("the value should be refused").to_string();
-    assert_eq!(parameters, before, "a refused set leaves the parameters as they were");
+    let message = parameters
+        .set(field, value)
+        .expect_err("the value should be refused")
+        .to_string();
+    assert_eq!(
+        parameters, before,
+        "a refused set leaves the parameters as they were"
+    );
     message
 }
 
@@ -32,11 +41,21 @@ fn defaults_are_valid() {
 fn exponents_must_be_odd_and_positive() {
     for (field, value) in [(Field::A, 8), (Field::A, -7), (Field::B, 0), (Field::B, 10)] {
         let message = set_refused(field, Value::Integer(value));
-        assert_eq!(message, format!("{} = {value}: must be a positive odd integer", field.name()));
+        assert_eq!(
+            message,
+            format!("{} = {value}: must be a positive odd integer", field.name())
+        );
         let message = refused(|p| {
-            if field == Field::A { p.a = value } else { p.b = value }
+            if field == Field::A {
+                p.a = value
+            } else {
+                p.b = value
+            }
         });
-        assert!(message.starts_with(&format!("{} = {value}", field.name())), "{message}");
+        assert!(
+            message.starts_with(&format!("{} = {value}", field.name())),
+            "{message}"
+        );
     }
 }
 
@@ -47,7 +66,10 @@ fn exponents_must_satisfy_a_less_than_b_less_than_2a() {
             p.a = a;
             p.b = b;
         });
-        assert_eq!(message, format!("a = {a}, b = {b}: must satisfy a < b < 2a"));
+        assert_eq!(
+            message,
+            format!("a = {a}, b = {b}: must satisfy a < b < 2a")
+        );
     }
 }
 
@@ -70,7 +92,13 @@ fn gains_must_be_positive_and_hurwitz() {
 fn eigenvalue_bounds_must_be_positive_and_ordered() {
     for field in [Field::LambdaMinInvM, Field::LambdaMaxInvM] {
         let message = set_refused(field, Value::Real(0.0));
-        assert_eq!(message, format!("{} = 0: must be > 0 (M^-1 is positive definite)", field.name()));
+        assert_eq!(
+            message,
+            format!(
+                "{} = 0: must be > 0 (M^-1 is positive definite)",
+                field.name()
+            )
+        );
     }
     let message = refused(|p| p.lambda_min_inv_m = 2.0);
     assert_eq!(
@@ -81,7 +109,13 @@ fn eigenvalue_bounds_must_be_positive_and_ordered() {
 
 #[test]
 fn bound_coefficients_must_be_non_negative() {
-    for field in [Field::C3, Field::C4, Field::C5, Field::Alpha1_0, Field::Alpha1_1] {
+    for field in [
+        Field::C3,
+        Field::C4,
+        Field::C5,
+        Field::Alpha1_0,
+        Field::Alpha1_1,
+    ] {
         let message = set_refused(field, Value::Real(-0.5));
         assert_eq!(message, format!("{} = -0.5: must be >= 0", field.name()));
         set_refusal_free(field, Value::Real(0.0));
@@ -98,14 +132,20 @@ fn set_refusal_free(field: Field, value: Value) {
 fn rho_model_must_be_below_one() {
     for value in [1.0, -0.1, 1.5] {
         let message = set_refused(Field::RhoModel, Value::Real(value));
-        assert_eq!(message, format!("rho_model = {value}: must satisfy 0 <= rho_model < 1"));
+        assert_eq!(
+            message,
+            format!("rho_model = {value}: must satisfy 0 <= rho_model < 1")
+        );
     }
 }
 
 #[test]
 fn choices_accept_only_their_codes() {
     let message = set_refused(Field::Discretization, Value::Integer(2));
-    assert_eq!(message, "discretization = 2: must be 0 (implicit) or 1 (explicit)");
+    assert_eq!(
+        message,
+        "discretization = 2: must be 0 (implicit) or 1 (explicit)"
+    );
     let message = set_refused(Field::InertiaEstimate, Value::Integer(-1));
     assert_eq!(
         message,
@@ -118,12 +158,21 @@ fn only_finite_numbers_and_the_right_type() {
     for field in Field::ALL.into_iter().filter(|f| !f.is_integer()) {
         for value in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
             let message = set_refused(field, Value::Real(value));
-            assert_eq!(message, format!("{} = {value}: must be a finite number", field.name()));
+            assert_eq!(
+                message,
+                format!("{} = {value}: must be a finite number", field.name())
+            );
         }
-        assert_eq!(set_refused(field, Value::Integer(1)), format!("{} = 1: is a Real parameter", field.name()));
+        assert_eq!(
+            set_refused(field, Value::Integer(1)),
+            format!("{} = 1: is a Real parameter", field.name())
+        );
     }
     for field in Field::ALL.into_iter().filter(|f| f.is_integer()) {
-        assert_eq!(set_refused(field, Value::Real(1.0)), format!("{} = 1: is an Integer parameter", field.name()));
+        assert_eq!(
+            set_refused(field, Value::Real(1.0)),
+            format!("{} = 1: is an Integer parameter", field.name())
+        );
     }
     let message = refused(|p| p.c5 = f64::NAN);
     assert_eq!(message, "c5 = NaN: must be a finite number");

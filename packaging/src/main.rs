@@ -10,7 +10,8 @@ use finite_time_controller::package;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-const USAGE: &str = "usage: packaging [--dof N] [--out PATH] | --write-description | --print-variable-table
+const USAGE: &str =
+    "usage: packaging [--dof N] [--out PATH] | --write-description | --print-variable-table
   --dof N                 number of joints (default 2)
   --out PATH              where to write the .fmu (default target/fmu/FiniteTimeController.fmu)
   --write-description     regenerate modelDescription/modelDescription.xml (2 joints)
@@ -29,7 +30,9 @@ fn parse(mut args: impl Iterator<Item = String>) -> Result<Command, String> {
         match arg.as_str() {
             "--dof" => {
                 let text = value("--dof")?;
-                dof = text.parse().map_err(|_| format!("--dof {text}: expected a whole number of joints"))?;
+                dof = text
+                    .parse()
+                    .map_err(|_| format!("--dof {text}: expected a whole number of joints"))?;
             }
             "--out" => out = PathBuf::from(value("--out")?),
             "--write-description" => return Ok(Command::WriteDescription),
@@ -50,7 +53,8 @@ fn run(command: Command) -> Result<String, String> {
         }
         Command::WriteDescription => {
             let path = package::kept_description_path();
-            std::fs::write(&path, model_description(2).0).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            std::fs::write(&path, model_description(2).0)
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
             Ok(format!("wrote {}", path.display()))
         }
         Command::PrintVariableTable => Ok(markdown_table()),

@@ -77,9 +77,15 @@ unsafe fn with_component(
         Ok(status) => status as fmi2Status,
         Err(payload) => {
             component.instance.enter_error_state();
-            let message = format!("{}: internal error: {}", function.name(), panic_message(&*payload));
+            let message = format!(
+                "{}: internal error: {}",
+                function.name(),
+                panic_message(&*payload)
+            );
             let _ = catch_unwind(AssertUnwindSafe(|| {
-                component.instance.log(Status::Error, Category::Error, &message)
+                component
+                    .instance
+                    .log(Status::Error, Category::Error, &message)
             }));
             Status::Error as fmi2Status
         }
@@ -91,7 +97,11 @@ unsafe fn with_instance(
     function: Function,
     body: impl FnOnce(&mut Instance) -> Result<(), FmiError>,
 ) -> fmi2Status {
-    unsafe { with_component(c, function, |component| body(&mut component.instance).map(|()| Status::Ok)) }
+    unsafe {
+        with_component(c, function, |component| {
+            body(&mut component.instance).map(|()| Status::Ok)
+        })
+    }
 }
 
 /// `n` elements at `pointer`; NULL is refused unless `n` is 0.
@@ -103,14 +113,20 @@ unsafe fn slice<'a, T>(pointer: *const T, n: usize, name: &str) -> Result<&'a [T
         return Err(FmiError::error(format!("{name} is NULL with {n} elements")));
     }
     if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
-        return Err(FmiError::error(format!("{name}: {n} elements cannot be addressed")));
+        return Err(FmiError::error(format!(
+            "{name}: {n} elements cannot be addressed"
+        )));
     }
     Ok(unsafe { std::slice::from_raw_parts(pointer, n) })
 }
 
 unsafe fn slice_mut<'a, T>(pointer: *mut T, n: usize, name: &str) -> Result<&'a mut [T], FmiError> {
     unsafe { slice(pointer as *const T, n, name)? };
-    Ok(if n == 0 { &mut [] } else { unsafe { std::slice::from_raw_parts_mut(pointer, n) } })
+    Ok(if n == 0 {
+        &mut []
+    } else {
+        unsafe { std::slice::from_raw_parts_mut(pointer, n) }
+    })
 }
 
 unsafe fn out<'a, T>(pointer: *mut T, name: &str) -> Result<&'a mut T, FmiError> {
@@ -152,7 +168,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let Some(functions) = (unsafe { functions.as_ref() }) else {
             return std::ptr::null_mut();
         };
-        let name = unsafe { text(instanceName, "instanceName") }.unwrap_or("").to_string();
+        let name = unsafe { text(instanceName, "instanceName") }
+            .unwrap_or("")
+            .to_string();
         let logger = functions.logger.map(|callback| CallbackLogger {
             callback,
             environment: functions.componentEnvironment,
@@ -160,14 +178,25 @@ pub unsafe extern "C" fn fmi2Instantiate(
         });
         let refuse = |message: String| -> fmi2Component {
             if let Some(logger) = &logger {
-                logger.log(Status::Error, Category::Error, &format!("fmi2Instantiate: {message}"));
+                logger.log(
+                    Status::Error,
+                    Category::Error,
+                    &format!("fmi2Instantiate: {message}"),
+                );
             }
             std::ptr::null_mut()
         };
         if fmuType != FMI2_CO_SIMULATION {
-            return refuse(format!("fmuType = {fmuType}: this FMU supports co-simulation (1) only"));
+            return refuse(format!(
+                "fmuType = {fmuType}: this FMU supports co-simulation (1) only"
+            ));
         }
-        let (guid, location) = match unsafe { (text(fmuGUID, "fmuGUID"), text(fmuResourceLocation, "fmuResourceLocation")) } {
+        let (guid, location) = match unsafe {
+            (
+                text(fmuGUID, "fmuGUID"),
+                text(fmuResourceLocation, "fmuResourceLocation"),
+            )
+        } {
             (Ok(guid), Ok(location)) => (guid, location),
             (Err(e), _) | (_, Err(e)) => return refuse(e),
         };
@@ -238,21 +267,37 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     _stopTimeDefined: fmi2Boolean,
     _stopTime: fmi2Real,
 ) -> fmi2Status {
-    unsafe { with_instance(c, Function::SetupExperiment, |instance| instance.setup_experiment(startTime)) }
+    unsafe {
+        with_instance(c, Function::SetupExperiment, |instance| {
+            instance.setup_experiment(startTime)
+        })
+    }
 }
 
 /// # Safety
 /// `c` is an instance of this FMU.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-    unsafe { with_instance(c, Function::EnterInitializationMode, Instance::enter_initialization_mode) }
+    unsafe {
+        with_instance(
+            c,
+            Function::EnterInitializationMode,
+            Instance::enter_initialization_mode,
+        )
+    }
 }
 
 /// # Safety
 /// `c` is an instance of this FMU.
 #[no_mangle]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-    unsafe { with_instance(c, Function::ExitInitializationMode, Instance::exit_initialization_mode) }
+    unsafe {
+        with_instance(
+            c,
+            Function::ExitInitializationMode,
+            Instance::exit_initialization_mode,
+        )
+    }
 }
 
 /// # Safety
@@ -272,7 +317,12 @@ pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
 /// # Safety
 /// The arguments follow the FMI 2.0 standard.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
     unsafe {
         with_instance(c, Function::GetReal, |instance| {
             instance.get_real(slice(vr, nvr, "vr[]")?, slice_mut(value, nvr, "value[]")?)
@@ -283,7 +333,12 @@ pub unsafe extern "C" fn fmi2GetReal(c: fmi2Component, vr: *const fmi2ValueRefer
 /// # Safety
 /// The arguments follow the FMI 2.0 standard.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Integer) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
     unsafe {
         with_instance(c, Function::GetInteger, |instance| {
             instance.get_integer(slice(vr, nvr, "vr[]")?, slice_mut(value, nvr, "value[]")?)
@@ -294,7 +349,12 @@ pub unsafe extern "C" fn fmi2GetInteger(c: fmi2Component, vr: *const fmi2ValueRe
 /// # Safety
 /// The arguments follow the FMI 2.0 standard.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     unsafe {
         with_instance(c, Function::GetBoolean, |instance| {
             slice_mut(value, nvr, "value[]")?;
@@ -306,7 +366,12 @@ pub unsafe extern "C" fn fmi2GetBoolean(c: fmi2Component, vr: *const fmi2ValueRe
 /// # Safety
 /// The arguments follow the FMI 2.0 standard.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *mut fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2String,
+) -> fmi2Status {
     unsafe {
         with_instance(c, Function::GetString, |instance| {
             slice_mut(value, nvr, "value[]")?;
@@ -318,7 +383,12 @@ pub unsafe extern "C" fn fmi2GetString(c: fmi2Component, vr: *const fmi2ValueRef
 /// # Safety
 /// The arguments follow the FMI 2.0 standard.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetReal(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
     unsafe {
         with_instance(c, Function::SetReal, |instance| {
             instance.set_real(slice(vr, nvr, "vr[]")?, slice(value, nvr, "value[]")?)
@@ -329,7 +399,12 @@ pub unsafe extern "C" fn fmi2SetReal(c: fmi2Component, vr: *const fmi2ValueRefer
 /// # Safety
 /// The arguments follow the FMI 2.0 standard.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Integer) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetInteger(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
     unsafe {
         with_instance(c, Function::SetInteger, |instance| {
             instance.set_integer(slice(vr, nvr, "vr[]")?, slice(value, nvr, "value[]")?)
@@ -340,7 +415,12 @@ pub unsafe extern "C" fn fmi2SetInteger(c: fmi2Component, vr: *const fmi2ValueRe
 /// # Safety
 /// The arguments follow the FMI 2.0 standard.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetBoolean(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Boolean,
+) -> fmi2Status {
     unsafe {
         with_instance(c, Function::SetBoolean, |instance| {
             slice(value, nvr, "value[]")?;
@@ -352,7 +432,12 @@ pub unsafe extern "C" fn fmi2SetBoolean(c: fmi2Component, vr: *const fmi2ValueRe
 /// # Safety
 /// The arguments follow the FMI 2.0 standard.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueReference, nvr: usize, value: *const fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2String,
+) -> fmi2Status {
     unsafe {
         with_instance(c, Function::SetString, |instance| {
             slice(value, nvr, "value[]")?;
@@ -362,12 +447,17 @@ pub unsafe extern "C" fn fmi2SetString(c: fmi2Component, vr: *const fmi2ValueRef
 }
 
 /// The snapshot behind `state`, if this instance handed it out.
-fn registered<'a>(component: &Component, state: fmi2FMUstate) -> Result<&'a mut Snapshot, FmiError> {
+fn registered<'a>(
+    component: &Component,
+    state: fmi2FMUstate,
+) -> Result<&'a mut Snapshot, FmiError> {
     if state.is_null() {
         return Err(FmiError::error("FMUstate is NULL"));
     }
     if !component.snapshots.contains(&(state as usize)) {
-        return Err(FmiError::error("FMUstate was not made by this instance, or was freed"));
+        return Err(FmiError::error(
+            "FMUstate was not made by this instance, or was freed",
+        ));
     }
     Ok(unsafe { &mut *(state as *mut Snapshot) })
 }
@@ -388,7 +478,10 @@ fn store(component: &mut Component, state: &mut fmi2FMUstate, snapshot: Snapshot
 /// # Safety
 /// The arguments follow the FMI 2.0 standard.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
     unsafe {
         with_component(c, Function::GetFMUstate, |component| {
             component.instance.check_state(Function::GetFMUstate)?;
@@ -417,11 +510,16 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstat
 /// # Safety
 /// The arguments follow the FMI 2.0 standard.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: fmi2Component,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
     unsafe {
         with_component(c, Function::FreeFMUstate, |component| {
             component.instance.check_state(Function::FreeFMUstate)?;
-            let Some(state) = FMUstate.as_mut() else { return Ok(Status::Ok) };
+            let Some(state) = FMUstate.as_mut() else {
+                return Ok(Status::Ok);
+            };
             if state.is_null() {
                 return Ok(Status::Ok);
             }
@@ -437,10 +535,16 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, FMUstate: *mut fmi2F
 /// # Safety
 /// The arguments follow the FMI 2.0 standard.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, FMUstate: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
     unsafe {
         with_component(c, Function::SerializedFMUstateSize, |component| {
-            component.instance.check_state(Function::SerializedFMUstateSize)?;
+            component
+                .instance
+                .check_state(Function::SerializedFMUstateSize)?;
             let size = out(size, "size")?;
             *size = state::serialize(registered(component, FMUstate)?).len();
             Ok(Status::Ok)
@@ -451,10 +555,17 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, FMUstate: 
 /// # Safety
 /// The arguments follow the FMI 2.0 standard.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate, serializedState: *mut fmi2Byte, size: usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    FMUstate: fmi2FMUstate,
+    serializedState: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
     unsafe {
         with_component(c, Function::SerializeFMUstate, |component| {
-            component.instance.check_state(Function::SerializeFMUstate)?;
+            component
+                .instance
+                .check_state(Function::SerializeFMUstate)?;
             let bytes = state::serialize(registered(component, FMUstate)?);
             if size < bytes.len() {
                 return Err(FmiError::error(format!(
@@ -472,12 +583,23 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, FMUstate: fmi2F
 /// # Safety
 /// The arguments follow the FMI 2.0 standard.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: fmi2Component, serializedState: *const fmi2Byte, size: usize, FMUstate: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    serializedState: *const fmi2Byte,
+    size: usize,
+    FMUstate: *mut fmi2FMUstate,
+) -> fmi2Status {
     unsafe {
         with_component(c, Function::DeSerializeFMUstate, |component| {
-            component.instance.check_state(Function::DeSerializeFMUstate)?;
+            component
+                .instance
+                .check_state(Function::DeSerializeFMUstate)?;
             let state = out(FMUstate, "FMUstate")?;
-            let snapshot = state::deserialize(slice(serializedState as *const u8, size, "serializedState")?)?;
+            let snapshot = state::deserialize(slice(
+                serializedState as *const u8,
+                size,
+                "serializedState",
+            )?)?;
             component.instance.validate(&snapshot)?;
             store(component, state, snapshot);
             Ok(Status::Ok)
@@ -500,7 +622,9 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     unsafe {
         with_instance(c, Function::GetDirectionalDerivative, |instance| {
             instance.check_state(Function::GetDirectionalDerivative)?;
-            Err(FmiError::error("not provided (providesDirectionalDerivative = false)"))
+            Err(FmiError::error(
+                "not provided (providesDirectionalDerivative = false)",
+            ))
         })
     }
 }
@@ -570,7 +694,9 @@ pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
     unsafe {
         with_instance(c, Function::CancelStep, |instance| {
             instance.check_state(Function::CancelStep)?;
-            Err(FmiError::error("no step is in progress: fmi2DoStep completes synchronously"))
+            Err(FmiError::error(
+                "no step is in progress: fmi2DoStep completes synchronously",
+            ))
         })
     }
 }
@@ -595,7 +721,11 @@ unsafe fn status_of<T>(
 /// # Safety
 /// The arguments follow the FMI 2.0 standard.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Status) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Status,
+) -> fmi2Status {
     unsafe {
         status_of(c, Function::GetStatus, s, value, |v| match v {
             StatusValue::Status(status) => Some(status as fmi2Status),
@@ -607,7 +737,11 @@ pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, valu
 /// # Safety
 /// The arguments follow the FMI 2.0 standard.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
     unsafe {
         status_of(c, Function::GetRealStatus, s, value, |v| match v {
             StatusValue::Real(x) => Some(x),
@@ -619,14 +753,22 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, 
 /// # Safety
 /// The arguments follow the FMI 2.0 standard.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Integer) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
     unsafe { status_of(c, Function::GetIntegerStatus, s, value, |_| None) }
 }
 
 /// # Safety
 /// The arguments follow the FMI 2.0 standard.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Boolean) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
     unsafe {
         status_of(c, Function::GetBooleanStatus, s, value, |v| match v {
             StatusValue::Boolean(b) => Some(if b { FMI2_TRUE } else { FMI2_FALSE }),
@@ -638,7 +780,11 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(c: fmi2Component, s: fmi2StatusKin
 /// # Safety
 /// The arguments follow the FMI 2.0 standard.
 #[no_mangle]
-pub unsafe extern "C" fn fmi2GetStringStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2String) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2String,
+) -> fmi2Status {
     unsafe { status_of(c, Function::GetStringStatus, s, value, |_| None) }
 }
 

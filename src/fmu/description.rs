@@ -1,7 +1,10 @@
 //! modelDescription.xml, generated from the variable table, and read back by the
 //! binary at instantiation to learn the number of joints it was packaged for.
 
-use super::variables::{variables, Causality, Initial, OutputKind, ScalarType, Slot, Variability, Variable, MAX_DOF, UNITS};
+use super::variables::{
+    variables, Causality, Initial, OutputKind, ScalarType, Slot, Variability, Variable, MAX_DOF,
+    UNITS,
+};
 use super::Category;
 use crate::law::{Field, Parameters, Value};
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
@@ -14,9 +17,9 @@ pub const MODEL_NAME: &str = "FiniteTimeController";
 pub(crate) fn fnv1a_128(bytes: &[u8]) -> u128 {
     const OFFSET: u128 = 0x6c62272e07bb014262b821756295c58d;
     const PRIME: u128 = 0x0000000001000000000000000000013b;
-    bytes
-        .iter()
-        .fold(OFFSET, |hash, &byte| (hash ^ u128::from(byte)).wrapping_mul(PRIME))
+    bytes.iter().fold(OFFSET, |hash, &byte| {
+        (hash ^ u128::from(byte)).wrapping_mul(PRIME)
+    })
 }
 
 fn format_guid(hash: u128) -> String {
@@ -75,8 +78,12 @@ fn format_real(x: f64) -> String {
 fn render(n: usize, guid: &str) -> String {
     let list = variables(n);
     let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
-    let write = |w: &mut Writer<Vec<u8>>, event: Event| w.write_event(event).expect("writing to memory");
-    write(&mut w, Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)));
+    let write =
+        |w: &mut Writer<Vec<u8>>, event: Event| w.write_event(event).expect("writing to memory");
+    write(
+        &mut w,
+        Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)),
+    );
     let generation_tool = format!("{} {}", env!("CARGO_PKG_NAME"), env!("CARGO_PKG_VERSION"));
     let root = BytesStart::new("fmiModelDescription").with_attributes([
         ("fmiVersion", "2.0"),
@@ -108,7 +115,10 @@ fn render(n: usize, guid: &str) -> String {
 
     write(&mut w, Event::Start(BytesStart::new("UnitDefinitions")));
     for (name, [kg, m, s, rad]) in UNITS {
-        write(&mut w, Event::Start(BytesStart::new("Unit").with_attributes([("name", *name)])));
+        write(
+            &mut w,
+            Event::Start(BytesStart::new("Unit").with_attributes([("name", *name)])),
+        );
         let exponents: Vec<(&str, String)> = [("kg", kg), ("m", m), ("s", s), ("rad", rad)]
             .into_iter()
             .filter(|(_, e)| **e != 0)
@@ -116,7 +126,10 @@ fn render(n: usize, guid: &str) -> String {
             .collect();
         write(
             &mut w,
-            Event::Empty(BytesStart::new("BaseUnit").with_attributes(exponents.iter().map(|(k, v)| (*k, v.as_str())))),
+            Event::Empty(
+                BytesStart::new("BaseUnit")
+                    .with_attributes(exponents.iter().map(|(k, v)| (*k, v.as_str()))),
+            ),
         );
         write(&mut w, Event::End(BytesEnd::new("Unit")));
     }
@@ -154,7 +167,14 @@ fn render(n: usize, guid: &str) -> String {
             ("variability", variability_name(variable.variability)),
         ]);
         if let Some(initial) = variable.initial {
-            element.push_attribute(("initial", if initial == Initial::Exact { "exact" } else { "calculated" }));
+            element.push_attribute((
+                "initial",
+                if initial == Initial::Exact {
+                    "exact"
+                } else {
+                    "calculated"
+                },
+            ));
         }
         write(&mut w, Event::Start(element));
         let (tag, start) = match (variable.scalar_type, start_value(variable, n)) {
@@ -176,7 +196,11 @@ fn render(n: usize, guid: &str) -> String {
     write(&mut w, Event::End(BytesEnd::new("ModelVariables")));
 
     // Indices in the description are 1-based positions in ModelVariables.
-    let index_of = |slot: Slot| list.iter().position(|v| v.slot == slot).map(|p| (p + 1).to_string());
+    let index_of = |slot: Slot| {
+        list.iter()
+            .position(|v| v.slot == slot)
+            .map(|p| (p + 1).to_string())
+    };
     write(&mut w, Event::Start(BytesStart::new("ModelStructure")));
     write(&mut w, Event::Start(BytesStart::new("Outputs")));
     for (position, variable) in list.iter().enumerate() {
@@ -184,7 +208,10 @@ fn render(n: usize, guid: &str) -> String {
             let index = (position + 1).to_string();
             write(
                 &mut w,
-                Event::Empty(BytesStart::new("Unknown").with_attributes([("index", index.as_str()), ("dependencies", "")])),
+                Event::Empty(
+                    BytesStart::new("Unknown")
+                        .with_attributes([("index", index.as_str()), ("dependencies", "")]),
+                ),
             );
         }
     }
@@ -196,9 +223,14 @@ fn render(n: usize, guid: &str) -> String {
             Slot::Output(OutputKind::V, i) => vec![Slot::TorqueStart(i)],
             Slot::Output(..) => vec![],
             Slot::Mu => eigenvalue_bounds.map(Slot::Parameter).to_vec(),
-            Slot::Rho => [Field::LambdaMinInvM, Field::LambdaMaxInvM, Field::InertiaEstimate, Field::RhoModel]
-                .map(Slot::Parameter)
-                .to_vec(),
+            Slot::Rho => [
+                Field::LambdaMinInvM,
+                Field::LambdaMaxInvM,
+                Field::InertiaEstimate,
+                Field::RhoModel,
+            ]
+            .map(Slot::Parameter)
+            .to_vec(),
             _ => continue,
         };
         let index = (position + 1).to_string();
@@ -243,7 +275,9 @@ pub fn path_from_file_uri(uri: &str) -> Result<PathBuf, String> {
     let mut i = 0;
     while i < bytes.len() {
         if bytes[i] == b'%' && i + 2 < bytes.len() {
-            let hex = std::str::from_utf8(&bytes[i + 1..i + 3]).ok().and_then(|h| u8::from_str_radix(h, 16).ok());
+            let hex = std::str::from_utf8(&bytes[i + 1..i + 3])
+                .ok()
+                .and_then(|h| u8::from_str_radix(h, 16).ok());
             match hex {
                 Some(byte) => {
                     decoded.push(byte);
@@ -256,7 +290,8 @@ pub fn path_from_file_uri(uri: &str) -> Result<PathBuf, String> {
         decoded.push(bytes[i]);
         i += 1;
     }
-    let path = String::from_utf8(decoded).map_err(|_| format!("fmuResourceLocation = '{uri}': not UTF-8 once decoded"))?;
+    let path = String::from_utf8(decoded)
+        .map_err(|_| format!("fmuResourceLocation = '{uri}': not UTF-8 once decoded"))?;
     Ok(PathBuf::from(path))
 }
 
@@ -265,15 +300,22 @@ pub fn path_from_file_uri(uri: &str) -> Result<PathBuf, String> {
 /// for that count.
 pub fn read_packaged_description(resource_location: &str) -> Result<PackagedDescription, String> {
     let resources = path_from_file_uri(resource_location)?;
-    let root = resources
-        .parent()
-        .ok_or_else(|| format!("fmuResourceLocation = '{resource_location}' has no parent folder"))?;
+    let root = resources.parent().ok_or_else(|| {
+        format!("fmuResourceLocation = '{resource_location}' has no parent folder")
+    })?;
     let path = root.join("modelDescription.xml");
-    let text = std::fs::read_to_string(&path)
-        .map_err(|e| format!("cannot read {}: {e} (the number of joints is read from it)", path.display()))?;
+    let text = std::fs::read_to_string(&path).map_err(|e| {
+        format!(
+            "cannot read {}: {e} (the number of joints is read from it)",
+            path.display()
+        )
+    })?;
     let (dof, guid) = scan_description(&text).map_err(|e| format!("{}: {e}", path.display()))?;
     if dof == 0 || dof > MAX_DOF {
-        return Err(format!("{}: {dof} joints (q[i] inputs); expected 1 to {MAX_DOF}", path.display()));
+        return Err(format!(
+            "{}: {dof} joints (q[i] inputs); expected 1 to {MAX_DOF}",
+            path.display()
+        ));
     }
     let (expected, expected_guid) = model_description(dof);
     if text != expected {
@@ -289,7 +331,10 @@ fn scan_description(text: &str) -> Result<(usize, String), String> {
     let mut reader = Reader::from_str(text);
     let (mut guid, mut dof) = (None, 0);
     loop {
-        match reader.read_event().map_err(|e| format!("not well-formed XML: {e}"))? {
+        match reader
+            .read_event()
+            .map_err(|e| format!("not well-formed XML: {e}"))?
+        {
             Event::Eof => break,
             Event::Start(element) | Event::Empty(element) => {
                 let attribute = |name: &str| -> Option<String> {

@@ -29,7 +29,12 @@ fn rows(n: usize) -> Vec<Row> {
     let mut rows: Vec<Row> = Vec::new();
     let mut last_base = String::new();
     for variable in &list {
-        let base = variable.name.split('[').next().unwrap_or(&variable.name).to_string();
+        let base = variable
+            .name
+            .split('[')
+            .next()
+            .unwrap_or(&variable.name)
+            .to_string();
         if base == last_base {
             continue;
         }
@@ -40,7 +45,10 @@ fn rows(n: usize) -> Vec<Row> {
             unit: variable.unit.unwrap_or(""),
             default: match variable.slot {
                 Slot::Parameter(field) => match defaults.get(field) {
-                    Value::Real(x) => format!("{:.6}", x).trim_end_matches('0').trim_end_matches('.').to_string(),
+                    Value::Real(x) => format!("{:.6}", x)
+                        .trim_end_matches('0')
+                        .trim_end_matches('.')
+                        .to_string(),
                     Value::Integer(i) => i.to_string(),
                 },
                 Slot::TorqueStart(_) => "0".into(),
@@ -66,7 +74,9 @@ fn display_name(variable: &Variable, n: usize) -> String {
 
 /// The variable table as Markdown, vectors and matrices written over `1..n`.
 pub fn markdown_table() -> String {
-    let mut out = String::from("| variable | causality | unit | default | meaning |\n|---|---|---|---|---|\n");
+    let mut out = String::from(
+        "| variable | causality | unit | default | meaning |\n|---|---|---|---|---|\n",
+    );
     for row in rows(2) {
         let name = row.name.replace("1..2", "1..n");
         out.push_str(&format!(
@@ -82,7 +92,9 @@ pub fn markdown_table() -> String {
 }
 
 fn escape(text: &str) -> String {
-    text.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
 }
 
 /// documentation/index.html for the FMU packaged for `n` joints.

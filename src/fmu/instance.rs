@@ -4,7 +4,9 @@
 
 use super::variables::{variables, Causality, InputKind, OutputKind, ScalarType, Slot, Variable};
 use super::{Category, Status};
-use crate::law::{Controller, ControllerState, InertiaEstimate, Measurement, Parameters, StepReport, Value};
+use crate::law::{
+    Controller, ControllerState, InertiaEstimate, Measurement, Parameters, StepReport, Value,
+};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -165,7 +167,15 @@ impl Function {
             | Function::GetBoolean
             | Function::GetString
             | Function::GetDirectionalDerivative => {
-                matches!(state, InitializationMode | StepComplete | StepFailed | StepCanceled | Terminated | Error)
+                matches!(
+                    state,
+                    InitializationMode
+                        | StepComplete
+                        | StepFailed
+                        | StepCanceled
+                        | Terminated
+                        | Error
+                )
             }
             Function::SetReal
             | Function::SetInteger
@@ -175,7 +185,10 @@ impl Function {
                 matches!(state, Instantiated | InitializationMode | StepComplete)
             }
             Function::GetRealOutputDerivatives => {
-                matches!(state, StepComplete | StepFailed | StepCanceled | Terminated | Error)
+                matches!(
+                    state,
+                    StepComplete | StepFailed | StepCanceled | Terminated | Error
+                )
             }
             Function::DoStep => state == StepComplete,
             Function::CancelStep => false,
@@ -260,14 +273,28 @@ pub fn default_input(n: usize, index: usize) -> f64 {
     }
 }
 
+const NOT_AN_INPUT: u32 = u32::MAX;
+
 fn input_count(n: usize) -> usize {
     InputKind::MHat.offset(n) + InputKind::MHat.len(n)
+}
+
+/// What the hot paths need of a variable, packed (the full [`Variable`] is read
+/// only to word error messages).
+#[derive(Debug, Clone, Copy)]
+struct Access {
+    scalar_type: ScalarType,
+    causality: Causality,
+    slot: Slot,
 }
 
 pub struct Instance {
     name: String,
     n: usize,
     variables: Vec<Variable>,
+    access: Vec<Access>,
+    /// For each value reference, its index in the input store, or `NOT_AN_INPUT`.
+    input_index: Vec<u32>,
     logger: Option<Box<dyn Logger>>,
     logging: [bool; Category::ALL.len()],
     machine: MachineState,
@@ -281,10 +308,28 @@ pub struct Instance {
 impl Instance {
     /// A fresh instance for `n` joints (the FMU learns `n` from its package).
     pub fn new(name: &str, n: usize, logger: Option<Box<dyn Logger>>, logging_on: bool) -> Self {
+        let variables = variables(n);
+        let access = variables
+            .iter()
+            .map(|v| Access {
+                scalar_type: v.scalar_type,
+                causality: v.causality,
+                slot: v.slot,
+            })
+            .collect();
+        let input_index = variables
+            .iter()
+            .map(|v| match v.slot {
+                Slot::Input(index) => index as u32,
+                _ => NOT_AN_INPUT,
+            })
+            .collect();
         let mut instance = Instance {
             name: name.to_string(),
             n,
-            variables: variables(n),
+            variables,
+            access,
+            input_index,
             logger,
             logging: Category::ALL.map(|c| c.enabled_by_default(logging_on)),
             machine: MachineState::Instantiated,
@@ -345,7 +390,11 @@ impl Instance {
         match outcome {
             Ok(status) => {
                 if self.logs(Category::Calls) {
-                    self.log(status, Category::Calls, &format!("{}: {:?}", function.name(), status));
+                    self.log(
+                        status,
+                        Category::Calls,
+                        &format!("{}: {:?}", function.name(), status),
+                    );
                 }
                 status
             }
@@ -355,7 +404,11 @@ impl Instance {
                 } else {
                     Category::Warning
                 };
-                self.log(error.status, category, &format!("{}: {}", function.name(), error.message));
+                self.log(
+                    error.status,
+                    category,
+                    &format!("{}: {}", function.name(), error.message),
+                );
                 if error.status == Status::Fatal {
                     self.machine = MachineState::Fatal;
                 }
@@ -380,7 +433,11 @@ impl Instance {
         }
     }
 
-    pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> Result<(), FmiError> {
+    pub fn set_debug_logging(
+        &mut self,
+        logging_on: bool,
+        categories: &[&str],
+    ) -> Result<(), FmiError> {
         self.check_state(Function::SetDebugLogging)?;
         let mut chosen = Vec::with_capacity(categories.len());
         for name in categories {
@@ -389,7 +446,10 @@ impl Instance {
                 .find(|c| c.name() == *name)
                 .ok_or_else(|| {
                     let known: Vec<&str> = Category::ALL.iter().map(|c| c.name()).collect();
-                    FmiError::error(format!("unknown log category '{name}'; this FMU has {}", known.join(", ")))
+                    FmiError::error(format!(
+                        "unknown log category '{name}'; this FMU has {}",
+                        known.join(", ")
+                    ))
                 })?;
             chosen.push(category);
         }
@@ -406,7 +466,9 @@ impl Instance {
     pub fn setup_experiment(&mut self, start_time: f64) -> Result<(), FmiError> {
         self.check_state(Function::SetupExperiment)?;
         if !start_time.is_finite() {
-            return Err(FmiError::error(format!("startTime = {start_time}: must be a finite number")));
+            return Err(FmiError::error(format!(
+                "startTime = {start_time}: must be a finite number"
+            )));
         }
         self.time = start_time;
         Ok(())
@@ -421,8 +483,11 @@ impl Instance {
     /// Checks the parameters as a whole and starts the law at `v = v_start`.
     pub fn exit_initialization_mode(&mut self) -> Result<(), FmiError> {
         self.check_state(Function::ExitInitializationMode)?;
-        let controller = Controller::new(&self.parameters, &self.v_start)
-            .map_err(|e| FmiError::error(format!("{e}; correct it and call fmi2ExitInitializationMode again")))?;
+        let controller = Controller::new(&self.parameters, &self.v_start).map_err(|e| {
+            FmiError::error(format!(
+                "{e}; correct it and call fmi2ExitInitializationMode again"
+            ))
+        })?;
         self.controller = Some(controller);
         self.machine = MachineState::StepComplete;
         Ok(())
@@ -440,24 +505,28 @@ impl Instance {
         Ok(())
     }
 
-    fn variable(&self, value_reference: u32) -> Result<&Variable, FmiError> {
-        self.variables.get(value_reference as usize).ok_or_else(|| {
-            FmiError::error(format!(
-                "value reference {value_reference} is not a variable of this FMU (valid: 0 to {})",
-                self.variables.len() - 1
-            ))
-        })
+    fn unknown(&self, value_reference: u32) -> FmiError {
+        FmiError::error(format!(
+            "value reference {value_reference} is not a variable of this FMU (valid: 0 to {})",
+            self.variables.len() - 1
+        ))
     }
 
-    fn typed_variable(&self, value_reference: u32, expected: ScalarType) -> Result<&Variable, FmiError> {
-        let variable = self.variable(value_reference)?;
-        if variable.scalar_type != expected {
-            return Err(FmiError::error(format!(
+    fn variable(&self, value_reference: u32) -> Result<&Variable, FmiError> {
+        self.variables
+            .get(value_reference as usize)
+            .ok_or_else(|| self.unknown(value_reference))
+    }
+
+    fn typed_access(&self, value_reference: u32, expected: ScalarType) -> Result<Access, FmiError> {
+        match self.access.get(value_reference as usize) {
+            None => Err(self.unknown(value_reference)),
+            Some(access) if access.scalar_type == expected => Ok(*access),
+            Some(access) => Err(FmiError::error(format!(
                 "{} (value reference {value_reference}) is {:?}, not {expected:?}",
-                variable.name, variable.scalar_type
-            )));
+                self.variables[value_reference as usize].name, access.scalar_type
+            ))),
         }
-        Ok(variable)
     }
 
     fn read(&self, slot: Slot) -> Value {
@@ -487,23 +556,27 @@ impl Instance {
     pub fn get_real(&self, value_references: &[u32], values: &mut [f64]) -> Result<(), FmiError> {
         self.check_state(Function::GetReal)?;
         for &vr in value_references {
-            self.typed_variable(vr, ScalarType::Real)?;
+            self.typed_access(vr, ScalarType::Real)?;
         }
         for (&vr, value) in value_references.iter().zip(values.iter_mut()) {
-            if let Value::Real(x) = self.read(self.variables[vr as usize].slot) {
+            if let Value::Real(x) = self.read(self.access[vr as usize].slot) {
                 *value = x;
             }
         }
         Ok(())
     }
 
-    pub fn get_integer(&self, value_references: &[u32], values: &mut [i32]) -> Result<(), FmiError> {
+    pub fn get_integer(
+        &self,
+        value_references: &[u32],
+        values: &mut [i32],
+    ) -> Result<(), FmiError> {
         self.check_state(Function::GetInteger)?;
         for &vr in value_references {
-            self.typed_variable(vr, ScalarType::Integer)?;
+            self.typed_access(vr, ScalarType::Integer)?;
         }
         for (&vr, value) in value_references.iter().zip(values.iter_mut()) {
-            if let Value::Integer(i) = self.read(self.variables[vr as usize].slot) {
+            if let Value::Integer(i) = self.read(self.access[vr as usize].slot) {
                 *value = i;
             }
         }
@@ -511,7 +584,11 @@ impl Instance {
     }
 
     /// This FMU has no Boolean or String variables: any value reference is refused.
-    pub fn refuse_untyped(&self, function: Function, value_references: &[u32]) -> Result<(), FmiError> {
+    pub fn refuse_untyped(
+        &self,
+        function: Function,
+        value_references: &[u32],
+    ) -> Result<(), FmiError> {
         self.check_state(function)?;
         match value_references.first() {
             None => Ok(()),
@@ -530,19 +607,20 @@ impl Instance {
         }
     }
 
-    fn check_settable(&self, variable: &Variable) -> Result<(), FmiError> {
-        match variable.causality {
-            Causality::Output => Err(FmiError::error(format!("{} is an output: it cannot be set", variable.name))),
+    fn check_settable(&self, value_reference: u32, access: Access) -> Result<(), FmiError> {
+        let name = || &self.variables[value_reference as usize].name;
+        match access.causality {
+            Causality::Output => Err(FmiError::error(format!("{} is an output: it cannot be set", name()))),
             Causality::CalculatedParameter => Err(FmiError::error(format!(
                 "{} is a calculated parameter: it cannot be set",
-                variable.name
+                name()
             ))),
             Causality::Parameter
                 if !matches!(self.machine, MachineState::Instantiated | MachineState::InitializationMode) =>
             {
                 Err(FmiError::error(format!(
                     "{} is a fixed parameter: set it before fmi2ExitInitializationMode (or after fmi2Reset)",
-                    variable.name
+                    name()
                 )))
             }
             Causality::Parameter | Causality::Input => Ok(()),
@@ -557,23 +635,34 @@ impl Instance {
         value_at: impl Fn(usize) -> Value,
         expected: ScalarType,
     ) -> Result<(), FmiError> {
-        let mut parameters = self.parameters.clone();
+        let mut sets_parameters = false;
         for (k, &vr) in value_references.iter().enumerate() {
-            let variable = self.typed_variable(vr, expected)?;
-            self.check_settable(variable)?;
-            match (variable.slot, value_at(k)) {
-                (Slot::Parameter(field), value) => parameters
-                    .set(field, value)
-                    .map_err(|e| FmiError::error(e.to_string()))?,
+            let access = self.typed_access(vr, expected)?;
+            self.check_settable(vr, access)?;
+            match (access.slot, value_at(k)) {
+                (Slot::Parameter(_), _) => sets_parameters = true,
                 (_, Value::Real(x)) if !x.is_finite() => {
-                    return Err(FmiError::error(format!("{} = {x}: must be a finite number", variable.name)))
+                    return Err(FmiError::error(format!(
+                        "{} = {x}: must be a finite number",
+                        self.variables[vr as usize].name
+                    )))
                 }
                 _ => {}
             }
         }
-        self.parameters = parameters;
+        if sets_parameters {
+            let mut parameters = self.parameters.clone();
+            for (k, &vr) in value_references.iter().enumerate() {
+                if let Slot::Parameter(field) = self.access[vr as usize].slot {
+                    parameters
+                        .set(field, value_at(k))
+                        .map_err(|e| FmiError::error(e.to_string()))?;
+                }
+            }
+            self.parameters = parameters;
+        }
         for (k, &vr) in value_references.iter().enumerate() {
-            match (self.variables[vr as usize].slot, value_at(k)) {
+            match (self.access[vr as usize].slot, value_at(k)) {
                 (Slot::TorqueStart(i), Value::Real(x)) => self.v_start[i] = x,
                 (Slot::Input(index), Value::Real(x)) => self.inputs[index] = x,
                 _ => {}
@@ -584,28 +673,72 @@ impl Instance {
 
     pub fn set_real(&mut self, value_references: &[u32], values: &[f64]) -> Result<(), FmiError> {
         self.check_state(Function::SetReal)?;
-        self.set_values(value_references, |k| Value::Real(values[k]), ScalarType::Real)
+        // The per-step batch holds finite inputs only: check and store without the
+        // general path; anything else (or any refusal) takes the general path.
+        let mut plain_inputs = true;
+        for (&vr, &x) in value_references.iter().zip(values) {
+            let index = self
+                .input_index
+                .get(vr as usize)
+                .copied()
+                .unwrap_or(NOT_AN_INPUT);
+            plain_inputs &= (index != NOT_AN_INPUT) & x.is_finite();
+        }
+        if plain_inputs {
+            for (&vr, &x) in value_references.iter().zip(values) {
+                self.inputs[self.input_index[vr as usize] as usize] = x;
+            }
+            return Ok(());
+        }
+        self.set_values(
+            value_references,
+            |k| Value::Real(values[k]),
+            ScalarType::Real,
+        )
     }
 
-    pub fn set_integer(&mut self, value_references: &[u32], values: &[i32]) -> Result<(), FmiError> {
+    pub fn set_integer(
+        &mut self,
+        value_references: &[u32],
+        values: &[i32],
+    ) -> Result<(), FmiError> {
         self.check_state(Function::SetInteger)?;
-        self.set_values(value_references, |k| Value::Integer(values[k]), ScalarType::Integer)
+        self.set_values(
+            value_references,
+            |k| Value::Integer(values[k]),
+            ScalarType::Integer,
+        )
     }
 
     /// `fmi2SetRealInputDerivatives`: checked, then ignored, since the law holds
     /// its inputs over a step (canInterpolateInputs = false); says so with a warning.
-    pub fn set_real_input_derivatives(&mut self, value_references: &[u32], orders: &[i32], values: &[f64]) -> Result<Status, FmiError> {
+    pub fn set_real_input_derivatives(
+        &mut self,
+        value_references: &[u32],
+        orders: &[i32],
+        values: &[f64],
+    ) -> Result<Status, FmiError> {
         self.check_state(Function::SetRealInputDerivatives)?;
         for ((&vr, &order), &value) in value_references.iter().zip(orders).zip(values) {
-            let variable = self.typed_variable(vr, ScalarType::Real)?;
+            self.typed_access(vr, ScalarType::Real)?;
+            let variable = &self.variables[vr as usize];
             if variable.causality != Causality::Input {
-                return Err(FmiError::error(format!("{} is not an input", variable.name)));
+                return Err(FmiError::error(format!(
+                    "{} is not an input",
+                    variable.name
+                )));
             }
             if order < 1 {
-                return Err(FmiError::error(format!("order = {order} for {}: must be >= 1", variable.name)));
+                return Err(FmiError::error(format!(
+                    "order = {order} for {}: must be >= 1",
+                    variable.name
+                )));
             }
             if !value.is_finite() {
-                return Err(FmiError::error(format!("derivative of {} = {value}: must be a finite number", variable.name)));
+                return Err(FmiError::error(format!(
+                    "derivative of {} = {value}: must be a finite number",
+                    variable.name
+                )));
             }
         }
         if !value_references.is_empty() {
@@ -620,10 +753,16 @@ impl Instance {
     }
 
     /// `dv/dt` over the last step (0 before the first): `v` is linear in each step.
-    pub fn get_real_output_derivatives(&self, value_references: &[u32], orders: &[i32], values: &mut [f64]) -> Result<(), FmiError> {
+    pub fn get_real_output_derivatives(
+        &self,
+        value_references: &[u32],
+        orders: &[i32],
+        values: &mut [f64],
+    ) -> Result<(), FmiError> {
         self.check_state(Function::GetRealOutputDerivatives)?;
         for (&vr, &order) in value_references.iter().zip(orders) {
-            let variable = self.typed_variable(vr, ScalarType::Real)?;
+            self.typed_access(vr, ScalarType::Real)?;
+            let variable = &self.variables[vr as usize];
             if !matches!(variable.slot, Slot::Output(OutputKind::V, _)) {
                 return Err(FmiError::error(format!(
                     "{} has no output derivative; only v[i] has (maxOutputDerivativeOrder = 1)",
@@ -638,18 +777,24 @@ impl Instance {
             }
         }
         for (&vr, value) in value_references.iter().zip(values.iter_mut()) {
-            if let Slot::Output(OutputKind::V, i) = self.variables[vr as usize].slot {
+            if let Slot::Output(OutputKind::V, i) = self.access[vr as usize].slot {
                 *value = self.controller.as_ref().map_or(0.0, |c| c.report().vdot[i]);
             }
         }
         Ok(())
     }
 
-    pub fn do_step(&mut self, current_communication_point: f64, communication_step_size: f64) -> Result<(), FmiError> {
+    pub fn do_step(
+        &mut self,
+        current_communication_point: f64,
+        communication_step_size: f64,
+    ) -> Result<(), FmiError> {
         self.check_state(Function::DoStep)?;
         let (t, h) = (current_communication_point, communication_step_size);
         if !(h.is_finite() && h > 0.0) {
-            return Err(FmiError::error(format!("communicationStepSize = {h}: must be a finite number > 0")));
+            return Err(FmiError::error(format!(
+                "communicationStepSize = {h}: must be a finite number > 0"
+            )));
         }
         let tolerance = 1e-9 * (1.0 + self.time.abs()) + 1e-6 * h;
         if !t.is_finite() || (t - self.time).abs() > tolerance {
@@ -671,24 +816,31 @@ impl Instance {
             q_d_ddot: input(InputKind::QDDdot),
             q_d_dddot: input(InputKind::QDDddot),
             f_hat: input(InputKind::FHat),
-            m_hat: (self.parameters.inertia_estimate == InertiaEstimate::Model).then(|| input(InputKind::MHat)),
+            m_hat: (self.parameters.inertia_estimate == InertiaEstimate::Model)
+                .then(|| input(InputKind::MHat)),
         };
-        let controller = self
-            .controller
-            .as_mut()
-            .expect("StepComplete is reached only through fmi2ExitInitializationMode, which builds the law");
-        controller.step(&measurement, h).map_err(|e| FmiError::error(format!("at t = {t}: {e}")))?;
+        let controller = self.controller.as_mut().expect(
+            "StepComplete is reached only through fmi2ExitInitializationMode, which builds the law",
+        );
+        controller
+            .step(&measurement, h)
+            .map_err(|e| FmiError::error(format!("at t = {t}: {e}")))?;
         self.time = t + h;
         Ok(())
     }
 
     pub fn get_status(&self, function: Function, kind: i32) -> Result<StatusValue, FmiError> {
         self.check_state(function)?;
-        let kind = StatusKind::from_code(kind)
-            .ok_or_else(|| FmiError::error(format!("status kind {kind} is not an fmi2StatusKind (0 to 3)")))?;
+        let kind = StatusKind::from_code(kind).ok_or_else(|| {
+            FmiError::error(format!(
+                "status kind {kind} is not an fmi2StatusKind (0 to 3)"
+            ))
+        })?;
         match (function, kind) {
             (Function::GetStatus, StatusKind::DoStepStatus) => Ok(StatusValue::Status(Status::Ok)),
-            (Function::GetRealStatus, StatusKind::LastSuccessfulTime) => Ok(StatusValue::Real(self.time)),
+            (Function::GetRealStatus, StatusKind::LastSuccessfulTime) => {
+                Ok(StatusValue::Real(self.time))
+            }
             (Function::GetBooleanStatus, StatusKind::Terminated) => Ok(StatusValue::Boolean(false)),
             (function, kind) => Err(FmiError::discard(format!(
                 "{kind:?} is not provided by {} (fmi2DoStep completes synchronously)",
@@ -717,15 +869,26 @@ impl Instance {
         let n = self.n;
         let refuse = |what: String| Err(FmiError::error(format!("FMU state refused: {what}")));
         if snapshot.dof != n {
-            return refuse(format!("it is for {} joints, this instance has {n}", snapshot.dof));
+            return refuse(format!(
+                "it is for {} joints, this instance has {n}",
+                snapshot.dof
+            ));
         }
         if snapshot.v_start.len() != n || snapshot.inputs.len() != input_count(n) {
             return refuse("its vectors have the wrong lengths".into());
         }
         if let Some((state, report)) = &snapshot.law {
-            let lengths_ok = [&state.z, &state.e_ddot_0, &state.v, &report.e, &report.s, &report.vdot, &report.v_start]
-                .iter()
-                .all(|v| v.len() == n);
+            let lengths_ok = [
+                &state.z,
+                &state.e_ddot_0,
+                &state.v,
+                &report.e,
+                &report.s,
+                &report.vdot,
+                &report.v_start,
+            ]
+            .iter()
+            .all(|v| v.len() == n);
             if !lengths_ok {
                 return refuse("its law state has the wrong lengths".into());
             }

@@ -10,7 +10,9 @@ pub mod state;
 pub mod variables;
 
 /// fmi2Status.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
 #[repr(i32)]
 pub enum Status {
     Ok = 0,
@@ -23,9 +25,16 @@ pub enum Status {
 
 impl Status {
     pub fn from_code(code: i32) -> Option<Self> {
-        [Status::Ok, Status::Warning, Status::Discard, Status::Error, Status::Fatal, Status::Pending]
-            .into_iter()
-            .find(|s| *s as i32 == code)
+        [
+            Status::Ok,
+            Status::Warning,
+            Status::Discard,
+            Status::Error,
+            Status::Fatal,
+            Status::Pending,
+        ]
+        .into_iter()
+        .find(|s| *s as i32 == code)
     }
 }
 
@@ -50,7 +59,9 @@ impl Category {
 
     pub fn description(self) -> &'static str {
         match self {
-            Category::Error => "refused calls and values: which variable, which value, what was expected",
+            Category::Error => {
+                "refused calls and values: which variable, which value, what was expected"
+            }
             Category::Warning => "calls accepted with a caveat",
             Category::Calls => "every FMI call and its status (debug logging)",
         }

@@ -30,14 +30,19 @@ pub fn serialize(snapshot: &Snapshot) -> Vec<u8> {
 pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, FmiError> {
     let refuse = |what: String| FmiError::error(format!("serialized FMU state refused: {what}"));
     if bytes.len() < HEADER + CHECKSUM {
-        return Err(refuse(format!("{} bytes, shorter than any FMU state of this FMU", bytes.len())));
+        return Err(refuse(format!(
+            "{} bytes, shorter than any FMU state of this FMU",
+            bytes.len()
+        )));
     }
     if &bytes[0..4] != TAG {
         return Err(refuse("not an FMU state of this FMU (wrong tag)".into()));
     }
     let version = u16::from_le_bytes([bytes[4], bytes[5]]);
     if version != FORMAT_VERSION {
-        return Err(refuse(format!("format version {version}, this FMU reads {FORMAT_VERSION}")));
+        return Err(refuse(format!(
+            "format version {version}, this FMU reads {FORMAT_VERSION}"
+        )));
     }
     let payload_len = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize;
     if bytes.len() != HEADER + payload_len + CHECKSUM {
@@ -51,11 +56,13 @@ pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, FmiError> {
     if checksum(body) != sum {
         return Err(refuse("checksum mismatch (corrupted)".into()));
     }
-    let snapshot: Snapshot =
-        postcard::from_bytes(&body[HEADER..]).map_err(|e| refuse(format!("payload does not decode: {e}")))?;
+    let snapshot: Snapshot = postcard::from_bytes(&body[HEADER..])
+        .map_err(|e| refuse(format!("payload does not decode: {e}")))?;
     let dof = u16::from_le_bytes([bytes[6], bytes[7]]) as usize;
     if snapshot.dof != dof {
-        return Err(refuse("header and payload disagree on the number of joints".into()));
+        return Err(refuse(
+            "header and payload disagree on the number of joints".into(),
+        ));
     }
     Ok(snapshot)
 }

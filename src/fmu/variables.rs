@@ -44,7 +44,23 @@ pub enum InputKind {
 }
 
 impl InputKind {
-    pub const ALL: [InputKind; 9] = [
+    /// The variable name (without the index).
+    pub const fn name(self) -> &'static str {
+        match self {
+            InputKind::Q => "q",
+            InputKind::Qdot => "qdot",
+            InputKind::Qddot => "qddot",
+            InputKind::QD => "q_d",
+            InputKind::QDDot => "q_d_dot",
+            InputKind::QDDdot => "q_d_ddot",
+            InputKind::QDDddot => "q_d_dddot",
+            InputKind::FHat => "F_hat",
+            InputKind::MHat => "M_hat",
+        }
+    }
+
+    /// The measured and desired motion, in store order: what a master sets every step.
+    pub const MOTION: [InputKind; 7] = [
         InputKind::Q,
         InputKind::Qdot,
         InputKind::Qddot,
@@ -52,8 +68,6 @@ impl InputKind {
         InputKind::QDDot,
         InputKind::QDDdot,
         InputKind::QDDddot,
-        InputKind::FHat,
-        InputKind::MHat,
     ];
 
     /// Where this input starts in the flat input store of an `n`-joint instance.
@@ -163,9 +177,9 @@ const fn parameter(field: Field, unit: Option<&'static str>, description: &'stat
     }
 }
 
-const fn input(kind: InputKind, name: &'static str, unit: &'static str, description: &'static str) -> Group {
+const fn input(kind: InputKind, unit: &'static str, description: &'static str) -> Group {
     Group {
-        name,
+        name: kind.name(),
         shape: if matches!(kind, InputKind::MHat) {
             Shape::Matrix
         } else {
@@ -179,7 +193,12 @@ const fn input(kind: InputKind, name: &'static str, unit: &'static str, descript
     }
 }
 
-const fn output(kind: OutputKind, name: &'static str, unit: &'static str, description: &'static str) -> Group {
+const fn output(
+    kind: OutputKind,
+    name: &'static str,
+    unit: &'static str,
+    description: &'static str,
+) -> Group {
     Group {
         name,
         shape: if matches!(kind, OutputKind::ENorm | OutputKind::Kappa) {
@@ -196,22 +215,54 @@ const fn output(kind: OutputKind, name: &'static str, unit: &'static str, descri
 }
 
 const GROUPS: &[Group] = &[
-    parameter(Field::A, None, "numerator of the exponent a/b; odd, a < b < 2a"),
+    parameter(
+        Field::A,
+        None,
+        "numerator of the exponent a/b; odd, a < b < 2a",
+    ),
     parameter(Field::B, None, "denominator of the exponent a/b; odd"),
     parameter(Field::K1, None, "gain on e^[alpha1]; k2 k3 > k1"),
     parameter(Field::K2, None, "gain on e'^[alpha2]"),
     parameter(Field::K3, None, "gain on e''^[alpha3]"),
-    parameter(Field::LambdaMinInvM, Some("1/(kg.m2)"), "lower bound of the eigenvalues of M(q)^-1 over the workspace"),
-    parameter(Field::LambdaMaxInvM, Some("1/(kg.m2)"), "upper bound of the eigenvalues of M(q)^-1 over the workspace"),
+    parameter(
+        Field::LambdaMinInvM,
+        Some("1/(kg.m2)"),
+        "lower bound of the eigenvalues of M(q)^-1 over the workspace",
+    ),
+    parameter(
+        Field::LambdaMaxInvM,
+        Some("1/(kg.m2)"),
+        "upper bound of the eigenvalues of M(q)^-1 over the workspace",
+    ),
     parameter(Field::C3, None, "bound (5): coefficient of ||q'|| ||q''||"),
     parameter(Field::C4, None, "bound (5): coefficient of ||q'||^3"),
     parameter(Field::C5, None, "bound (5): coefficient of ||q'||"),
-    parameter(Field::Alpha1_0, Some("N.m/s"), "bound on ||dD/dt||: alpha1(t) = alpha1_0 + alpha1_1 t"),
+    parameter(
+        Field::Alpha1_0,
+        Some("N.m/s"),
+        "bound on ||dD/dt||: alpha1(t) = alpha1_0 + alpha1_1 t",
+    ),
     parameter(Field::Alpha1_1, Some("N.m/s2"), "growth rate of alpha1(t)"),
-    parameter(Field::Eta, Some("rad/s3"), "reaching margin of the sliding variable"),
-    parameter(Field::InertiaEstimate, None, "0: Mh = mu I from the eigenvalue bounds; 1: Mh = the M_hat input"),
-    parameter(Field::RhoModel, None, "declared bound on ||M^-1 M_hat - I|| (< 1), used when inertia_estimate = 1"),
-    parameter(Field::Discretization, None, "0: implicit unit vector (no chattering); 1: explicit sign (for comparison)"),
+    parameter(
+        Field::Eta,
+        Some("rad/s3"),
+        "reaching margin of the sliding variable",
+    ),
+    parameter(
+        Field::InertiaEstimate,
+        None,
+        "0: Mh = mu I from the eigenvalue bounds; 1: Mh = the M_hat input",
+    ),
+    parameter(
+        Field::RhoModel,
+        None,
+        "declared bound on ||M^-1 M_hat - I|| (< 1), used when inertia_estimate = 1",
+    ),
+    parameter(
+        Field::Discretization,
+        None,
+        "0: implicit unit vector (no chattering); 1: explicit sign (for comparison)",
+    ),
     Group {
         name: "mu",
         shape: Shape::Scalar,
@@ -239,20 +290,65 @@ const GROUPS: &[Group] = &[
         description: "torque at the start time",
         binding: Binding::TorqueStart,
     },
-    input(InputKind::Q, "q", "rad", "measured joint position"),
-    input(InputKind::Qdot, "qdot", "rad/s", "measured joint velocity"),
-    input(InputKind::Qddot, "qddot", "rad/s2", "measured joint acceleration"),
-    input(InputKind::QD, "q_d", "rad", "desired joint position"),
-    input(InputKind::QDDot, "q_d_dot", "rad/s", "first derivative of the desired position"),
-    input(InputKind::QDDdot, "q_d_ddot", "rad/s2", "second derivative of the desired position"),
-    input(InputKind::QDDddot, "q_d_dddot", "rad/s3", "third derivative of the desired position"),
-    input(InputKind::FHat, "F_hat", "N.m/s", "known estimate of F in M q''' + F = v' (0 when no model is known)"),
-    input(InputKind::MHat, "M_hat", "kg.m2", "nominal inertia matrix M_hat(q), read when inertia_estimate = 1"),
-    output(OutputKind::V, "v", "N.m", "joint torque command (no direct feedthrough; dv/dt via fmi2GetRealOutputDerivatives)"),
-    output(OutputKind::E, "e", "rad", "tracking error q - q_d at the start of the last step"),
-    output(OutputKind::S, "s", "rad/s2", "integral sliding variable at the start of the last step"),
-    output(OutputKind::ENorm, "e_norm", "rad", "||e|| at the start of the last step"),
-    output(OutputKind::Kappa, "kappa", "rad/s3", "robust gain of the last step"),
+    input(InputKind::Q, "rad", "measured joint position"),
+    input(InputKind::Qdot, "rad/s", "measured joint velocity"),
+    input(InputKind::Qddot, "rad/s2", "measured joint acceleration"),
+    input(InputKind::QD, "rad", "desired joint position"),
+    input(
+        InputKind::QDDot,
+        "rad/s",
+        "first derivative of the desired position",
+    ),
+    input(
+        InputKind::QDDdot,
+        "rad/s2",
+        "second derivative of the desired position",
+    ),
+    input(
+        InputKind::QDDddot,
+        "rad/s3",
+        "third derivative of the desired position",
+    ),
+    input(
+        InputKind::FHat,
+        "N.m/s",
+        "known estimate of F in M q''' + F = v' (0 when no model is known)",
+    ),
+    input(
+        InputKind::MHat,
+        "kg.m2",
+        "nominal inertia matrix M_hat(q), read when inertia_estimate = 1",
+    ),
+    output(
+        OutputKind::V,
+        "v",
+        "N.m",
+        "joint torque command (no direct feedthrough; dv/dt via fmi2GetRealOutputDerivatives)",
+    ),
+    output(
+        OutputKind::E,
+        "e",
+        "rad",
+        "tracking error q - q_d at the start of the last step",
+    ),
+    output(
+        OutputKind::S,
+        "s",
+        "rad/s2",
+        "integral sliding variable at the start of the last step",
+    ),
+    output(
+        OutputKind::ENorm,
+        "e_norm",
+        "rad",
+        "||e|| at the start of the last step",
+    ),
+    output(
+        OutputKind::Kappa,
+        "kappa",
+        "rad/s3",
+        "robust gain of the last step",
+    ),
 ];
 
 /// The largest number of joints one FMU is packaged for.

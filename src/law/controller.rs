@@ -1,6 +1,7 @@
 //! The sampled law of controller.md section 6, one communication step at a time.
 
 use super::parameters::{Discretization, Exponents, InertiaEstimate, ParameterError, Parameters};
+use super::power::signed_powers;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -125,11 +126,6 @@ impl StepReport {
     }
 }
 
-/// `|x|^g sign(x)`: for `g = a/b` with odd a, b the real branch of `x^(a/b)`.
-pub fn signed_power(x: f64, g: f64) -> f64 {
-    x.abs().powf(g).copysign(x)
-}
-
 pub fn norm(x: &[f64]) -> f64 {
     x.iter().map(|xi| xi * xi).sum::<f64>().sqrt()
 }
@@ -139,12 +135,15 @@ pub fn norm(x: &[f64]) -> f64 {
 pub struct Controller {
     n: usize,
     parameters: Parameters,
-    exponents: Exponents,
     mu: f64,
     rho: f64,
     state: ControllerState,
     report: StepReport,
     candidate: StepReport,
+    /// `(e'', e', e)` of every joint, then their signed powers.
+    powers: Vec<f64>,
+    /// `(alpha3, alpha2, alpha1)` for each block of `powers`.
+    power_exponents: Vec<f64>,
     cholesky_scratch: Vec<f64>,
 }
 
@@ -154,10 +153,10 @@ impl Controller {
         parameters.check()?;
         let n = v_start.len();
         assert!(n >= 1, "a controller needs at least one joint");
+        let exponents = Exponents::from_pair(parameters.a, parameters.b);
         let mut controller = Controller {
             n,
             parameters: parameters.clone(),
-            exponents: Exponents::from_pair(parameters.a, parameters.b),
             mu: parameters.mu(),
             rho: parameters.rho(),
             state: ControllerState {
@@ -168,6 +167,11 @@ impl Controller {
             },
             report: StepReport::zeros(n),
             candidate: StepReport::zeros(n),
+            powers: vec![0.0; 3 * n],
+            power_exponents: [exponents.alpha3, exponents.alpha2, exponents.alpha1]
+                .iter()
+                .flat_map(|&g| std::iter::repeat_n(g, n))
+                .collect(),
             cholesky_scratch: vec![0.0; n * n],
         };
         controller.report.v_start.copy_from_slice(v_start);
@@ -205,7 +209,11 @@ impl Controller {
 
     /// Restores a state taken from a controller with the same parameters and `n`.
     pub fn restore(&mut self, state: ControllerState, report: StepReport) {
-        assert_eq!(state.v.len(), self.n, "state is for another number of joints");
+        assert_eq!(
+            state.v.len(),
+            self.n,
+            "state is for another number of joints"
+        );
         self.state = state;
         self.report = report;
     }
@@ -256,16 +264,21 @@ impl Controller {
     /// Sections 4-6 into `self.candidate`, from the committed state.
     fn evaluate(&mut self, m: &Measurement, h: f64) -> Result<(), StepError> {
         let p = &self.parameters;
-        let x = self.exponents;
+        let n = self.n;
         let state = &self.state;
         let r = &mut self.candidate;
-        for i in 0..self.n {
+        let powers = &mut self.powers;
+        for i in 0..n {
             r.e[i] = m.q[i] - m.q_d[i];
             r.e_dot[i] = m.qdot[i] - m.q_d_dot[i];
             r.e_ddot[i] = m.qddot[i] - m.q_d_ddot[i];
-            r.psi[i] = p.k3 * signed_power(r.e_ddot[i], x.alpha3)
-                + p.k2 * signed_power(r.e_dot[i], x.alpha2)
-                + p.k1 * signed_power(r.e[i], x.alpha1);
+            powers[i] = r.e_ddot[i];
+            powers[n + i] = r.e_dot[i];
+            powers[2 * n + i] = r.e[i];
+        }
+        signed_powers(powers, &self.power_exponents);
+        for i in 0..n {
+            r.psi[i] = p.k3 * powers[i] + p.k2 * powers[n + i] + p.k1 * powers[2 * n + i];
             let e_ddot_0 = if state.started {
                 state.e_ddot_0[i]
             } else {
@@ -341,7 +354,7 @@ pub fn is_symmetric_positive_definite(m: &[f64], n: usize, scratch: &mut [f64]) 
         for k in 0..j {
             diagonal -= l[j * n + k] * l[j * n + k];
         }
-        if !(diagonal > 0.0) {
+        if diagonal.is_nan() || diagonal <= 0.0 {
             return false;
         }
         let pivot = diagonal.sqrt();

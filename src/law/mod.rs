@@ -3,11 +3,13 @@
 
 mod controller;
 mod parameters;
+mod power;
 
 pub use controller::{
-    is_symmetric_positive_definite, norm, signed_power, Controller, ControllerState,
-    Measurement, StepError, StepReport,
+    is_symmetric_positive_definite, norm, Controller, ControllerState, Measurement, StepError,
+    StepReport,
 };
 pub use parameters::{
     Discretization, Exponents, Field, InertiaEstimate, ParameterError, Parameters, Value,
 };
+pub use power::{signed_power, signed_powers};

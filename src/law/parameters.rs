@@ -305,13 +305,13 @@ impl Parameters {
         if !(a < b && b < 2 * a) {
             return Err(joint(&[Field::A, Field::B], "must satisfy a < b < 2a"));
         }
-        if !(self.k2 * self.k3 > self.k1) {
+        if self.k2 * self.k3 <= self.k1 {
             return Err(joint(
                 &[Field::K1, Field::K2, Field::K3],
                 "must satisfy k2 * k3 > k1 (s^3 + k3 s^2 + k2 s + k1 Hurwitz)",
             ));
         }
-        if !(self.lambda_min_inv_m <= self.lambda_max_inv_m) {
+        if self.lambda_min_inv_m > self.lambda_max_inv_m {
             return Err(joint(
                 &[Field::LambdaMinInvM, Field::LambdaMaxInvM],
                 "must satisfy lambda_min_invM <= lambda_max_invM",

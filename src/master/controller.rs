@@ -3,10 +3,9 @@
 //! `fmi2DoStep`, read `v` and its derivative.
 
 use super::{Fmu, Slave};
+use crate::fmu::variables::InputKind;
 use crate::law::{Field, Measurement, Parameters, Value};
 use crate::sim::{ControllerError, TorqueSegment, TrackingController};
-
-const INPUTS: [&str; 8] = ["q", "qdot", "qddot", "q_d", "q_d_dot", "q_d_ddot", "q_d_dddot", "F_hat"];
 
 pub struct FmuController<'s, 'fmu> {
     slave: &'s Slave<'fmu>,
@@ -26,19 +25,29 @@ pub struct FmuController<'s, 'fmu> {
 }
 
 fn references(fmu: &Fmu, base: &str, n: usize) -> Result<Vec<u32>, String> {
-    (1..=n).map(|i| fmu.value_reference(&format!("{base}[{i}]"))).collect()
+    (1..=n)
+        .map(|i| fmu.value_reference(&format!("{base}[{i}]")))
+        .collect()
 }
 
 impl<'s, 'fmu> FmuController<'s, 'fmu> {
     /// Sets the parameters and `v_start`, initializes the instance at `t = 0`.
-    pub fn new(fmu: &'fmu Fmu, slave: &'s Slave<'fmu>, parameters: &Parameters, v_start: &[f64]) -> Result<Self, String> {
+    pub fn new(
+        fmu: &'fmu Fmu,
+        slave: &'s Slave<'fmu>,
+        parameters: &Parameters,
+        v_start: &[f64],
+    ) -> Result<Self, String> {
         let n = fmu.dof();
         if v_start.len() != n {
-            return Err(format!("v_start has {} entries, the FMU {n} joints", v_start.len()));
+            return Err(format!(
+                "v_start has {} entries, the FMU {n} joints",
+                v_start.len()
+            ));
         }
         let mut input_references = Vec::with_capacity(8 * n + n * n);
-        for base in INPUTS {
-            input_references.extend(references(fmu, base, n)?);
+        for kind in InputKind::MOTION.iter().chain(&[InputKind::FHat]) {
+            input_references.extend(references(fmu, kind.name(), n)?);
         }
         for i in 1..=n {
             for j in 1..=n {
@@ -56,7 +65,9 @@ impl<'s, 'fmu> FmuController<'s, 'fmu> {
             }
             .map_err(text)?;
         }
-        slave.set_real(&references(fmu, "v_start", n)?, v_start).map_err(text)?;
+        slave
+            .set_real(&references(fmu, "v_start", n)?, v_start)
+            .map_err(text)?;
         slave.exit_initialization_mode().map_err(text)?;
         let v_references = references(fmu, "v", n)?;
         let mut v_now = vec![0.0; n];
@@ -86,7 +97,16 @@ impl TrackingController for FmuController<'_, '_> {
 
     fn step(&mut self, m: &Measurement, h: f64) -> Result<TorqueSegment<'_>, ControllerError> {
         let n = self.n;
-        let vectors = [m.q, m.qdot, m.qddot, m.q_d, m.q_d_dot, m.q_d_ddot, m.q_d_dddot, m.f_hat];
+        let vectors = [
+            m.q,
+            m.qdot,
+            m.qddot,
+            m.q_d,
+            m.q_d_dot,
+            m.q_d_ddot,
+            m.q_d_dddot,
+            m.f_hat,
+        ];
         for (k, vector) in vectors.iter().enumerate() {
             self.inputs[k * n..(k + 1) * n].copy_from_slice(vector);
         }
@@ -99,16 +119,24 @@ impl TrackingController for FmuController<'_, '_> {
         };
         let failed = |e: super::CallError| ControllerError(e.to_string());
         let slave = self.slave;
-        slave.set_real(&self.input_references[..count], &self.inputs[..count]).map_err(failed)?;
+        slave
+            .set_real(&self.input_references[..count], &self.inputs[..count])
+            .map_err(failed)?;
         self.v_start.copy_from_slice(&self.v_now);
         slave.do_step(m.t, h).map_err(failed)?;
-        slave.get_real(&self.v_references, &mut self.v_now).map_err(failed)?;
+        slave
+            .get_real(&self.v_references, &mut self.v_now)
+            .map_err(failed)?;
         slave
             .get_real_output_derivatives(&self.v_references, &self.first_order, &mut self.rate)
             .map_err(failed)?;
-        slave.get_real(&self.s_references, &mut self.s).map_err(failed)?;
+        slave
+            .get_real(&self.s_references, &mut self.s)
+            .map_err(failed)?;
         let mut kappa = [0.0];
-        slave.get_real(&[self.kappa_reference], &mut kappa).map_err(failed)?;
+        slave
+            .get_real(&[self.kappa_reference], &mut kappa)
+            .map_err(failed)?;
         self.kappa = kappa[0];
         Ok(TorqueSegment {
             start: &self.v_start,

@@ -36,11 +36,16 @@ pub struct LogEnvironment {
 }
 
 /// A C string from the FMU, or "" for NULL.
-pub fn lossy(text: *const c_char) -> String {
+///
+/// # Safety
+/// `text` is NULL or points to a NUL-terminated string.
+pub unsafe fn lossy(text: *const c_char) -> String {
     if text.is_null() {
         String::new()
     } else {
-        unsafe { CStr::from_ptr(text) }.to_string_lossy().into_owned()
+        unsafe { CStr::from_ptr(text) }
+            .to_string_lossy()
+            .into_owned()
     }
 }
 
@@ -116,7 +121,9 @@ impl Library {
             .map_err(|_| format!("{} has a NUL byte", path.display()))?;
         let handle = unsafe { libc::dlopen(c_path.as_ptr(), libc::RTLD_NOW | libc::RTLD_LOCAL) };
         if handle.is_null() {
-            return Err(format!("cannot load {}: {}", path.display(), lossy(unsafe { libc::dlerror() })));
+            return Err(format!("cannot load {}: {}", path.display(), unsafe {
+                lossy(libc::dlerror())
+            }));
         }
         match Functions::resolve(handle, path) {
             Ok(functions) => Ok(Library { handle, functions }),

@@ -31,18 +31,20 @@ impl Fmu {
         let description_path = root.path().join("modelDescription.xml");
         let text = std::fs::read_to_string(&description_path)
             .map_err(|e| format!("{}: no modelDescription.xml: {e}", path.display()))?;
-        let description: Fmi2ModelDescription = text
-            .parse()
-            .map_err(|e| format!("{}: modelDescription.xml does not parse: {e:?}", path.display()))?;
+        let description: Fmi2ModelDescription = text.parse().map_err(|e| {
+            format!(
+                "{}: modelDescription.xml does not parse: {e:?}",
+                path.display()
+            )
+        })?;
         let co_simulation = description
             .co_simulation
             .as_ref()
             .ok_or_else(|| format!("{}: not a co-simulation FMU", path.display()))?;
-        let binary: PathBuf = root
-            .path()
-            .join("binaries")
-            .join(PLATFORM)
-            .join(format!("{}.{LIBRARY_EXTENSION}", co_simulation.model_identifier));
+        let binary: PathBuf = root.path().join("binaries").join(PLATFORM).join(format!(
+            "{}.{LIBRARY_EXTENSION}",
+            co_simulation.model_identifier
+        ));
         let library = ffi::Library::open(&binary)?;
         Ok(Fmu {
             library,
@@ -71,7 +73,9 @@ impl Fmu {
         let mut uri = String::from("file://");
         for byte in path.to_string_lossy().bytes() {
             match byte {
-                b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'/' | b'-' | b'_' | b'.' | b'~' => uri.push(byte as char),
+                b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'/' | b'-' | b'_' | b'.' | b'~' => {
+                    uri.push(byte as char)
+                }
                 _ => uri.push_str(&format!("%{byte:02X}")),
             }
         }
@@ -98,19 +102,31 @@ impl Fmu {
             .count()
     }
 
-    pub fn instantiate(&self, instance_name: &str, logging_on: bool) -> Result<Slave<'_>, CallError> {
+    pub fn instantiate(
+        &self,
+        instance_name: &str,
+        logging_on: bool,
+    ) -> Result<Slave<'_>, CallError> {
         Slave::instantiate(self, instance_name, logging_on)
     }
 }
 
 fn unpack(archive: &Path, into: &Path) -> Result<(), String> {
-    let file = std::fs::File::open(archive).map_err(|e| format!("cannot open {}: {e}", archive.display()))?;
-    let mut zip = zip::ZipArchive::new(file).map_err(|e| format!("{} is not a zip archive: {e}", archive.display()))?;
+    let file = std::fs::File::open(archive)
+        .map_err(|e| format!("cannot open {}: {e}", archive.display()))?;
+    let mut zip = zip::ZipArchive::new(file)
+        .map_err(|e| format!("{} is not a zip archive: {e}", archive.display()))?;
     for index in 0..zip.len() {
-        let mut entry = zip.by_index(index).map_err(|e| format!("{}: {e}", archive.display()))?;
-        let relative = entry
-            .enclosed_name()
-            .ok_or_else(|| format!("{}: entry {} leaves the archive folder", archive.display(), entry.name()))?;
+        let mut entry = zip
+            .by_index(index)
+            .map_err(|e| format!("{}: {e}", archive.display()))?;
+        let relative = entry.enclosed_name().ok_or_else(|| {
+            format!(
+                "{}: entry {} leaves the archive folder",
+                archive.display(),
+                entry.name()
+            )
+        })?;
         let target = into.join(relative);
         if entry.is_dir() {
             std::fs::create_dir_all(&target).map_err(|e| format!("{}: {e}", target.display()))?;
@@ -119,9 +135,11 @@ fn unpack(archive: &Path, into: &Path) -> Result<(), String> {
         if let Some(parent) = target.parent() {
             std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
         }
-        let mut out = std::fs::File::create(&target).map_err(|e| format!("{}: {e}", target.display()))?;
+        let mut out =
+            std::fs::File::create(&target).map_err(|e| format!("{}: {e}", target.display()))?;
         std::io::copy(&mut entry, &mut out).map_err(|e| format!("{}: {e}", target.display()))?;
     }
-    std::fs::create_dir_all(into.join("resources")).map_err(|e| format!("{}: {e}", into.display()))?;
+    std::fs::create_dir_all(into.join("resources"))
+        .map_err(|e| format!("{}: {e}", into.display()))?;
     Ok(())
 }

@@ -134,8 +134,9 @@ impl TrackingController for BoundaryLayerSlidingMode {
         }
         let speed = norm(m.qdot);
         let force_bound = self.c1 * speed * speed + self.c2 + self.alpha0_0 + self.alpha0_1 * m.t;
-        let gain = (self.rho * norm(&self.nominal) + self.lambda_max_inv_m * force_bound + self.eta)
-            / (1.0 - self.rho);
+        let gain =
+            (self.rho * norm(&self.nominal) + self.lambda_max_inv_m * force_bound + self.eta)
+                / (1.0 - self.rho);
         for i in 0..n {
             let e = m.q[i] - m.q_d[i];
             let sigma = (m.qdot[i] - m.q_d_dot[i]) + self.lambda * e;

@@ -54,7 +54,11 @@ fn random_unit_vector(rng: &mut StdRng, n: usize) -> DVector<f64> {
 }
 
 /// The eigenvalue bounds of `M^-1` over `samples` random configurations.
-pub fn inverse_inertia_eigenvalue_bounds(plant: &dyn Plant, samples: usize, seed: u64) -> (f64, f64) {
+pub fn inverse_inertia_eigenvalue_bounds(
+    plant: &dyn Plant,
+    samples: usize,
+    seed: u64,
+) -> (f64, f64) {
     let mut rng = StdRng::seed_from_u64(seed);
     let n = plant.dof();
     let (mut lambda_min, mut lambda_max) = (f64::INFINITY, 0.0f64);
@@ -72,7 +76,8 @@ pub fn inverse_inertia_eigenvalue_bounds(plant: &dyn Plant, samples: usize, seed
 /// `c3` bounds the part bilinear in `(q', q'')`, `c4` the part cubic in `q'`,
 /// `c5` the part linear in `q'`.
 pub fn estimate(plant: &dyn Plant, samples: usize, seed: u64) -> ArmBounds {
-    let (lambda_min_inv_m, lambda_max_inv_m) = inverse_inertia_eigenvalue_bounds(plant, samples, seed);
+    let (lambda_min_inv_m, lambda_max_inv_m) =
+        inverse_inertia_eigenvalue_bounds(plant, samples, seed);
     let mut rng = StdRng::seed_from_u64(seed.wrapping_add(1));
     let n = plant.dof();
     let (mut c3, mut c4, mut c5) = (0.0f64, 0.0f64, 0.0f64);

@@ -59,7 +59,11 @@ pub enum Hold {
 pub enum StepSchedule {
     Fixed(f64),
     /// Steps drawn uniformly from `[min, max]`, reproducible from `seed`.
-    Variable { min: f64, max: f64, seed: u64 },
+    Variable {
+        min: f64,
+        max: f64,
+        seed: u64,
+    },
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -128,7 +132,10 @@ pub const SETTLING_THRESHOLDS: [f64; 5] = [1e-2, 1e-3, 1e-4, 1e-5, 1e-6];
 
 impl Trace {
     pub fn summary(&self) -> Summary {
-        let last = self.samples.last().expect("a trace has at least one sample");
+        let last = self
+            .samples
+            .last()
+            .expect("a trace has at least one sample");
         let settling = SETTLING_THRESHOLDS
             .iter()
             .map(|&threshold| (threshold, self.settling_time(threshold)))
@@ -212,7 +219,9 @@ pub fn simulate_with_model(
         let h = match (&config.steps, rng.as_mut()) {
             (StepSchedule::Variable { min, max, .. }, Some(rng)) => rng.random_range(*min..=*max),
             (StepSchedule::Fixed(h), _) => *h,
-            (StepSchedule::Variable { .. }, None) => unreachable!("a variable schedule has a generator"),
+            (StepSchedule::Variable { .. }, None) => {
+                unreachable!("a variable schedule has a generator")
+            }
         }
         .min(config.duration - t);
         let qddot = plant.acceleration(t, &q, &qdot, &v_now);
@@ -220,7 +229,13 @@ pub fn simulate_with_model(
         let m_hat = nominal.map(|model| model.inertia(&q).transpose().as_slice().to_vec());
         let f_hat = nominal.map_or_else(
             || zeros.clone(),
-            |model| model.bias_rate(&q, &qdot, qddot.as_slice()).total().as_slice().to_vec(),
+            |model| {
+                model
+                    .bias_rate(&q, &qdot, qddot.as_slice())
+                    .total()
+                    .as_slice()
+                    .to_vec()
+            },
         );
         let measurement = Measurement {
             t,
@@ -252,7 +267,16 @@ pub fn simulate_with_model(
             s: controller.sliding_variable().map(<[f64]>::to_vec),
             kappa: controller.robust_gain(),
         });
-        integrate(plant, t, h, config.substeps, &mut q, &mut qdot, &start, held_rate);
+        integrate(
+            plant,
+            t,
+            h,
+            config.substeps,
+            &mut q,
+            &mut qdot,
+            &start,
+            held_rate,
+        );
         // The controller's torque at t + h, whatever the plant saw inside the step.
         v_now = start.iter().zip(&rate).map(|(v, r)| v + h * r).collect();
         if !(q.iter().chain(&qdot).all(|x| x.is_finite())) {
@@ -294,12 +318,7 @@ pub fn integrate(
     let dt = h / substeps as f64;
     let derivative = |tau: f64, x: &DVector<f64>| -> DVector<f64> {
         let v: Vec<f64> = start.iter().zip(rate).map(|(s, r)| s + tau * r).collect();
-        let acceleration = plant.acceleration(
-            t + tau,
-            &x.as_slice()[..n],
-            &x.as_slice()[n..],
-            &v,
-        );
+        let acceleration = plant.acceleration(t + tau, &x.as_slice()[..n], &x.as_slice()[n..], &v);
         let mut dx = DVector::zeros(2 * n);
         dx.rows_mut(0, n).copy_from(&x.rows(n, n));
         dx.rows_mut(n, n).copy_from(&acceleration);

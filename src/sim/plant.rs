@@ -367,11 +367,20 @@ impl Plant for PlanarArm {
             let links: f64 = (from..n)
                 .map(|l| {
                     let link = &self.links[l];
-                    link.mass * dot(sub(k.centers[l], k.joints[i]), sub(k.centers[l], k.joints[j]))
+                    link.mass
+                        * dot(
+                            sub(k.centers[l], k.joints[i]),
+                            sub(k.centers[l], k.joints[j]),
+                        )
                         + link.inertia
                 })
                 .sum();
-            links + if i == j { self.links[i].rotor_inertia } else { 0.0 }
+            links
+                + if i == j {
+                    self.links[i].rotor_inertia
+                } else {
+                    0.0
+                }
         })
     }
 

@@ -87,7 +87,11 @@ impl Reference for PointToPoint {
         let d1 = 140.0 * t3 * (1.0 - tau).powi(3);
         let d2 = 420.0 * t2 * (1.0 - tau).powi(2) * (1.0 - 2.0 * tau);
         let d3 = 840.0 * tau * (1.0 - tau) * (1.0 - 5.0 * tau + 5.0 * t2);
-        let (d1, d2, d3) = if moving { (d1, d2, d3) } else { (0.0, 0.0, 0.0) };
+        let (d1, d2, d3) = if moving {
+            (d1, d2, d3)
+        } else {
+            (0.0, 0.0, 0.0)
+        };
         let scale = 1.0 / self.duration;
         let along = |f: f64, k: i32| -> Vec<f64> {
             self.start

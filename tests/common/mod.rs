@@ -15,7 +15,8 @@ pub fn section7_parameters(discretization: Discretization) -> Parameters {
 
 /// controller.md section 7 through the library.
 pub fn section7_run(discretization: Discretization, hold: Hold) -> Trace {
-    let mut controller = Controller::new(&section7_parameters(discretization), &[0.0, 0.0]).unwrap();
+    let mut controller =
+        Controller::new(&section7_parameters(discretization), &[0.0, 0.0]).unwrap();
     simulate(
         &mut controller,
         &PlanarArm::section7(),
@@ -66,20 +67,14 @@ pub fn joint_sinusoids(n: usize, amplitude: f64, offset: f64) -> Sinusoids {
 
 /// The torque that makes `q'' = q_d''(0)` at the start, so that a run from
 /// `q = q_d(0)`, `q' = q_d'(0)` starts with `e = e' = e'' = 0`.
-pub fn exact_initial_torque(plant: &dyn Plant, r0: &finite_time_controller::sim::reference::ReferenceSample) -> Vec<f64> {
-    plant.inverse_dynamics(0.0, &r0.q, &r0.qdot, &r0.qddot).as_slice().to_vec()
-}
-
-/// The controller's shared library built with these tests (beside the test
-/// executable), so the FMU under test is always the code under test.
-pub fn shared_library() -> std::path::PathBuf {
-    let exe = std::env::current_exe().expect("the test knows its executable");
-    let path = exe
-        .parent()
-        .expect("the test executable has a folder")
-        .join(format!("libfinite_time_controller.{}", std::env::consts::DLL_EXTENSION));
-    assert!(path.exists(), "{} is missing: the cdylib is built with the tests", path.display());
-    path
+pub fn exact_initial_torque(
+    plant: &dyn Plant,
+    r0: &finite_time_controller::sim::reference::ReferenceSample,
+) -> Vec<f64> {
+    plant
+        .inverse_dynamics(0.0, &r0.q, &r0.qdot, &r0.qddot)
+        .as_slice()
+        .to_vec()
 }
 
 /// An FMU for `dof` joints in a temporary folder, removed on drop.
@@ -91,6 +86,10 @@ pub struct PackagedFmu {
 pub fn package(dof: usize) -> PackagedFmu {
     let folder = tempfile::tempdir().unwrap();
     let path = folder.path().join("FiniteTimeController.fmu");
-    finite_time_controller::package::write_fmu(dof, &shared_library(), &path).unwrap();
-    PackagedFmu { _folder: folder, path }
+    let library = finite_time_controller::package::shared_library_beside_executable().unwrap();
+    finite_time_controller::package::write_fmu(dof, &library, &path).unwrap();
+    PackagedFmu {
+        _folder: folder,
+        path,
+    }
 }

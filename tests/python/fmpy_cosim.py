@@ -3,10 +3,14 @@ did not write) with a Python model of the 2-DOF vertical arm, and asserts
 convergence, torque continuity, bit-identical rollback and error handling.
 
     python3 tests/python/fmpy_cosim.py path/to/FiniteTimeController.fmu
+    python3 tests/python/fmpy_cosim.py path/to/FiniteTimeController.fmu --benchmark
+
+With --benchmark it only times the 6 s co-simulation loop and prints the seconds.
 """
 import math
 import shutil
 import sys
+import time
 
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
@@ -156,5 +160,41 @@ def main(path):
     print("fmpy co-simulation: ok")
 
 
+def benchmark(path, substeps=4):
+    """Seconds for the 6 s co-simulation at h = 1 ms, first-order hold."""
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    unzipdir = extract(path)
+    fmu = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier=md.coSimulation.modelIdentifier, instanceName="bench")
+    fmu.instantiate()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    inputs = [vr[f"{b}[{i}]"] for b in ("q", "qdot", "qddot", "q_d", "q_d_dot", "q_d_ddot", "q_d_dddot") for i in (1, 2)]
+    v_ref = [vr["v[1]"], vr["v[2]"]]
+    h, t, q, dq = 1e-3, 0.0, [0.3, -0.4], [0.0, 0.0]
+    v = fmu.getReal(v_ref)
+    start = time.perf_counter()
+    for k in range(6000):
+        ddq = acceleration(t, q, dq, v)
+        qd = reference(t)
+        fmu.setReal(inputs, q + dq + ddq + qd[0] + qd[1] + qd[2] + qd[3])
+        fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        v_next = fmu.getReal(v_ref)
+        vdot = fmu.getRealOutputDerivatives(v_ref, [1, 1])
+        q, dq = rk4(t, h, q, dq, v, vdot, substeps)
+        t += h
+        v = v_next
+    elapsed = time.perf_counter() - start
+    e = math.hypot(*[q[i] - reference(t)[0][i] for i in range(2)])
+    fmu.terminate()
+    fmu.freeInstance()
+    shutil.rmtree(unzipdir, ignore_errors=True)
+    print(f"seconds {elapsed:.4f} final error {e:.3e}")
+
+
 if __name__ == "__main__":
-    main(sys.argv[1])
+    if "--benchmark" in sys.argv[2:]:
+        benchmark(sys.argv[1])
+    else:
+        main(sys.argv[1])

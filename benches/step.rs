@@ -1,0 +1,218 @@
+//! Per-step cost: the law alone, and one full FMI step through the C ABI of the
+//! packaged FMU (SetReal of the 7n inputs, DoStep, GetReal of the n torques)
+//! next to a trivial FMU-shaped floor that stores inputs and returns zeros.
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use finite_time_controller::fmi2::*;
+use finite_time_controller::fmu::variables::InputKind;
+use finite_time_controller::law::{Controller, Discretization, Measurement, Parameters};
+use finite_time_controller::master::Fmu;
+use finite_time_controller::package;
+use std::hint::black_box;
+
+/// A mid-run measurement: errors of a few milliradians, nonzero rates.
+fn inputs(n: usize) -> Vec<Vec<f64>> {
+    let wave = |scale: f64, phase: f64| {
+        (0..n)
+            .map(|i| scale * (0.7 * i as f64 + phase).sin())
+            .collect::<Vec<f64>>()
+    };
+    vec![
+        wave(0.4, 0.1),
+        wave(0.3, 0.5),
+        wave(0.2, 0.9),
+        wave(0.401, 0.1),
+        wave(0.2995, 0.5),
+        wave(0.21, 0.9),
+        wave(0.1, 1.3),
+        vec![0.0; n],
+    ]
+}
+
+fn law_step(c: &mut Criterion) {
+    let mut group = c.benchmark_group("law step");
+    for n in [2, 6, 7, 16] {
+        for discretization in [Discretization::Implicit, Discretization::Explicit] {
+            let parameters = Parameters {
+                discretization,
+                ..Parameters::default()
+            };
+            let mut controller = Controller::new(&parameters, &vec![0.0; n]).unwrap();
+            let x = inputs(n);
+            let mut t = 0.0;
+            group.bench_function(BenchmarkId::new(format!("{discretization:?}"), n), |b| {
+                b.iter(|| {
+                    let m = Measurement {
+                        t,
+                        q: &x[0],
+                        qdot: &x[1],
+                        qddot: &x[2],
+                        q_d: &x[3],
+                        q_d_dot: &x[4],
+                        q_d_ddot: &x[5],
+                        q_d_dddot: &x[6],
+                        f_hat: &x[7],
+                        m_hat: None,
+                    };
+                    controller.step(black_box(&m), 1e-3).unwrap();
+                    t += 1e-3;
+                    black_box(controller.torque()[0])
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
+/// The FFI and bookkeeping floor: an FMU-shaped set/step/get that does no law.
+mod floor {
+    use super::*;
+    pub struct Trivial {
+        pub values: [f64; 512],
+    }
+    pub unsafe extern "C" fn set_real(
+        c: fmi2Component,
+        vr: *const fmi2ValueReference,
+        nvr: usize,
+        value: *const fmi2Real,
+    ) -> fmi2Status {
+        let t = unsafe { &mut *(c as *mut Trivial) };
+        for k in 0..nvr {
+            let (r, v) = unsafe { (*vr.add(k), *value.add(k)) };
+            if (r as usize) >= t.values.len() || !v.is_finite() {
+                return 3;
+            }
+            t.values[r as usize] = v;
+        }
+        0
+    }
+    pub unsafe extern "C" fn do_step(
+        _c: fmi2Component,
+        _t: fmi2Real,
+        h: fmi2Real,
+        _n: fmi2Boolean,
+    ) -> fmi2Status {
+        if h > 0.0 {
+            0
+        } else {
+            3
+        }
+    }
+    pub unsafe extern "C" fn get_real(
+        c: fmi2Component,
+        vr: *const fmi2ValueReference,
+        nvr: usize,
+        value: *mut fmi2Real,
+    ) -> fmi2Status {
+        let t = unsafe { &*(c as *const Trivial) };
+        for k in 0..nvr {
+            unsafe { *value.add(k) = t.values[(*vr.add(k)) as usize % 512] };
+        }
+        0
+    }
+}
+
+fn fmi_step(c: &mut Criterion) {
+    let library = package::shared_library_beside_executable().unwrap();
+    let folder = tempfile::tempdir().unwrap();
+    let mut group = c.benchmark_group("FMI step (7n SetReal, DoStep, n GetReal)");
+    for n in [2, 7] {
+        let path = folder.path().join(format!("ftc{n}.fmu"));
+        package::write_fmu(n, &library, &path).unwrap();
+        let fmu = Fmu::load(&path).unwrap();
+        let slave = fmu.instantiate("bench", false).unwrap();
+        slave.setup_experiment(0.0, None).unwrap();
+        slave.enter_initialization_mode().unwrap();
+        slave.exit_initialization_mode().unwrap();
+        let references: Vec<u32> = InputKind::MOTION
+            .iter()
+            .flat_map(|kind| (1..=n).map(move |i| format!("{}[{i}]", kind.name())))
+            .map(|name| fmu.value_reference(&name).unwrap())
+            .collect();
+        let values: Vec<f64> = inputs(n).into_iter().take(7).flatten().collect();
+        let torques: Vec<u32> = (1..=n)
+            .map(|i| fmu.value_reference(&format!("v[{i}]")).unwrap())
+            .collect();
+        let mut out = vec![0.0; n];
+        let functions = fmu.functions();
+        let component = slave.component();
+        let sequence = |set: fmi2SetRealTYPE,
+                        step: fmi2DoStepTYPE,
+                        get: fmi2GetRealTYPE,
+                        component: fmi2Component,
+                        t: f64,
+                        out: &mut [f64]| unsafe {
+            let mut status = set(
+                component,
+                references.as_ptr(),
+                references.len(),
+                values.as_ptr(),
+            );
+            status |= step(component, t, 1e-3, FMI2_TRUE);
+            status |= get(component, torques.as_ptr(), torques.len(), out.as_mut_ptr());
+            assert_eq!(status, 0);
+        };
+        let mut t = 0.0;
+        group.bench_function(BenchmarkId::new("FiniteTimeController", n), |b| {
+            b.iter(|| {
+                sequence(
+                    functions.set_real,
+                    functions.do_step,
+                    functions.get_real,
+                    component,
+                    t,
+                    &mut out,
+                );
+                t += 1e-3;
+                black_box(out[0])
+            })
+        });
+        let mut trivial = Box::new(floor::Trivial { values: [0.0; 512] });
+        let trivial_component = &mut *trivial as *mut floor::Trivial as fmi2Component;
+        group.bench_function(BenchmarkId::new("trivial FMU-shaped floor", n), |b| {
+            b.iter(|| {
+                sequence(
+                    floor::set_real,
+                    floor::do_step,
+                    floor::get_real,
+                    black_box(trivial_component),
+                    0.0,
+                    &mut out,
+                );
+                black_box(out[0])
+            })
+        });
+    }
+    group.finish();
+}
+
+/// The law's 3n fractional powers per step (n = 7): batched against `powf`.
+fn powers(c: &mut Criterion) {
+    use finite_time_controller::law::{signed_powers, Exponents};
+    let x = Exponents::from_pair(7, 9);
+    let exponents: Vec<f64> = (0..21)
+        .map(|i| [x.alpha3, x.alpha2, x.alpha1][i / 7])
+        .collect();
+    let base: Vec<f64> = (0..21).map(|i| 0.01 * (i as f64 + 0.3).sin()).collect();
+    let mut values = base.clone();
+    let mut group = c.benchmark_group("21 signed powers (n = 7)");
+    group.bench_function("batched, as the law does", |b| {
+        b.iter(|| {
+            values.copy_from_slice(&base);
+            signed_powers(black_box(&mut values), &exponents);
+            black_box(values[0])
+        })
+    });
+    group.bench_function("powf one by one", |b| {
+        b.iter(|| {
+            for (v, (x, g)) in values.iter_mut().zip(base.iter().zip(&exponents)) {
+                *v = black_box(*x).abs().powf(*g).copysign(*x);
+            }
+            black_box(values[0])
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, law_step, fmi_step, powers);
+criterion_main!(benches);

@@ -1,0 +1,101 @@
+//! After initialization, fmi2SetReal, fmi2DoStep and fmi2GetReal allocate
+//! nothing: counted by a global allocator around the C ABI functions, called
+//! in-process on an instance made by fmi2Instantiate.
+
+use finite_time_controller::fmi2::*;
+use finite_time_controller::fmu::abi;
+use finite_time_controller::fmu::variables::InputKind;
+use finite_time_controller::master::Fmu;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, pointer: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(pointer, layout) }
+    }
+    unsafe fn realloc(&self, pointer: *mut u8, layout: Layout, size: usize) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        unsafe { System.realloc(pointer, layout, size) }
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+mod common;
+
+#[test]
+fn set_real_do_step_get_real_allocate_nothing() {
+    for (n, inertia_estimate) in [(2, 0), (7, 0), (7, 1)] {
+        let packaged = common::package(n);
+        let fmu = Fmu::load(&packaged.path).unwrap();
+        let resources = std::ffi::CString::new(fmu.resource_uri()).unwrap();
+        let guid = std::ffi::CString::new(fmu.guid()).unwrap();
+        let callbacks = fmi2CallbackFunctions {
+            logger: None,
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: std::ptr::null_mut(),
+        };
+        let names: Vec<String> = InputKind::MOTION
+            .iter()
+            .chain(&[InputKind::FHat])
+            .flat_map(|kind| (1..=n).map(move |i| format!("{}[{i}]", kind.name())))
+            .chain((1..=n).flat_map(|i| (1..=n).map(move |j| format!("M_hat[{i},{j}]"))))
+            .collect();
+        let inputs: Vec<u32> = names
+            .iter()
+            .map(|name| fmu.value_reference(name).unwrap())
+            .collect();
+        let mut values: Vec<f64> = (0..8 * n).map(|k| 0.01 * (k as f64).sin()).collect();
+        values.extend((0..n * n).map(|k| if k % (n + 1) == 0 { 2.0 } else { 0.0 }));
+        let outputs: Vec<u32> = ["v", "e", "s"]
+            .iter()
+            .flat_map(|b| (1..=n).map(move |i| format!("{b}[{i}]")))
+            .chain(["e_norm".to_string(), "kappa".to_string()])
+            .map(|name| fmu.value_reference(&name).unwrap())
+            .collect();
+        let mut out = vec![0.0; outputs.len()];
+        unsafe {
+            let c = abi::fmi2Instantiate(
+                c"a".as_ptr(),
+                FMI2_CO_SIMULATION,
+                guid.as_ptr(),
+                resources.as_ptr(),
+                &callbacks,
+                0,
+                0,
+            );
+            assert!(!c.is_null());
+            assert_eq!(abi::fmi2EnterInitializationMode(c), 0);
+            let choice = fmu.value_reference("inertia_estimate").unwrap();
+            assert_eq!(abi::fmi2SetInteger(c, &choice, 1, &inertia_estimate), 0);
+            assert_eq!(abi::fmi2ExitInitializationMode(c), 0);
+            let before = ALLOCATIONS.load(Ordering::SeqCst);
+            for k in 0..1000 {
+                assert_eq!(
+                    abi::fmi2SetReal(c, inputs.as_ptr(), inputs.len(), values.as_ptr()),
+                    0
+                );
+                assert_eq!(abi::fmi2DoStep(c, k as f64 * 1e-3, 1e-3, FMI2_TRUE), 0);
+                assert_eq!(
+                    abi::fmi2GetReal(c, outputs.as_ptr(), outputs.len(), out.as_mut_ptr()),
+                    0
+                );
+            }
+            let allocated = ALLOCATIONS.load(Ordering::SeqCst) - before;
+            assert_eq!(allocated, 0, "n = {n}, inertia_estimate = {inertia_estimate}: {allocated} allocations in 1000 steps");
+            assert!(out.iter().all(|x| x.is_finite()) && out[0] != 0.0);
+            abi::fmi2FreeInstance(c);
+        }
+    }
+}

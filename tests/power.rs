@@ -1,0 +1,58 @@
+//! The law's fast `|x|^g sign(x)` against `powf`.
+
+use finite_time_controller::law::{signed_power, Exponents};
+use rand::{rngs::StdRng, Rng, SeedableRng};
+
+fn reference(x: f64, g: f64) -> f64 {
+    x.abs().powf(g).copysign(x)
+}
+
+#[test]
+fn agrees_with_powf_to_a_few_ulp_over_the_whole_range() {
+    let mut rng = StdRng::seed_from_u64(5);
+    let exponents = Exponents::from_pair(7, 9);
+    let mut worst = 0.0f64;
+    for _ in 0..200_000 {
+        let x = rng.random_range(-300.0..300.0f64).exp2()
+            * if rng.random_bool(0.5) { 1.0 } else { -1.0 };
+        for g in [
+            exponents.alpha1,
+            exponents.alpha2,
+            exponents.alpha3,
+            rng.random_range(0.01..1.0),
+        ] {
+            let (ours, theirs) = (signed_power(x, g), reference(x, g));
+            let relative = ((ours - theirs) / theirs).abs();
+            worst = worst.max(relative);
+            assert!(
+                relative < 1e-15,
+                "x = {x:e}, g = {g}: {ours:e} vs {theirs:e} ({relative:e})"
+            );
+        }
+    }
+    println!("worst relative difference {worst:e}");
+}
+
+#[test]
+fn special_values() {
+    for g in [0.5384615384615384, 7.0 / 9.0, 1.0] {
+        assert_eq!(signed_power(0.0, g), 0.0);
+        assert_eq!(signed_power(-0.0, g), 0.0);
+        assert_eq!(signed_power(1.0, g), 1.0);
+        assert_eq!(signed_power(-1.0, g), -1.0);
+        assert_eq!(signed_power(f64::INFINITY, g), f64::INFINITY);
+        assert_eq!(signed_power(f64::NEG_INFINITY, g), f64::NEG_INFINITY);
+        assert!(signed_power(f64::NAN, g).is_nan());
+        for x in [5e-324, -1e-310, f64::MIN_POSITIVE, f64::MAX, -f64::MAX] {
+            let (ours, theirs) = (signed_power(x, g), reference(x, g));
+            assert!(
+                ours == theirs || ((ours - theirs) / theirs).abs() < 5e-15,
+                "x = {x:e}: {ours:e} vs {theirs:e}"
+            );
+        }
+    }
+    assert!(
+        (signed_power(-8.0, 1.0 / 3.0) + 2.0).abs() < 1e-15,
+        "the real branch of a cube root"
+    );
+}
