@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FiniteTimeController" guid="{132bd3c8-a403-ee26-2757-fa49c2d5d823}" description="Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque" version="0.1.0" generationTool="finite-time-controller 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FiniteTimeController" guid="{a8b7da9b-59f6-37e5-6601-293794f4604f}" description="Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque" version="0.1.0" generationTool="finite-time-controller 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FiniteTimeController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -91,119 +91,130 @@
     <ScalarVariable name="rho" valueReference="17" description="bound in force on ||M^-1 Mh - I||: from the eigenvalue bounds, or rho_model" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="v_start[1]" valueReference="18" description="torque at the start time" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="torque_limit[1]" valueReference="18" description="actuator limit |v[i]| &lt;= torque_limit[i]; 0 for none" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="v_start[2]" valueReference="19" description="torque at the start time" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="torque_limit[2]" valueReference="19" description="actuator limit |v[i]| &lt;= torque_limit[i]; 0 for none" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q[1]" valueReference="20" description="measured joint position" causality="input" variability="continuous">
+    <ScalarVariable name="v_start[1]" valueReference="20" description="torque at the start time" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="v_start[2]" valueReference="21" description="torque at the start time" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="N.m" start="0.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="q[1]" valueReference="22" description="measured joint position" causality="input" variability="continuous">
       <Real unit="rad" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q[2]" valueReference="21" description="measured joint position" causality="input" variability="continuous">
+    <ScalarVariable name="q[2]" valueReference="23" description="measured joint position" causality="input" variability="continuous">
       <Real unit="rad" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="qdot[1]" valueReference="22" description="measured joint velocity" causality="input" variability="continuous">
+    <ScalarVariable name="qdot[1]" valueReference="24" description="measured joint velocity" causality="input" variability="continuous">
       <Real unit="rad/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="qdot[2]" valueReference="23" description="measured joint velocity" causality="input" variability="continuous">
+    <ScalarVariable name="qdot[2]" valueReference="25" description="measured joint velocity" causality="input" variability="continuous">
       <Real unit="rad/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="qddot[1]" valueReference="24" description="measured joint acceleration" causality="input" variability="continuous">
+    <ScalarVariable name="qddot[1]" valueReference="26" description="measured joint acceleration" causality="input" variability="continuous">
       <Real unit="rad/s2" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="qddot[2]" valueReference="25" description="measured joint acceleration" causality="input" variability="continuous">
+    <ScalarVariable name="qddot[2]" valueReference="27" description="measured joint acceleration" causality="input" variability="continuous">
       <Real unit="rad/s2" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d[1]" valueReference="26" description="desired joint position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d[1]" valueReference="28" description="desired joint position" causality="input" variability="continuous">
       <Real unit="rad" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d[2]" valueReference="27" description="desired joint position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d[2]" valueReference="29" description="desired joint position" causality="input" variability="continuous">
       <Real unit="rad" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_dot[1]" valueReference="28" description="first derivative of the desired position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d_dot[1]" valueReference="30" description="first derivative of the desired position" causality="input" variability="continuous">
       <Real unit="rad/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_dot[2]" valueReference="29" description="first derivative of the desired position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d_dot[2]" valueReference="31" description="first derivative of the desired position" causality="input" variability="continuous">
       <Real unit="rad/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_ddot[1]" valueReference="30" description="second derivative of the desired position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d_ddot[1]" valueReference="32" description="second derivative of the desired position" causality="input" variability="continuous">
       <Real unit="rad/s2" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_ddot[2]" valueReference="31" description="second derivative of the desired position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d_ddot[2]" valueReference="33" description="second derivative of the desired position" causality="input" variability="continuous">
       <Real unit="rad/s2" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_dddot[1]" valueReference="32" description="third derivative of the desired position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d_dddot[1]" valueReference="34" description="third derivative of the desired position" causality="input" variability="continuous">
       <Real unit="rad/s3" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_dddot[2]" valueReference="33" description="third derivative of the desired position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d_dddot[2]" valueReference="35" description="third derivative of the desired position" causality="input" variability="continuous">
       <Real unit="rad/s3" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="F_hat[1]" valueReference="34" description="known estimate of F in M q&apos;&apos;&apos; + F = v&apos; (0 when no model is known)" causality="input" variability="continuous">
+    <ScalarVariable name="F_hat[1]" valueReference="36" description="known estimate of F in M q&apos;&apos;&apos; + F = v&apos; (0 when no model is known)" causality="input" variability="continuous">
       <Real unit="N.m/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="F_hat[2]" valueReference="35" description="known estimate of F in M q&apos;&apos;&apos; + F = v&apos; (0 when no model is known)" causality="input" variability="continuous">
+    <ScalarVariable name="F_hat[2]" valueReference="37" description="known estimate of F in M q&apos;&apos;&apos; + F = v&apos; (0 when no model is known)" causality="input" variability="continuous">
       <Real unit="N.m/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="M_hat[1,1]" valueReference="36" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
+    <ScalarVariable name="M_hat[1,1]" valueReference="38" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
       <Real unit="kg.m2" start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="M_hat[1,2]" valueReference="37" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
+    <ScalarVariable name="M_hat[1,2]" valueReference="39" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
       <Real unit="kg.m2" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="M_hat[2,1]" valueReference="38" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
+    <ScalarVariable name="M_hat[2,1]" valueReference="40" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
       <Real unit="kg.m2" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="M_hat[2,2]" valueReference="39" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
+    <ScalarVariable name="M_hat[2,2]" valueReference="41" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
       <Real unit="kg.m2" start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="v[1]" valueReference="40" description="joint torque command (no direct feedthrough; dv/dt via fmi2GetRealOutputDerivatives)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="v[1]" valueReference="42" description="joint torque command (no direct feedthrough; dv/dt via fmi2GetRealOutputDerivatives)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <ScalarVariable name="v[2]" valueReference="41" description="joint torque command (no direct feedthrough; dv/dt via fmi2GetRealOutputDerivatives)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="v[2]" valueReference="43" description="joint torque command (no direct feedthrough; dv/dt via fmi2GetRealOutputDerivatives)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <ScalarVariable name="e[1]" valueReference="42" description="tracking error q - q_d at the start of the last step" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="e[1]" valueReference="44" description="tracking error q - q_d at the start of the last step" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="e[2]" valueReference="43" description="tracking error q - q_d at the start of the last step" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="e[2]" valueReference="45" description="tracking error q - q_d at the start of the last step" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="s[1]" valueReference="44" description="integral sliding variable at the start of the last step" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="s[1]" valueReference="46" description="integral sliding variable at the start of the last step" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="s[2]" valueReference="45" description="integral sliding variable at the start of the last step" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="s[2]" valueReference="47" description="integral sliding variable at the start of the last step" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="e_norm" valueReference="46" description="||e|| at the start of the last step" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="e_norm" valueReference="48" description="||e|| at the start of the last step" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="kappa" valueReference="47" description="robust gain of the last step" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="kappa" valueReference="49" description="robust gain of the last step" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s3"/>
+    </ScalarVariable>
+    <ScalarVariable name="saturated" valueReference="50" description="number of joints whose torque ended the last step at torque_limit (0: no saturation)" causality="output" variability="discrete" initial="calculated">
+      <Integer/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="41" dependencies=""/>
-      <Unknown index="42" dependencies=""/>
       <Unknown index="43" dependencies=""/>
       <Unknown index="44" dependencies=""/>
       <Unknown index="45" dependencies=""/>
       <Unknown index="46" dependencies=""/>
       <Unknown index="47" dependencies=""/>
       <Unknown index="48" dependencies=""/>
+      <Unknown index="49" dependencies=""/>
+      <Unknown index="50" dependencies=""/>
+      <Unknown index="51" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="17" dependencies="6 7"/>
       <Unknown index="18" dependencies="6 7 14 15"/>
-      <Unknown index="41" dependencies="19"/>
-      <Unknown index="42" dependencies="20"/>
-      <Unknown index="43" dependencies=""/>
-      <Unknown index="44" dependencies=""/>
+      <Unknown index="43" dependencies="21"/>
+      <Unknown index="44" dependencies="22"/>
       <Unknown index="45" dependencies=""/>
       <Unknown index="46" dependencies=""/>
       <Unknown index="47" dependencies=""/>
       <Unknown index="48" dependencies=""/>
+      <Unknown index="49" dependencies=""/>
+      <Unknown index="50" dependencies=""/>
+      <Unknown index="51" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

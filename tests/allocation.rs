@@ -39,13 +39,7 @@ fn set_real_do_step_get_real_allocate_nothing() {
         let fmu = Fmu::load(&packaged.path).unwrap();
         let resources = std::ffi::CString::new(fmu.resource_uri()).unwrap();
         let guid = std::ffi::CString::new(fmu.guid()).unwrap();
-        let callbacks = fmi2CallbackFunctions {
-            logger: None,
-            allocateMemory: None,
-            freeMemory: None,
-            stepFinished: None,
-            componentEnvironment: std::ptr::null_mut(),
-        };
+        let callbacks = fmi2CallbackFunctions::default();
         let names: Vec<String> = InputKind::MOTION
             .iter()
             .chain(&[InputKind::FHat])

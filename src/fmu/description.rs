@@ -54,6 +54,7 @@ fn causality_name(c: Causality) -> &'static str {
 fn variability_name(v: Variability) -> &'static str {
     match v {
         Variability::Fixed => "fixed",
+        Variability::Discrete => "discrete",
         Variability::Continuous => "continuous",
     }
 }
@@ -64,7 +65,7 @@ fn start_value(variable: &Variable, n: usize) -> Option<Value> {
     let defaults = Parameters::default();
     match variable.slot {
         Slot::Parameter(field) => Some(defaults.get(field)),
-        Slot::TorqueStart(_) => Some(Value::Real(0.0)),
+        Slot::TorqueStart(_) | Slot::TorqueLimit(_) => Some(Value::Real(0.0)),
         Slot::Input(index) => Some(Value::Real(super::instance::default_input(n, index))),
         Slot::Output(..) | Slot::Mu | Slot::Rho => None,
     }

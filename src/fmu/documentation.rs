@@ -52,6 +52,7 @@ fn rows(n: usize) -> Vec<Row> {
                     Value::Integer(i) => i.to_string(),
                 },
                 Slot::TorqueStart(_) => "0".into(),
+                Slot::TorqueLimit(_) => "0 (none)".into(),
                 Slot::Input(_) if base == "M_hat" => "identity".into(),
                 Slot::Input(_) => "0".into(),
                 Slot::Mu | Slot::Rho | Slot::Output(..) => "calculated".into(),

@@ -259,6 +259,7 @@ pub struct Snapshot {
     pub time: f64,
     pub parameters: Parameters,
     pub v_start: Vec<f64>,
+    pub torque_limits: Vec<f64>,
     pub inputs: Vec<f64>,
     pub law: Option<(ControllerState, StepReport)>,
 }
@@ -301,6 +302,7 @@ pub struct Instance {
     time: f64,
     parameters: Parameters,
     v_start: Vec<f64>,
+    torque_limits: Vec<f64>,
     inputs: Vec<f64>,
     controller: Option<Controller>,
 }
@@ -336,6 +338,7 @@ impl Instance {
             time: 0.0,
             parameters: Parameters::default(),
             v_start: Vec::new(),
+            torque_limits: Vec::new(),
             inputs: Vec::new(),
             controller: None,
         };
@@ -349,6 +352,7 @@ impl Instance {
         self.time = 0.0;
         self.parameters = Parameters::default();
         self.v_start = vec![0.0; n];
+        self.torque_limits = vec![0.0; n];
         self.inputs = (0..input_count(n)).map(|i| default_input(n, i)).collect();
         self.controller = None;
     }
@@ -483,11 +487,15 @@ impl Instance {
     /// Checks the parameters as a whole and starts the law at `v = v_start`.
     pub fn exit_initialization_mode(&mut self) -> Result<(), FmiError> {
         self.check_state(Function::ExitInitializationMode)?;
-        let controller = Controller::new(&self.parameters, &self.v_start).map_err(|e| {
+        let again = |e: crate::law::ParameterError| {
             FmiError::error(format!(
                 "{e}; correct it and call fmi2ExitInitializationMode again"
             ))
-        })?;
+        };
+        let mut controller = Controller::new(&self.parameters, &self.v_start).map_err(again)?;
+        controller
+            .set_torque_limits(&self.torque_limits)
+            .map_err(again)?;
         self.controller = Some(controller);
         self.machine = MachineState::StepComplete;
         Ok(())
@@ -533,6 +541,12 @@ impl Instance {
         match slot {
             Slot::Parameter(field) => self.parameters.get(field),
             Slot::TorqueStart(i) => Value::Real(self.v_start[i]),
+            Slot::TorqueLimit(i) => Value::Real(self.torque_limits[i]),
+            Slot::Output(OutputKind::Saturated, _) => Value::Integer(
+                self.controller
+                    .as_ref()
+                    .map_or(0, |c| c.report().saturated as i32),
+            ),
             Slot::Input(index) => Value::Real(self.inputs[index]),
             Slot::Mu => Value::Real(self.parameters.mu()),
             Slot::Rho => Value::Real(self.parameters.rho()),
@@ -547,6 +561,7 @@ impl Instance {
                         OutputKind::S => report.s[i],
                         OutputKind::ENorm => report.e_norm,
                         OutputKind::Kappa => report.kappa,
+                        OutputKind::Saturated => unreachable!("an Integer output, read above"),
                     }
                 }
             }),
@@ -641,6 +656,12 @@ impl Instance {
             self.check_settable(vr, access)?;
             match (access.slot, value_at(k)) {
                 (Slot::Parameter(_), _) => sets_parameters = true,
+                (Slot::TorqueLimit(_), Value::Real(x)) if x < 0.0 => {
+                    return Err(FmiError::error(format!(
+                        "{} = {x}: must be >= 0 (0: no limit)",
+                        self.variables[vr as usize].name
+                    )))
+                }
                 (_, Value::Real(x)) if !x.is_finite() => {
                     return Err(FmiError::error(format!(
                         "{} = {x}: must be a finite number",
@@ -664,6 +685,7 @@ impl Instance {
         for (k, &vr) in value_references.iter().enumerate() {
             match (self.access[vr as usize].slot, value_at(k)) {
                 (Slot::TorqueStart(i), Value::Real(x)) => self.v_start[i] = x,
+                (Slot::TorqueLimit(i), Value::Real(x)) => self.torque_limits[i] = x,
                 (Slot::Input(index), Value::Real(x)) => self.inputs[index] = x,
                 _ => {}
             }
@@ -856,6 +878,7 @@ impl Instance {
             time: self.time,
             parameters: self.parameters.clone(),
             v_start: self.v_start.clone(),
+            torque_limits: self.torque_limits.clone(),
             inputs: self.inputs.clone(),
             law: self
                 .controller
@@ -874,8 +897,29 @@ impl Instance {
                 snapshot.dof
             ));
         }
-        if snapshot.v_start.len() != n || snapshot.inputs.len() != input_count(n) {
+        if snapshot.v_start.len() != n
+            || snapshot.torque_limits.len() != n
+            || snapshot.inputs.len() != input_count(n)
+        {
             return refuse("its vectors have the wrong lengths".into());
+        }
+        let stepping = matches!(
+            snapshot.machine,
+            MachineState::StepComplete
+                | MachineState::StepFailed
+                | MachineState::StepCanceled
+                | MachineState::Terminated
+        );
+        let before_initialization = matches!(
+            snapshot.machine,
+            MachineState::Instantiated | MachineState::InitializationMode
+        );
+        if (stepping && snapshot.law.is_none()) || (before_initialization && snapshot.law.is_some())
+        {
+            return refuse(format!(
+                "state {:?} does not fit its law state",
+                snapshot.machine
+            ));
         }
         if let Some((state, report)) = &snapshot.law {
             let lengths_ok = [
@@ -904,9 +948,15 @@ impl Instance {
         let controller = match &snapshot.law {
             None => None,
             Some((state, report)) => {
-                let mut controller = Controller::new(&snapshot.parameters, &snapshot.v_start)
-                    .map_err(|e| FmiError::error(format!("FMU state refused: {e}")))?;
+                let refuse = |e: crate::law::ParameterError| {
+                    FmiError::error(format!("FMU state refused: {e}"))
+                };
+                let mut controller =
+                    Controller::new(&snapshot.parameters, &snapshot.v_start).map_err(refuse)?;
                 controller.restore(state.clone(), report.clone());
+                controller
+                    .set_torque_limits(&snapshot.torque_limits)
+                    .map_err(refuse)?;
                 Some(controller)
             }
         };
@@ -914,6 +964,7 @@ impl Instance {
         self.time = snapshot.time;
         self.parameters = snapshot.parameters.clone();
         self.v_start.clone_from(&snapshot.v_start);
+        self.torque_limits.clone_from(&snapshot.torque_limits);
         self.inputs.clone_from(&snapshot.inputs);
         self.controller = controller;
         Ok(())

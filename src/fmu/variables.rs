@@ -20,6 +20,7 @@ pub enum Causality {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Variability {
     Fixed,
+    Discrete,
     Continuous,
 }
 
@@ -91,6 +92,8 @@ pub enum OutputKind {
     S,
     ENorm,
     Kappa,
+    /// How many joints ended the last step at their torque limit.
+    Saturated,
 }
 
 /// Where a variable's value lives in an instance.
@@ -98,6 +101,7 @@ pub enum OutputKind {
 pub enum Slot {
     Parameter(Field),
     TorqueStart(usize),
+    TorqueLimit(usize),
     /// Index into the flat input store.
     Input(usize),
     Output(OutputKind, usize),
@@ -130,6 +134,7 @@ enum Shape {
 enum Binding {
     Parameter(Field),
     TorqueStart,
+    TorqueLimit,
     Input(InputKind),
     Output(OutputKind),
     Mu,
@@ -153,6 +158,7 @@ impl Group {
         match self.binding {
             Binding::Parameter(field) => Slot::Parameter(field),
             Binding::TorqueStart => Slot::TorqueStart(flat),
+            Binding::TorqueLimit => Slot::TorqueLimit(flat),
             Binding::Input(kind) => Slot::Input(kind.offset(n) + flat),
             Binding::Output(kind) => Slot::Output(kind, flat),
             Binding::Mu => Slot::Mu,
@@ -193,22 +199,31 @@ const fn input(kind: InputKind, unit: &'static str, description: &'static str) -
     }
 }
 
-const fn output(
-    kind: OutputKind,
-    name: &'static str,
-    unit: &'static str,
-    description: &'static str,
-) -> Group {
+const fn output(kind: OutputKind, unit: Option<&'static str>, description: &'static str) -> Group {
     Group {
-        name,
-        shape: if matches!(kind, OutputKind::ENorm | OutputKind::Kappa) {
+        name: match kind {
+            OutputKind::V => "v",
+            OutputKind::E => "e",
+            OutputKind::S => "s",
+            OutputKind::ENorm => "e_norm",
+            OutputKind::Kappa => "kappa",
+            OutputKind::Saturated => "saturated",
+        },
+        shape: if matches!(
+            kind,
+            OutputKind::ENorm | OutputKind::Kappa | OutputKind::Saturated
+        ) {
             Shape::Scalar
         } else {
             Shape::PerJoint
         },
-        scalar_type: ScalarType::Real,
+        scalar_type: if matches!(kind, OutputKind::Saturated) {
+            ScalarType::Integer
+        } else {
+            ScalarType::Real
+        },
         causality: Causality::Output,
-        unit: Some(unit),
+        unit,
         description,
         binding: Binding::Output(kind),
     }
@@ -282,6 +297,15 @@ const GROUPS: &[Group] = &[
         binding: Binding::Rho,
     },
     Group {
+        name: "torque_limit",
+        shape: Shape::PerJoint,
+        scalar_type: ScalarType::Real,
+        causality: Causality::Parameter,
+        unit: Some("N.m"),
+        description: "actuator limit |v[i]| <= torque_limit[i]; 0 for none",
+        binding: Binding::TorqueLimit,
+    },
+    Group {
         name: "v_start",
         shape: Shape::PerJoint,
         scalar_type: ScalarType::Real,
@@ -321,33 +345,33 @@ const GROUPS: &[Group] = &[
     ),
     output(
         OutputKind::V,
-        "v",
-        "N.m",
+        Some("N.m"),
         "joint torque command (no direct feedthrough; dv/dt via fmi2GetRealOutputDerivatives)",
     ),
     output(
         OutputKind::E,
-        "e",
-        "rad",
+        Some("rad"),
         "tracking error q - q_d at the start of the last step",
     ),
     output(
         OutputKind::S,
-        "s",
-        "rad/s2",
+        Some("rad/s2"),
         "integral sliding variable at the start of the last step",
     ),
     output(
         OutputKind::ENorm,
-        "e_norm",
-        "rad",
+        Some("rad"),
         "||e|| at the start of the last step",
     ),
     output(
         OutputKind::Kappa,
-        "kappa",
-        "rad/s3",
+        Some("rad/s3"),
         "robust gain of the last step",
+    ),
+    output(
+        OutputKind::Saturated,
+        None,
+        "number of joints whose torque ended the last step at torque_limit (0: no saturation)",
     ),
 ];
 
@@ -362,6 +386,9 @@ pub fn variables(n: usize) -> Vec<Variable> {
             Causality::Parameter => (Variability::Fixed, Some(Initial::Exact)),
             Causality::CalculatedParameter => (Variability::Fixed, Some(Initial::Calculated)),
             Causality::Input => (Variability::Continuous, None),
+            Causality::Output if group.scalar_type == ScalarType::Integer => {
+                (Variability::Discrete, Some(Initial::Calculated))
+            }
             Causality::Output => (Variability::Continuous, Some(Initial::Calculated)),
         };
         let mut push = |name: String, flat: usize| {

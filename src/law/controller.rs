@@ -85,6 +85,8 @@ pub struct StepReport {
     pub v_start: Vec<f64>,
     pub e_norm: f64,
     pub s_norm: f64,
+    /// Joints whose torque ended the step at its limit.
+    pub saturated: usize,
     /// The bound `E` of (5).
     pub bound_e: f64,
     pub beta: f64,
@@ -105,6 +107,7 @@ impl StepReport {
             v_start: vec![0.0; n],
             e_norm: 0.0,
             s_norm: 0.0,
+            saturated: 0,
             bound_e: 0.0,
             beta: 0.0,
             kappa: 0.0,
@@ -144,6 +147,8 @@ pub struct Controller {
     powers: Vec<f64>,
     /// `(alpha3, alpha2, alpha1)` for each block of `powers`.
     power_exponents: Vec<f64>,
+    /// `|v_i| <= torque_limits[i]`; 0 for no limit.
+    torque_limits: Vec<f64>,
     cholesky_scratch: Vec<f64>,
 }
 
@@ -173,6 +178,7 @@ impl Controller {
                 .flat_map(|&g| std::iter::repeat_n(g, n))
                 .collect(),
             cholesky_scratch: vec![0.0; n * n],
+            torque_limits: vec![0.0; n],
         };
         controller.report.v_start.copy_from_slice(v_start);
         Ok(controller)
@@ -180,6 +186,33 @@ impl Controller {
 
     pub fn dof(&self) -> usize {
         self.n
+    }
+
+    /// Actuator limits `|v_i| <= limits[i]` (0: none). The torque state itself is
+    /// held at the limit (no wind-up) and `v'` of the step is the rate actually
+    /// applied, so a first-order hold ramps to the limited torque.
+    pub fn set_torque_limits(&mut self, limits: &[f64]) -> Result<(), ParameterError> {
+        assert_eq!(limits.len(), self.n, "one torque limit per joint");
+        for (i, &limit) in limits.iter().enumerate() {
+            if !(limit.is_finite() && limit >= 0.0) {
+                return Err(ParameterError {
+                    values: vec![("torque_limit", super::Value::Real(limit))],
+                    rule: "must be a finite number >= 0 (0: no limit)",
+                });
+            }
+            let start = self.state.v[i];
+            if limit > 0.0 && start.abs() > limit {
+                return Err(ParameterError {
+                    values: vec![
+                        ("v_start", super::Value::Real(start)),
+                        ("torque_limit", super::Value::Real(limit)),
+                    ],
+                    rule: "the torque at the start must lie within its limit",
+                });
+            }
+        }
+        self.torque_limits.copy_from_slice(limits);
+        Ok(())
     }
 
     pub fn parameters(&self) -> &Parameters {
@@ -235,10 +268,23 @@ impl Controller {
             state.e_ddot_0.copy_from_slice(&self.report.e_ddot);
             state.started = true;
         }
+        let mut saturated = 0;
         for i in 0..self.n {
-            state.v[i] += h * self.report.vdot[i];
+            let limit = self.torque_limits[i];
+            let unlimited = state.v[i] + h * self.report.vdot[i];
+            let v = if limit > 0.0 {
+                unlimited.clamp(-limit, limit)
+            } else {
+                unlimited
+            };
+            if v != unlimited {
+                saturated += 1;
+                self.report.vdot[i] = (v - state.v[i]) / h;
+            }
+            state.v[i] = v;
             state.z[i] += h * self.report.psi[i];
         }
+        self.report.saturated = saturated;
         Ok(())
     }
 

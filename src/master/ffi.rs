@@ -115,6 +115,13 @@ pub struct Library {
     pub functions: Functions,
 }
 
+// The handle and the function pointers never change after loading, and the FMI
+// functions take their instance as an argument: one library may be used from
+// several threads, each instance from one thread at a time (`Slave` is neither
+// Send nor Sync).
+unsafe impl Send for Library {}
+unsafe impl Sync for Library {}
+
 impl Library {
     pub fn open(path: &Path) -> Result<Library, String> {
         let c_path = CString::new(path.as_os_str().as_bytes())
