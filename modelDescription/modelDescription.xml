@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FiniteTimeController" guid="{a8b7da9b-59f6-37e5-6601-293794f4604f}" description="Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque" version="0.1.0" generationTool="finite-time-controller 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FiniteTimeController" guid="{b70f75e8-504f-aa71-a299-8311721903e5}" description="Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque" version="0.1.0" generationTool="finite-time-controller 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FiniteTimeController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -13,6 +13,9 @@
     </Unit>
     <Unit name="rad/s3">
       <BaseUnit s="-3" rad="1"/>
+    </Unit>
+    <Unit name="rad/s5">
+      <BaseUnit s="-5" rad="1"/>
     </Unit>
     <Unit name="N.m">
       <BaseUnit kg="1" m="2" s="-2"/>
@@ -85,136 +88,191 @@
     <ScalarVariable name="discretization" valueReference="15" description="0: implicit unit vector (no chattering); 1: explicit sign (for comparison)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="mu" valueReference="16" description="scalar inertia estimate 2 / (lambda_min_invM + lambda_max_invM)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="reaching_steps" valueReference="16" description="implicit step: u1 = -min(kappa, ||s|| / (reaching_steps h)) s/||s||; 1 for measured qddot, about 10 when it is estimated" causality="parameter" variability="fixed" initial="exact">
+      <Real start="1.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="acceleration_source" valueReference="17" description="0: q&apos;&apos; from the qddot input; 1: estimated from qdot (order-1 robust exact differentiator)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="reference_derivatives" valueReference="18" description="0: the q_d_dot, q_d_ddot, q_d_dddot inputs; 1: estimated from q_d (order-4 robust exact differentiator)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="lipschitz_acceleration" valueReference="19" description="bound on the jerk |q&apos;&apos;&apos;|, for the differentiator of qdot" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s3" start="1000.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="lipschitz_reference" valueReference="20" description="bound on |d^5 q_d/dt^5|, for the differentiator of q_d" causality="parameter" variability="fixed" initial="exact">
+      <Real unit="rad/s5" start="10.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="mu" valueReference="21" description="scalar inertia estimate 2 / (lambda_min_invM + lambda_max_invM)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="kg.m2"/>
     </ScalarVariable>
-    <ScalarVariable name="rho" valueReference="17" description="bound in force on ||M^-1 Mh - I||: from the eigenvalue bounds, or rho_model" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="rho" valueReference="22" description="bound in force on ||M^-1 Mh - I||: from the eigenvalue bounds, or rho_model" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="torque_limit[1]" valueReference="18" description="actuator limit |v[i]| &lt;= torque_limit[i]; 0 for none" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="torque_limit[1]" valueReference="23" description="actuator limit |v[i]| &lt;= torque_limit[i]; 0 for none" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="torque_limit[2]" valueReference="19" description="actuator limit |v[i]| &lt;= torque_limit[i]; 0 for none" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="torque_limit[2]" valueReference="24" description="actuator limit |v[i]| &lt;= torque_limit[i]; 0 for none" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="v_start[1]" valueReference="20" description="torque at the start time" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="v_start[1]" valueReference="25" description="torque at the start time" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="v_start[2]" valueReference="21" description="torque at the start time" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="v_start[2]" valueReference="26" description="torque at the start time" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q[1]" valueReference="22" description="measured joint position" causality="input" variability="continuous">
+    <ScalarVariable name="q[1]" valueReference="27" description="measured joint position" causality="input" variability="continuous">
       <Real unit="rad" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q[2]" valueReference="23" description="measured joint position" causality="input" variability="continuous">
+    <ScalarVariable name="q[2]" valueReference="28" description="measured joint position" causality="input" variability="continuous">
       <Real unit="rad" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="qdot[1]" valueReference="24" description="measured joint velocity" causality="input" variability="continuous">
+    <ScalarVariable name="qdot[1]" valueReference="29" description="measured joint velocity" causality="input" variability="continuous">
       <Real unit="rad/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="qdot[2]" valueReference="25" description="measured joint velocity" causality="input" variability="continuous">
+    <ScalarVariable name="qdot[2]" valueReference="30" description="measured joint velocity" causality="input" variability="continuous">
       <Real unit="rad/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="qddot[1]" valueReference="26" description="measured joint acceleration" causality="input" variability="continuous">
+    <ScalarVariable name="qddot[1]" valueReference="31" description="measured joint acceleration" causality="input" variability="continuous">
       <Real unit="rad/s2" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="qddot[2]" valueReference="27" description="measured joint acceleration" causality="input" variability="continuous">
+    <ScalarVariable name="qddot[2]" valueReference="32" description="measured joint acceleration" causality="input" variability="continuous">
       <Real unit="rad/s2" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d[1]" valueReference="28" description="desired joint position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d[1]" valueReference="33" description="desired joint position" causality="input" variability="continuous">
       <Real unit="rad" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d[2]" valueReference="29" description="desired joint position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d[2]" valueReference="34" description="desired joint position" causality="input" variability="continuous">
       <Real unit="rad" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_dot[1]" valueReference="30" description="first derivative of the desired position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d_dot[1]" valueReference="35" description="first derivative of the desired position" causality="input" variability="continuous">
       <Real unit="rad/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_dot[2]" valueReference="31" description="first derivative of the desired position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d_dot[2]" valueReference="36" description="first derivative of the desired position" causality="input" variability="continuous">
       <Real unit="rad/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_ddot[1]" valueReference="32" description="second derivative of the desired position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d_ddot[1]" valueReference="37" description="second derivative of the desired position" causality="input" variability="continuous">
       <Real unit="rad/s2" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_ddot[2]" valueReference="33" description="second derivative of the desired position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d_ddot[2]" valueReference="38" description="second derivative of the desired position" causality="input" variability="continuous">
       <Real unit="rad/s2" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_dddot[1]" valueReference="34" description="third derivative of the desired position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d_dddot[1]" valueReference="39" description="third derivative of the desired position" causality="input" variability="continuous">
       <Real unit="rad/s3" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_dddot[2]" valueReference="35" description="third derivative of the desired position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d_dddot[2]" valueReference="40" description="third derivative of the desired position" causality="input" variability="continuous">
       <Real unit="rad/s3" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="F_hat[1]" valueReference="36" description="known estimate of F in M q&apos;&apos;&apos; + F = v&apos; (0 when no model is known)" causality="input" variability="continuous">
+    <ScalarVariable name="F_hat[1]" valueReference="41" description="known estimate of F in M q&apos;&apos;&apos; + F = v&apos; (0 when no model is known)" causality="input" variability="continuous">
       <Real unit="N.m/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="F_hat[2]" valueReference="37" description="known estimate of F in M q&apos;&apos;&apos; + F = v&apos; (0 when no model is known)" causality="input" variability="continuous">
+    <ScalarVariable name="F_hat[2]" valueReference="42" description="known estimate of F in M q&apos;&apos;&apos; + F = v&apos; (0 when no model is known)" causality="input" variability="continuous">
       <Real unit="N.m/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="M_hat[1,1]" valueReference="38" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
+    <ScalarVariable name="M_hat[1,1]" valueReference="43" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
       <Real unit="kg.m2" start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="M_hat[1,2]" valueReference="39" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
+    <ScalarVariable name="M_hat[1,2]" valueReference="44" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
       <Real unit="kg.m2" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="M_hat[2,1]" valueReference="40" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
+    <ScalarVariable name="M_hat[2,1]" valueReference="45" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
       <Real unit="kg.m2" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="M_hat[2,2]" valueReference="41" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
+    <ScalarVariable name="M_hat[2,2]" valueReference="46" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
       <Real unit="kg.m2" start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="v[1]" valueReference="42" description="joint torque command (no direct feedthrough; dv/dt via fmi2GetRealOutputDerivatives)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="v[1]" valueReference="47" description="joint torque command (no direct feedthrough; dv/dt via fmi2GetRealOutputDerivatives)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <ScalarVariable name="v[2]" valueReference="43" description="joint torque command (no direct feedthrough; dv/dt via fmi2GetRealOutputDerivatives)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="v[2]" valueReference="48" description="joint torque command (no direct feedthrough; dv/dt via fmi2GetRealOutputDerivatives)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <ScalarVariable name="e[1]" valueReference="44" description="tracking error q - q_d at the start of the last step" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="e[1]" valueReference="49" description="tracking error q - q_d at the start of the last step" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="e[2]" valueReference="45" description="tracking error q - q_d at the start of the last step" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="e[2]" valueReference="50" description="tracking error q - q_d at the start of the last step" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="s[1]" valueReference="46" description="integral sliding variable at the start of the last step" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="s[1]" valueReference="51" description="integral sliding variable at the start of the last step" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="s[2]" valueReference="47" description="integral sliding variable at the start of the last step" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="s[2]" valueReference="52" description="integral sliding variable at the start of the last step" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="e_norm" valueReference="48" description="||e|| at the start of the last step" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="e_norm" valueReference="53" description="||e|| at the start of the last step" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="kappa" valueReference="49" description="robust gain of the last step" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="kappa" valueReference="54" description="robust gain of the last step" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s3"/>
     </ScalarVariable>
-    <ScalarVariable name="saturated" valueReference="50" description="number of joints whose torque ended the last step at torque_limit (0: no saturation)" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="saturated" valueReference="55" description="number of joints whose torque ended the last step at torque_limit (0: no saturation)" causality="output" variability="discrete" initial="calculated">
       <Integer/>
+    </ScalarVariable>
+    <ScalarVariable name="qddot_used[1]" valueReference="56" description="q&apos;&apos; the law used at the start of the last step: the qddot input, or its estimate" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="qddot_used[2]" valueReference="57" description="q&apos;&apos; the law used at the start of the last step: the qddot input, or its estimate" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_d_dot_used[1]" valueReference="58" description="q_d&apos; the law used: the input, or its estimate" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_d_dot_used[2]" valueReference="59" description="q_d&apos; the law used: the input, or its estimate" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_d_ddot_used[1]" valueReference="60" description="q_d&apos;&apos; the law used: the input, or its estimate" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_d_ddot_used[2]" valueReference="61" description="q_d&apos;&apos; the law used: the input, or its estimate" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s2"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_d_dddot_used[1]" valueReference="62" description="q_d&apos;&apos;&apos; the law used: the input, or its estimate" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s3"/>
+    </ScalarVariable>
+    <ScalarVariable name="q_d_dddot_used[2]" valueReference="63" description="q_d&apos;&apos;&apos; the law used: the input, or its estimate" causality="output" variability="continuous" initial="calculated">
+      <Real unit="rad/s3"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="43" dependencies=""/>
-      <Unknown index="44" dependencies=""/>
-      <Unknown index="45" dependencies=""/>
-      <Unknown index="46" dependencies=""/>
-      <Unknown index="47" dependencies=""/>
       <Unknown index="48" dependencies=""/>
       <Unknown index="49" dependencies=""/>
       <Unknown index="50" dependencies=""/>
       <Unknown index="51" dependencies=""/>
+      <Unknown index="52" dependencies=""/>
+      <Unknown index="53" dependencies=""/>
+      <Unknown index="54" dependencies=""/>
+      <Unknown index="55" dependencies=""/>
+      <Unknown index="56" dependencies=""/>
+      <Unknown index="57" dependencies=""/>
+      <Unknown index="58" dependencies=""/>
+      <Unknown index="59" dependencies=""/>
+      <Unknown index="60" dependencies=""/>
+      <Unknown index="61" dependencies=""/>
+      <Unknown index="62" dependencies=""/>
+      <Unknown index="63" dependencies=""/>
+      <Unknown index="64" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="17" dependencies="6 7"/>
-      <Unknown index="18" dependencies="6 7 14 15"/>
-      <Unknown index="43" dependencies="21"/>
-      <Unknown index="44" dependencies="22"/>
-      <Unknown index="45" dependencies=""/>
-      <Unknown index="46" dependencies=""/>
-      <Unknown index="47" dependencies=""/>
-      <Unknown index="48" dependencies=""/>
-      <Unknown index="49" dependencies=""/>
+      <Unknown index="22" dependencies="6 7"/>
+      <Unknown index="23" dependencies="6 7 14 15"/>
+      <Unknown index="48" dependencies="26"/>
+      <Unknown index="49" dependencies="27"/>
       <Unknown index="50" dependencies=""/>
       <Unknown index="51" dependencies=""/>
+      <Unknown index="52" dependencies=""/>
+      <Unknown index="53" dependencies=""/>
+      <Unknown index="54" dependencies=""/>
+      <Unknown index="55" dependencies=""/>
+      <Unknown index="56" dependencies=""/>
+      <Unknown index="57" dependencies=""/>
+      <Unknown index="58" dependencies=""/>
+      <Unknown index="59" dependencies=""/>
+      <Unknown index="60" dependencies=""/>
+      <Unknown index="61" dependencies=""/>
+      <Unknown index="62" dependencies=""/>
+      <Unknown index="63" dependencies=""/>
+      <Unknown index="64" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

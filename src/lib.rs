@@ -10,6 +10,7 @@
 #![deny(unsafe_code)]
 
 pub mod demo;
+pub mod differentiator;
 pub mod fmi2;
 pub mod fmu;
 pub mod law;

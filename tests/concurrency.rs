@@ -51,6 +51,10 @@ fn step(slave: &Slave, wiring: &Wiring, sequence: usize, k: usize) -> Vec<f64> {
 }
 
 #[test]
+#[allow(
+    clippy::needless_range_loop,
+    reason = "k is the step: it times the inputs and indexes the lone runs"
+)]
 fn eight_threads_of_a_hundred_instances_match_single_runs() {
     let packaged = common::package(2);
     let fmu = Fmu::load(&packaged.path).unwrap();

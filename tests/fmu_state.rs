@@ -26,10 +26,7 @@ fn step(fmu: &Fmu, slave: &Slave, k: usize) -> Vec<f64> {
         "q_d[1]",
         "q_d_dot[2]",
     ];
-    let references: Vec<u32> = names
-        .iter()
-        .map(|n| fmu.value_reference(n).unwrap())
-        .collect();
+    let references = fmu.value_references(&names).unwrap();
     let values: Vec<f64> = (0..names.len())
         .map(|i| 0.1 * (t * (i + 1) as f64).sin())
         .collect();
@@ -40,10 +37,7 @@ fn step(fmu: &Fmu, slave: &Slave, k: usize) -> Vec<f64> {
 
 fn outputs(fmu: &Fmu, slave: &Slave) -> Vec<f64> {
     let names = ["v[1]", "v[2]", "s[1]", "s[2]", "e_norm", "kappa"];
-    let references: Vec<u32> = names
-        .iter()
-        .map(|n| fmu.value_reference(n).unwrap())
-        .collect();
+    let references = fmu.value_references(&names).unwrap();
     let mut values = vec![0.0; names.len()];
     slave.get_real(&references, &mut values).unwrap();
     let mut derivative = vec![0.0; 2];

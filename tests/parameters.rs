@@ -177,3 +177,27 @@ fn only_finite_numbers_and_the_right_type() {
     let message = refused(|p| p.c5 = f64::NAN);
     assert_eq!(message, "c5 = NaN: must be a finite number");
 }
+
+#[test]
+fn estimation_parameters_have_their_rules() {
+    assert_eq!(
+        set_refused(Field::ReachingSteps, Value::Real(0.5)),
+        "reaching_steps = 0.5: must be >= 1"
+    );
+    for field in [Field::LipschitzAcceleration, Field::LipschitzReference] {
+        assert_eq!(
+            set_refused(field, Value::Real(0.0)),
+            format!("{} = 0: must be > 0", field.name())
+        );
+    }
+    assert_eq!(
+        set_refused(Field::AccelerationSource, Value::Integer(2)),
+        "acceleration_source = 2: must be 0 (the qddot input) or 1 (estimated from qdot)"
+    );
+    assert_eq!(
+        set_refused(Field::ReferenceDerivatives, Value::Integer(-1)),
+        "reference_derivatives = -1: must be 0 (the q_d_dot, q_d_ddot, q_d_dddot inputs) or 1 (estimated from q_d)"
+    );
+    let message = refused(|p| p.estimation.lipschitz_reference = -3.0);
+    assert_eq!(message, "lipschitz_reference = -3: must be > 0");
+}

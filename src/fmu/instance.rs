@@ -4,8 +4,10 @@
 
 use super::variables::{variables, Causality, InputKind, OutputKind, ScalarType, Slot, Variable};
 use super::{Category, Status};
+use crate::differentiator::Differentiator;
 use crate::law::{
-    Controller, ControllerState, InertiaEstimate, Measurement, Parameters, StepReport, Value,
+    Controller, ControllerState, InertiaEstimate, Measurement, Parameters, Source, StepReport,
+    Value,
 };
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -262,6 +264,9 @@ pub struct Snapshot {
     pub torque_limits: Vec<f64>,
     pub inputs: Vec<f64>,
     pub law: Option<(ControllerState, StepReport)>,
+    pub acceleration_estimator: Option<Differentiator>,
+    pub reference_estimator: Option<Differentiator>,
+    pub used: Vec<f64>,
 }
 
 /// The start value of the flat input `index` for `n` joints: 0, but the
@@ -305,6 +310,11 @@ pub struct Instance {
     torque_limits: Vec<f64>,
     inputs: Vec<f64>,
     controller: Option<Controller>,
+    acceleration_estimator: Option<Differentiator>,
+    reference_estimator: Option<Differentiator>,
+    /// `q'', q_d', q_d'', q_d'''` the law used in the last step, and the next step's.
+    used: Vec<f64>,
+    used_candidate: Vec<f64>,
 }
 
 impl Instance {
@@ -341,6 +351,10 @@ impl Instance {
             torque_limits: Vec::new(),
             inputs: Vec::new(),
             controller: None,
+            acceleration_estimator: None,
+            reference_estimator: None,
+            used: Vec::new(),
+            used_candidate: Vec::new(),
         };
         instance.set_start_values();
         instance
@@ -355,6 +369,10 @@ impl Instance {
         self.torque_limits = vec![0.0; n];
         self.inputs = (0..input_count(n)).map(|i| default_input(n, i)).collect();
         self.controller = None;
+        self.acceleration_estimator = None;
+        self.reference_estimator = None;
+        self.used = vec![0.0; 4 * n];
+        self.used_candidate = vec![0.0; 4 * n];
     }
 
     pub fn name(&self) -> &str {
@@ -496,9 +514,29 @@ impl Instance {
         controller
             .set_torque_limits(&self.torque_limits)
             .map_err(again)?;
+        let (acceleration_estimator, reference_estimator) = self.estimators()?;
+        self.acceleration_estimator = acceleration_estimator;
+        self.reference_estimator = reference_estimator;
         self.controller = Some(controller);
         self.machine = MachineState::StepComplete;
         Ok(())
+    }
+
+    /// The differentiators the parameters ask for: order 1 on `q'` (its
+    /// derivative is `q''`; `q'''` jumps every step, so no higher order is exact),
+    /// order 4 on `q_d` (its derivatives 1 to 3).
+    fn estimators(&self) -> Result<(Option<Differentiator>, Option<Differentiator>), FmiError> {
+        let e = &self.parameters.estimation;
+        let build = |source: Source, order: usize, lipschitz: f64| match source {
+            Source::Input => Ok(None),
+            Source::Estimated => Differentiator::new(order, lipschitz, self.n)
+                .map(Some)
+                .map_err(FmiError::error),
+        };
+        Ok((
+            build(e.acceleration, 1, e.lipschitz_acceleration)?,
+            build(e.reference, 4, e.lipschitz_reference)?,
+        ))
     }
 
     pub fn terminate(&mut self) -> Result<(), FmiError> {
@@ -562,6 +600,13 @@ impl Instance {
                         OutputKind::ENorm => report.e_norm,
                         OutputKind::Kappa => report.kappa,
                         OutputKind::Saturated => unreachable!("an Integer output, read above"),
+                        OutputKind::QddotUsed
+                        | OutputKind::QDDotUsed
+                        | OutputKind::QDDdotUsed
+                        | OutputKind::QDDddotUsed => {
+                            let block = kind.used_block().expect("a *_used output");
+                            self.used[block * self.n + i]
+                        }
                     }
                 }
             }),
@@ -828,15 +873,33 @@ impl Instance {
         let n = self.n;
         let inputs = &self.inputs;
         let input = |kind: InputKind| &inputs[kind.offset(n)..kind.offset(n) + kind.len(n)];
+        // What the law uses: the inputs, or the differentiators' estimates at t.
+        let used = &mut self.used_candidate;
+        for i in 0..n {
+            used[i] = match &self.acceleration_estimator {
+                Some(estimator) => estimator.estimate(i, 1),
+                None => input(InputKind::Qddot)[i],
+            };
+            for (block, kind) in [
+                (1, InputKind::QDDot),
+                (2, InputKind::QDDdot),
+                (3, InputKind::QDDddot),
+            ] {
+                used[block * n + i] = match &self.reference_estimator {
+                    Some(estimator) => estimator.estimate(i, block),
+                    None => input(kind)[i],
+                };
+            }
+        }
         let measurement = Measurement {
             t,
             q: input(InputKind::Q),
             qdot: input(InputKind::Qdot),
-            qddot: input(InputKind::Qddot),
+            qddot: &used[..n],
             q_d: input(InputKind::QD),
-            q_d_dot: input(InputKind::QDDot),
-            q_d_ddot: input(InputKind::QDDdot),
-            q_d_dddot: input(InputKind::QDDddot),
+            q_d_dot: &used[n..2 * n],
+            q_d_ddot: &used[2 * n..3 * n],
+            q_d_dddot: &used[3 * n..],
             f_hat: input(InputKind::FHat),
             m_hat: (self.parameters.inertia_estimate == InertiaEstimate::Model)
                 .then(|| input(InputKind::MHat)),
@@ -847,6 +910,13 @@ impl Instance {
         controller
             .step(&measurement, h)
             .map_err(|e| FmiError::error(format!("at t = {t}: {e}")))?;
+        if let Some(estimator) = &mut self.acceleration_estimator {
+            estimator.advance(input(InputKind::Qdot), h);
+        }
+        if let Some(estimator) = &mut self.reference_estimator {
+            estimator.advance(input(InputKind::QD), h);
+        }
+        std::mem::swap(&mut self.used, &mut self.used_candidate);
         self.time = t + h;
         Ok(())
     }
@@ -884,6 +954,9 @@ impl Instance {
                 .controller
                 .as_ref()
                 .map(|c| (c.state().clone(), c.report().clone())),
+            acceleration_estimator: self.acceleration_estimator.clone(),
+            reference_estimator: self.reference_estimator.clone(),
+            used: self.used.clone(),
         }
     }
 
@@ -899,6 +972,7 @@ impl Instance {
         }
         if snapshot.v_start.len() != n
             || snapshot.torque_limits.len() != n
+            || snapshot.used.len() != 4 * n
             || snapshot.inputs.len() != input_count(n)
         {
             return refuse("its vectors have the wrong lengths".into());
@@ -939,6 +1013,17 @@ impl Instance {
             if let Err(e) = snapshot.parameters.check() {
                 return refuse(format!("its parameters break a rule: {e}"));
             }
+            let e = &snapshot.parameters.estimation;
+            for (estimator, source) in [
+                (&snapshot.acceleration_estimator, e.acceleration),
+                (&snapshot.reference_estimator, e.reference),
+            ] {
+                if estimator.is_some() != (source == Source::Estimated)
+                    || estimator.as_ref().is_some_and(|d| d.channels() != n)
+                {
+                    return refuse("its differentiators do not fit its parameters".into());
+                }
+            }
         }
         Ok(())
     }
@@ -967,6 +1052,11 @@ impl Instance {
         self.torque_limits.clone_from(&snapshot.torque_limits);
         self.inputs.clone_from(&snapshot.inputs);
         self.controller = controller;
+        self.acceleration_estimator
+            .clone_from(&snapshot.acceleration_estimator);
+        self.reference_estimator
+            .clone_from(&snapshot.reference_estimator);
+        self.used.clone_from(&snapshot.used);
         Ok(())
     }
 }

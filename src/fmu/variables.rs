@@ -94,6 +94,24 @@ pub enum OutputKind {
     Kappa,
     /// How many joints ended the last step at their torque limit.
     Saturated,
+    /// What the law used at the start of the last step (input or estimate).
+    QddotUsed,
+    QDDotUsed,
+    QDDdotUsed,
+    QDDddotUsed,
+}
+
+impl OutputKind {
+    /// For the `*_used` outputs, their block in the instance's store of used values.
+    pub fn used_block(self) -> Option<usize> {
+        match self {
+            OutputKind::QddotUsed => Some(0),
+            OutputKind::QDDotUsed => Some(1),
+            OutputKind::QDDdotUsed => Some(2),
+            OutputKind::QDDddotUsed => Some(3),
+            _ => None,
+        }
+    }
 }
 
 /// Where a variable's value lives in an instance.
@@ -208,6 +226,10 @@ const fn output(kind: OutputKind, unit: Option<&'static str>, description: &'sta
             OutputKind::ENorm => "e_norm",
             OutputKind::Kappa => "kappa",
             OutputKind::Saturated => "saturated",
+            OutputKind::QddotUsed => "qddot_used",
+            OutputKind::QDDotUsed => "q_d_dot_used",
+            OutputKind::QDDdotUsed => "q_d_ddot_used",
+            OutputKind::QDDddotUsed => "q_d_dddot_used",
         },
         shape: if matches!(
             kind,
@@ -277,6 +299,31 @@ const GROUPS: &[Group] = &[
         Field::Discretization,
         None,
         "0: implicit unit vector (no chattering); 1: explicit sign (for comparison)",
+    ),
+    parameter(
+        Field::ReachingSteps,
+        None,
+        "implicit step: u1 = -min(kappa, ||s|| / (reaching_steps h)) s/||s||; 1 for measured qddot, about 10 when it is estimated",
+    ),
+    parameter(
+        Field::AccelerationSource,
+        None,
+        "0: q'' from the qddot input; 1: estimated from qdot (order-1 robust exact differentiator)",
+    ),
+    parameter(
+        Field::ReferenceDerivatives,
+        None,
+        "0: the q_d_dot, q_d_ddot, q_d_dddot inputs; 1: estimated from q_d (order-4 robust exact differentiator)",
+    ),
+    parameter(
+        Field::LipschitzAcceleration,
+        Some("rad/s3"),
+        "bound on the jerk |q'''|, for the differentiator of qdot",
+    ),
+    parameter(
+        Field::LipschitzReference,
+        Some("rad/s5"),
+        "bound on |d^5 q_d/dt^5|, for the differentiator of q_d",
     ),
     Group {
         name: "mu",
@@ -373,6 +420,26 @@ const GROUPS: &[Group] = &[
         None,
         "number of joints whose torque ended the last step at torque_limit (0: no saturation)",
     ),
+    output(
+        OutputKind::QddotUsed,
+        Some("rad/s2"),
+        "q'' the law used at the start of the last step: the qddot input, or its estimate",
+    ),
+    output(
+        OutputKind::QDDotUsed,
+        Some("rad/s"),
+        "q_d' the law used: the input, or its estimate",
+    ),
+    output(
+        OutputKind::QDDdotUsed,
+        Some("rad/s2"),
+        "q_d'' the law used: the input, or its estimate",
+    ),
+    output(
+        OutputKind::QDDddotUsed,
+        Some("rad/s3"),
+        "q_d''' the law used: the input, or its estimate",
+    ),
 ];
 
 /// The largest number of joints one FMU is packaged for.
@@ -430,6 +497,7 @@ pub const UNITS: &[(&str, [i32; 4])] = &[
     ("rad/s", [0, 0, -1, 1]),
     ("rad/s2", [0, 0, -2, 1]),
     ("rad/s3", [0, 0, -3, 1]),
+    ("rad/s5", [0, 0, -5, 1]),
     ("N.m", [1, 2, -2, 0]),
     ("N.m/s", [1, 2, -3, 0]),
     ("N.m/s2", [1, 2, -4, 0]),

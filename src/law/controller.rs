@@ -348,7 +348,7 @@ impl Controller {
             0.0
         } else {
             let gain = match p.discretization {
-                Discretization::Implicit => r.kappa.min(r.s_norm / h),
+                Discretization::Implicit => r.kappa.min(r.s_norm / (p.reaching_steps * h)),
                 Discretization::Explicit => r.kappa,
             };
             gain / r.s_norm

@@ -10,6 +10,7 @@ pub use controller::{
     StepReport,
 };
 pub use parameters::{
-    Discretization, Exponents, Field, InertiaEstimate, ParameterError, Parameters, Value,
+    Discretization, Estimation, Exponents, Field, InertiaEstimate, ParameterError, Parameters,
+    Source, Value,
 };
 pub use power::{signed_power, signed_powers};

@@ -63,6 +63,56 @@ pub struct Parameters {
     pub inertia_estimate: InertiaEstimate,
     pub rho_model: f64,
     pub discretization: Discretization,
+    /// The implicit step reaches `s = 0` over this many steps:
+    /// `u1 = -min(kappa, ||s|| / (reaching_steps h)) s/||s||`. 1 is controller.md's
+    /// rule; an estimated `q''` lags, and needs more (see the README).
+    pub reaching_steps: f64,
+    /// Where `q''` and the reference's derivatives come from (read by the FMU;
+    /// the law itself takes whatever it is given).
+    pub estimation: Estimation,
+}
+
+/// Whether a quantity is measured (an input) or estimated by a robust exact
+/// differentiator ([`crate::differentiator`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Source {
+    Input,
+    Estimated,
+}
+
+impl Source {
+    pub fn code(self) -> i32 {
+        match self {
+            Source::Input => 0,
+            Source::Estimated => 1,
+        }
+    }
+}
+
+/// The sources of `q''` and of `q_d', q_d'', q_d'''`, and the Lipschitz
+/// constants of the differentiators that estimate them.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Estimation {
+    /// `q''` from the input, or from an order-1 differentiator of `q'`.
+    pub acceleration: Source,
+    /// The reference's derivatives from the inputs, or from an order-4 differentiator of `q_d`.
+    pub reference: Source,
+    /// Bound on the jerk `|q'''|`. Not on `q''''`: `v` is piecewise linear, so
+    /// `q'''` jumps every step and only an order-1 differentiator of `q'` is exact.
+    pub lipschitz_acceleration: f64,
+    /// Bound on `|d^5 q_d/dt^5|`.
+    pub lipschitz_reference: f64,
+}
+
+impl Default for Estimation {
+    fn default() -> Self {
+        Estimation {
+            acceleration: Source::Input,
+            reference: Source::Input,
+            lipschitz_acceleration: 1000.0,
+            lipschitz_reference: 10.0,
+        }
+    }
 }
 
 impl Default for Parameters {
@@ -89,6 +139,8 @@ impl Default for Parameters {
             inertia_estimate: InertiaEstimate::Scalar,
             rho_model: 0.5,
             discretization: Discretization::Implicit,
+            reaching_steps: 1.0,
+            estimation: Estimation::default(),
         }
     }
 }
@@ -112,10 +164,15 @@ pub enum Field {
     InertiaEstimate,
     RhoModel,
     Discretization,
+    ReachingSteps,
+    AccelerationSource,
+    ReferenceDerivatives,
+    LipschitzAcceleration,
+    LipschitzReference,
 }
 
 impl Field {
-    pub const ALL: [Field; 16] = [
+    pub const ALL: [Field; 21] = [
         Field::A,
         Field::B,
         Field::K1,
@@ -132,6 +189,11 @@ impl Field {
         Field::InertiaEstimate,
         Field::RhoModel,
         Field::Discretization,
+        Field::ReachingSteps,
+        Field::AccelerationSource,
+        Field::ReferenceDerivatives,
+        Field::LipschitzAcceleration,
+        Field::LipschitzReference,
     ];
 
     pub const fn name(self) -> &'static str {
@@ -152,6 +214,11 @@ impl Field {
             Field::InertiaEstimate => "inertia_estimate",
             Field::RhoModel => "rho_model",
             Field::Discretization => "discretization",
+            Field::ReachingSteps => "reaching_steps",
+            Field::AccelerationSource => "acceleration_source",
+            Field::ReferenceDerivatives => "reference_derivatives",
+            Field::LipschitzAcceleration => "lipschitz_acceleration",
+            Field::LipschitzReference => "lipschitz_reference",
         }
     }
 
@@ -159,7 +226,12 @@ impl Field {
     pub const fn is_integer(self) -> bool {
         matches!(
             self,
-            Field::A | Field::B | Field::InertiaEstimate | Field::Discretization
+            Field::A
+                | Field::B
+                | Field::InertiaEstimate
+                | Field::Discretization
+                | Field::AccelerationSource
+                | Field::ReferenceDerivatives
         )
     }
 }
@@ -228,6 +300,11 @@ impl Parameters {
             Field::InertiaEstimate => Integer(self.inertia_estimate.code()),
             Field::RhoModel => Real(self.rho_model),
             Field::Discretization => Integer(self.discretization.code()),
+            Field::ReachingSteps => Real(self.reaching_steps),
+            Field::AccelerationSource => Integer(self.estimation.acceleration.code()),
+            Field::ReferenceDerivatives => Integer(self.estimation.reference.code()),
+            Field::LipschitzAcceleration => Real(self.estimation.lipschitz_acceleration),
+            Field::LipschitzReference => Real(self.estimation.lipschitz_reference),
         }
     }
 
@@ -262,6 +339,12 @@ impl Parameters {
                     Discretization::Explicit
                 }
             }
+            (Field::AccelerationSource, Value::Integer(i)) => {
+                self.estimation.acceleration = source(i)
+            }
+            (Field::ReferenceDerivatives, Value::Integer(i)) => {
+                self.estimation.reference = source(i)
+            }
             (_, Value::Real(x)) => *self.real_mut(field) = x,
             (_, Value::Integer(_)) => unreachable!("integer fields are matched above"),
         }
@@ -282,7 +365,15 @@ impl Parameters {
             Field::Alpha1_1 => &mut self.alpha1_1,
             Field::Eta => &mut self.eta,
             Field::RhoModel => &mut self.rho_model,
-            Field::A | Field::B | Field::InertiaEstimate | Field::Discretization => {
+            Field::ReachingSteps => &mut self.reaching_steps,
+            Field::LipschitzAcceleration => &mut self.estimation.lipschitz_acceleration,
+            Field::LipschitzReference => &mut self.estimation.lipschitz_reference,
+            Field::A
+            | Field::B
+            | Field::InertiaEstimate
+            | Field::Discretization
+            | Field::AccelerationSource
+            | Field::ReferenceDerivatives => {
                 unreachable!("{} is an Integer parameter", field.name())
             }
         }
@@ -338,6 +429,14 @@ impl Parameters {
     }
 }
 
+fn source(code: i32) -> Source {
+    if code == 0 {
+        Source::Input
+    } else {
+        Source::Estimated
+    }
+}
+
 /// The rule one parameter obeys by itself, or `Ok` if `value` keeps it.
 fn single_field_rule(field: Field, value: Value) -> Result<(), &'static str> {
     match value {
@@ -349,17 +448,27 @@ fn single_field_rule(field: Field, value: Value) -> Result<(), &'static str> {
             Field::Discretization if !(0..=1).contains(&i) => {
                 Err("must be 0 (implicit) or 1 (explicit)")
             }
+            Field::AccelerationSource if !(0..=1).contains(&i) => {
+                Err("must be 0 (the qddot input) or 1 (estimated from qdot)")
+            }
+            Field::ReferenceDerivatives if !(0..=1).contains(&i) => {
+                Err("must be 0 (the q_d_dot, q_d_ddot, q_d_dddot inputs) or 1 (estimated from q_d)")
+            }
             _ => Ok(()),
         },
         Value::Real(x) if !x.is_finite() => Err("must be a finite number"),
         Value::Real(x) => match field {
             Field::K1 | Field::K2 | Field::K3 | Field::Eta if x <= 0.0 => Err("must be > 0"),
+            Field::LipschitzAcceleration | Field::LipschitzReference if x <= 0.0 => {
+                Err("must be > 0")
+            }
             Field::LambdaMinInvM if x <= 0.0 => Err("must be > 0 (M^-1 is positive definite)"),
             Field::LambdaMaxInvM if x <= 0.0 => Err("must be > 0 (M^-1 is positive definite)"),
             Field::C3 | Field::C4 | Field::C5 | Field::Alpha1_0 | Field::Alpha1_1 if x < 0.0 => {
                 Err("must be >= 0")
             }
             Field::RhoModel if !(0.0..1.0).contains(&x) => Err("must satisfy 0 <= rho_model < 1"),
+            Field::ReachingSteps if x < 1.0 => Err("must be >= 1"),
             _ => Ok(()),
         },
     }

@@ -92,6 +92,13 @@ impl Fmu {
             .ok_or_else(|| format!("the FMU has no variable {name}"))
     }
 
+    pub fn value_references(&self, names: &[&str]) -> Result<Vec<u32>, String> {
+        names
+            .iter()
+            .map(|name| self.value_reference(name))
+            .collect()
+    }
+
     /// The number of `q[i]` inputs: the joints this FMU was packaged for.
     pub fn dof(&self) -> usize {
         self.description

@@ -78,6 +78,17 @@ pub struct SimConfig {
     /// The torque acting on the plant before the first step (it sets the first
     /// measured acceleration).
     pub v0: Vec<f64>,
+    /// Uniform noise added to the measured `q` and `q'` (the plant is unaffected).
+    pub noise: MeasurementNoise,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+pub struct MeasurementNoise {
+    /// rad
+    pub position: f64,
+    /// rad/s
+    pub velocity: f64,
+    pub seed: u64,
 }
 
 impl SimConfig {
@@ -91,6 +102,7 @@ impl SimConfig {
             q0: vec![0.3, -0.4],
             qdot0: vec![0.0, 0.0],
             v0: vec![0.0, 0.0],
+            noise: MeasurementNoise::default(),
         }
     }
 }
@@ -214,6 +226,18 @@ pub fn simulate_with_model(
     let mut qdot = config.qdot0.clone();
     let mut v_now = config.v0.clone();
     let zeros = vec![0.0; n];
+    let mut noise = StdRng::seed_from_u64(config.noise.seed);
+    let mut noisy = |x: &[f64], amplitude: f64| -> Vec<f64> {
+        x.iter()
+            .map(|v| {
+                if amplitude > 0.0 {
+                    v + amplitude * noise.random_range(-1.0..=1.0)
+                } else {
+                    *v
+                }
+            })
+            .collect()
+    };
     let mut samples = Vec::new();
     while t < config.duration - 1e-12 {
         let h = match (&config.steps, rng.as_mut()) {
@@ -237,10 +261,14 @@ pub fn simulate_with_model(
                     .to_vec()
             },
         );
+        let (q_measured, qdot_measured) = (
+            noisy(&q, config.noise.position),
+            noisy(&qdot, config.noise.velocity),
+        );
         let measurement = Measurement {
             t,
-            q: &q,
-            qdot: &qdot,
+            q: &q_measured,
+            qdot: &qdot_measured,
             qddot: qddot.as_slice(),
             q_d: &r.q,
             q_d_dot: &r.qdot,
