@@ -155,6 +155,22 @@ implicit discretization (the gain is capped at <code>|s|/h</code>).</li>
 <li>Gains from a bandwidth <code>lam</code>: <code>k1 = lam^3, k2 = 3 lam^2, k3 = 3 lam</code>.</li>
 </ul>
 
+<h2>Actuator limits</h2>
+<p><code>torque_limit[i]</code> &gt; 0 holds <code>|v[i]|</code> at that limit: the torque
+state itself is held (no wind-up) and <code>dv/dt</code> is the rate actually applied.
+The Integer output <code>saturated</code> counts the joints at their limit after the
+last step.</p>
+
+<h2>When q'' or the reference's derivatives are not measured</h2>
+<p><code>acceleration_source = 1</code> estimates <code>q''</code> from <code>qdot</code>
+(order-1 robust exact differentiator; <code>lipschitz_acceleration</code> bounds the
+jerk), <code>reference_derivatives = 1</code> estimates <code>q_d', q_d'', q_d'''</code>
+from <code>q_d</code> (order 4; <code>lipschitz_reference</code> bounds the fifth
+derivative). The <code>*_used</code> outputs show what the law used. Estimated
+reference derivatives cost no accuracy; an estimated acceleration costs an error of
+order <code>lipschitz_acceleration h / k1</code> and more torque variation, which
+<code>reaching_steps</code> &gt; 1 trades against accuracy.</p>
+
 <h2>Variables</h2>
 <table><tr><th>variable</th><th>causality</th><th>unit</th><th>default</th><th>meaning</th></tr>
 {table}</table>

@@ -8,6 +8,7 @@ convergence, torque continuity, bit-identical rollback and error handling.
 With --benchmark it only times the 6 s co-simulation loop and prints the seconds.
 """
 import math
+import os
 import shutil
 import sys
 import time
@@ -17,54 +18,10 @@ from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, defaultCallbacks
 from fmpy.validation import validate_fmu
 
-G, M1, M2, L1, L2, JM = 9.81, 2.0, 1.0, 1.0, 0.8, 0.5
-LC1, LC2, I1, I2 = L1 / 2, L2 / 2, M1 * L1**2 / 12, M2 * L2**2 / 12
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples", "campaign"))
+from arm import Arm, reference  # noqa: E402
 
-
-def acceleration(t, q, dq, v):
-    """q'' of M q'' + H + G + D = v for the arm of controller.md section 7."""
-    c2, s2 = math.cos(q[1]), math.sin(q[1])
-    m11 = I1 + I2 + M1 * LC1**2 + M2 * (L1**2 + LC2**2 + 2 * L1 * LC2 * c2) + JM
-    m12 = I2 + M2 * (LC2**2 + L1 * LC2 * c2)
-    m22 = I2 + M2 * LC2**2 + JM
-    hh = M2 * L1 * LC2 * s2
-    bias = [
-        -hh * (2 * dq[0] * dq[1] + dq[1] ** 2)
-        + G * ((M1 * LC1 + M2 * L1) * math.cos(q[0]) + M2 * LC2 * math.cos(q[0] + q[1]))
-        + 0.5 * (1 + t) * math.sin(2 * t),
-        hh * dq[0] ** 2 + G * M2 * LC2 * math.cos(q[0] + q[1]) + 0.5 * (1 + t) * math.cos(3 * t),
-    ]
-    r0, r1 = v[0] - bias[0], v[1] - bias[1]
-    det = m11 * m22 - m12 * m12
-    return [(m22 * r0 - m12 * r1) / det, (m11 * r1 - m12 * r0) / det]
-
-
-def reference(t):
-    a, w = (0.5, 0.4), (1.0, 1.5)
-    return (
-        [a[i] * math.sin(w[i] * t) for i in range(2)],
-        [a[i] * w[i] * math.cos(w[i] * t) for i in range(2)],
-        [-a[i] * w[i] ** 2 * math.sin(w[i] * t) for i in range(2)],
-        [-a[i] * w[i] ** 3 * math.cos(w[i] * t) for i in range(2)],
-    )
-
-
-def rk4(t, h, q, dq, v, vdot, substeps):
-    dt = h / substeps
-    x = q + dq
-
-    def f(tau, y):
-        torque = [v[i] + tau * vdot[i] for i in range(2)]
-        return y[2:] + acceleration(t + tau, y[:2], y[2:], torque)
-
-    for k in range(substeps):
-        tau = k * dt
-        k1 = f(tau, x)
-        k2 = f(tau + dt / 2, [x[i] + dt / 2 * k1[i] for i in range(4)])
-        k3 = f(tau + dt / 2, [x[i] + dt / 2 * k2[i] for i in range(4)])
-        k4 = f(tau + dt, [x[i] + dt * k3[i] for i in range(4)])
-        x = [x[i] + dt / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]) for i in range(4)]
-    return x[:2], x[2:]
+ARM = Arm()  # controller.md section 7
 
 
 def main(path):
@@ -98,7 +55,7 @@ def main(path):
     v = fmu.getReal(v_ref)
     errors, torques, state = [], [list(v)], None
     for k in range(steps):
-        ddq = acceleration(t, q, dq, v)
+        ddq = ARM.acceleration(t, q, dq, v)
         qd = reference(t)
         fmu.setReal(inputs, q + dq + ddq + qd[0] + qd[1] + qd[2] + qd[3])
         if k == 3000:
@@ -113,7 +70,7 @@ def main(path):
             serialized = fmu.serializeFMUstate(state)
             fmu.freeFMUstate(state)
         vdot = fmu.getRealOutputDerivatives(v_ref, [1, 1])
-        q, dq = rk4(t, h, q, dq, v, vdot, 4)
+        q, dq = ARM.step(t, h, q, dq, v, vdot, 4)
         t += h
         v = v_next
         torques.append(list(v))
@@ -176,13 +133,13 @@ def benchmark(path, substeps=4):
     v = fmu.getReal(v_ref)
     start = time.perf_counter()
     for k in range(6000):
-        ddq = acceleration(t, q, dq, v)
+        ddq = ARM.acceleration(t, q, dq, v)
         qd = reference(t)
         fmu.setReal(inputs, q + dq + ddq + qd[0] + qd[1] + qd[2] + qd[3])
         fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
         v_next = fmu.getReal(v_ref)
         vdot = fmu.getRealOutputDerivatives(v_ref, [1, 1])
-        q, dq = rk4(t, h, q, dq, v, vdot, substeps)
+        q, dq = ARM.step(t, h, q, dq, v, vdot, substeps)
         t += h
         v = v_next
     elapsed = time.perf_counter() - start
