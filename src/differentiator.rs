@@ -32,7 +32,6 @@ const PARAMETERS: [&[f64]; MAX_ORDER] = [
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Differentiator {
     order: usize,
-    lipschitz: f64,
     channels: usize,
     /// `l_{K-j} L^{(j+1)/(K+1)}` for `j = 0..=K`.
     gains: Vec<f64>,
@@ -61,7 +60,6 @@ impl Differentiator {
             .collect();
         Ok(Differentiator {
             order,
-            lipschitz,
             channels,
             gains,
             z: vec![0.0; channels * (order + 1)],

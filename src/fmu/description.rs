@@ -61,8 +61,7 @@ fn variability_name(v: Variability) -> &'static str {
 
 /// Start values come from the defaults of the law and of the instance, so the
 /// table never repeats them.
-fn start_value(variable: &Variable, n: usize) -> Option<Value> {
-    let defaults = Parameters::default();
+fn start_value(variable: &Variable, n: usize, defaults: &Parameters) -> Option<Value> {
     match variable.slot {
         Slot::Parameter(field) => Some(defaults.get(field)),
         Slot::TorqueStart(_) | Slot::TorqueLimit(_) => Some(Value::Real(0.0)),
@@ -78,6 +77,7 @@ fn format_real(x: f64) -> String {
 
 fn render(n: usize, guid: &str) -> String {
     let list = variables(n);
+    let defaults = Parameters::default();
     let mut w = Writer::new_with_indent(Vec::new(), b' ', 2);
     let write =
         |w: &mut Writer<Vec<u8>>, event: Event| w.write_event(event).expect("writing to memory");
@@ -178,7 +178,7 @@ fn render(n: usize, guid: &str) -> String {
             ));
         }
         write(&mut w, Event::Start(element));
-        let (tag, start) = match (variable.scalar_type, start_value(variable, n)) {
+        let (tag, start) = match (variable.scalar_type, start_value(variable, n, &defaults)) {
             (ScalarType::Real, Some(Value::Real(x))) => ("Real", Some(format_real(x))),
             (ScalarType::Integer, Some(Value::Integer(i))) => ("Integer", Some(i.to_string())),
             (ScalarType::Real, _) => ("Real", None),

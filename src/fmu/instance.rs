@@ -613,17 +613,38 @@ impl Instance {
         }
     }
 
-    pub fn get_real(&self, value_references: &[u32], values: &mut [f64]) -> Result<(), FmiError> {
-        self.check_state(Function::GetReal)?;
+    /// Checks every reference first, then reads them all.
+    fn get_values<T>(
+        &self,
+        function: Function,
+        expected: ScalarType,
+        value_references: &[u32],
+        values: &mut [T],
+        typed: impl Fn(Value) -> Option<T>,
+    ) -> Result<(), FmiError> {
+        self.check_state(function)?;
         for &vr in value_references {
-            self.typed_access(vr, ScalarType::Real)?;
+            self.typed_access(vr, expected)?;
         }
         for (&vr, value) in value_references.iter().zip(values.iter_mut()) {
-            if let Value::Real(x) = self.read(self.access[vr as usize].slot) {
+            if let Some(x) = typed(self.read(self.access[vr as usize].slot)) {
                 *value = x;
             }
         }
         Ok(())
+    }
+
+    pub fn get_real(&self, value_references: &[u32], values: &mut [f64]) -> Result<(), FmiError> {
+        self.get_values(
+            Function::GetReal,
+            ScalarType::Real,
+            value_references,
+            values,
+            |v| match v {
+                Value::Real(x) => Some(x),
+                Value::Integer(_) => None,
+            },
+        )
     }
 
     pub fn get_integer(
@@ -631,16 +652,16 @@ impl Instance {
         value_references: &[u32],
         values: &mut [i32],
     ) -> Result<(), FmiError> {
-        self.check_state(Function::GetInteger)?;
-        for &vr in value_references {
-            self.typed_access(vr, ScalarType::Integer)?;
-        }
-        for (&vr, value) in value_references.iter().zip(values.iter_mut()) {
-            if let Value::Integer(i) = self.read(self.access[vr as usize].slot) {
-                *value = i;
-            }
-        }
-        Ok(())
+        self.get_values(
+            Function::GetInteger,
+            ScalarType::Integer,
+            value_references,
+            values,
+            |v| match v {
+                Value::Integer(i) => Some(i),
+                Value::Real(_) => None,
+            },
+        )
     }
 
     /// This FMU has no Boolean or String variables: any value reference is refused.
