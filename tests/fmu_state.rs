@@ -207,3 +207,27 @@ fn pointers_not_made_by_the_instance_are_refused() {
         .iter()
         .any(|r| r.message.contains("was not made by this instance")));
 }
+
+#[test]
+fn a_state_of_another_format_version_is_refused_by_its_header() {
+    let packaged = common::package(2);
+    let fmu = Fmu::load(&packaged.path).unwrap();
+    let slave = started(&fmu);
+    let mut bytes = slave.serialize_state(&slave.get_state().unwrap()).unwrap();
+    // Version 1 with a valid checksum: refused for its version, not its checksum.
+    bytes[4..6].copy_from_slice(&1u16.to_le_bytes());
+    let body = bytes.len() - 8;
+    let sum = finite_time_controller::fmu::state::checksum_of(&bytes[..body]);
+    bytes[body..].copy_from_slice(&sum);
+    let error = slave
+        .deserialize_state(&bytes)
+        .err()
+        .expect("an older format is refused");
+    assert!(
+        error
+            .messages
+            .iter()
+            .any(|m| m.contains("format version 1, this FMU reads 2")),
+        "{error}"
+    );
+}

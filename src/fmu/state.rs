@@ -6,11 +6,12 @@ use super::description::fnv1a_128;
 use super::instance::{FmiError, Snapshot};
 
 const TAG: &[u8; 4] = b"FTCS";
-const FORMAT_VERSION: u16 = 1;
+const FORMAT_VERSION: u16 = 2;
 const HEADER: usize = 4 + 2 + 2 + 4;
 const CHECKSUM: usize = 8;
 
-fn checksum(bytes: &[u8]) -> [u8; CHECKSUM] {
+/// The checksum that closes a serialized state: FNV-1a over all that precedes it.
+pub fn checksum_of(bytes: &[u8]) -> [u8; CHECKSUM] {
     (fnv1a_128(bytes) as u64).to_le_bytes()
 }
 
@@ -22,7 +23,7 @@ pub fn serialize(snapshot: &Snapshot) -> Vec<u8> {
     bytes.extend_from_slice(&(snapshot.dof as u16).to_le_bytes());
     bytes.extend_from_slice(&(payload.len() as u32).to_le_bytes());
     bytes.extend_from_slice(&payload);
-    let sum = checksum(&bytes);
+    let sum = checksum_of(&bytes);
     bytes.extend_from_slice(&sum);
     bytes
 }
@@ -53,7 +54,7 @@ pub fn deserialize(bytes: &[u8]) -> Result<Snapshot, FmiError> {
         )));
     }
     let (body, sum) = bytes.split_at(HEADER + payload_len);
-    if checksum(body) != sum {
+    if checksum_of(body) != sum {
         return Err(refuse("checksum mismatch (corrupted)".into()));
     }
     let snapshot: Snapshot = postcard::from_bytes(&body[HEADER..])
