@@ -896,20 +896,21 @@ impl Instance {
         let input = |kind: InputKind| &inputs[kind.offset(n)..kind.offset(n) + kind.len(n)];
         // What the law uses: the inputs, or the differentiators' estimates at t.
         let used = &mut self.used_candidate;
-        for i in 0..n {
-            used[i] = match &self.acceleration_estimator {
-                Some(estimator) => estimator.estimate(i, 1),
-                None => input(InputKind::Qddot)[i],
-            };
-            for (block, kind) in [
-                (1, InputKind::QDDot),
-                (2, InputKind::QDDdot),
-                (3, InputKind::QDDddot),
-            ] {
-                used[block * n + i] = match &self.reference_estimator {
-                    Some(estimator) => estimator.estimate(i, block),
-                    None => input(kind)[i],
-                };
+        let blocks = [
+            (0, InputKind::Qddot, &self.acceleration_estimator, 1),
+            (1, InputKind::QDDot, &self.reference_estimator, 1),
+            (2, InputKind::QDDdot, &self.reference_estimator, 2),
+            (3, InputKind::QDDddot, &self.reference_estimator, 3),
+        ];
+        for (block, kind, estimator, derivative) in blocks {
+            let target = &mut used[block * n..(block + 1) * n];
+            match estimator {
+                Some(estimator) => {
+                    for (i, value) in target.iter_mut().enumerate() {
+                        *value = estimator.estimate(i, derivative);
+                    }
+                }
+                None => target.copy_from_slice(input(kind)),
             }
         }
         let measurement = Measurement {
