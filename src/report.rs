@@ -49,7 +49,7 @@ pub fn summary_table(rows: &[(&str, Summary)]) -> String {
 
 /// t, then q, q_d, e, v, s per joint, then ||e|| and kappa.
 pub fn write_csv(path: &Path, trace: &Trace) -> Result<(), String> {
-    let n = trace.samples.first().map_or(0, |s| s.q.len());
+    let n = trace.samples.first().map_or(0, |s| s.q().len());
     let mut text = String::from("t");
     for base in ["q", "q_d", "e", "v", "s"] {
         for i in 1..=n {
@@ -60,8 +60,8 @@ pub fn write_csv(path: &Path, trace: &Trace) -> Result<(), String> {
     for sample in &trace.samples {
         let _ = write!(text, "{}", sample.t);
         let zeros = vec![0.0; n];
-        let s = sample.s.as_deref().unwrap_or(&zeros);
-        for vector in [&sample.q[..], &sample.q_d, &sample.e, &sample.v, s] {
+        let s = sample.s().unwrap_or(&zeros);
+        for vector in [sample.q(), sample.q_d(), sample.e(), sample.v(), s] {
             for x in vector {
                 let _ = write!(text, ",{x}");
             }
@@ -137,7 +137,7 @@ pub fn plot_torque(path: &Path, runs: &[(&str, &Trace)]) -> Result<(), String> {
     let end = end_time(runs);
     let (low, high) = runs
         .iter()
-        .flat_map(|(_, t)| t.samples.iter().flat_map(|s| s.v.iter().copied()))
+        .flat_map(|(_, t)| t.samples.iter().flat_map(|s| s.v().iter().copied()))
         .fold((0.0f64, 0.0f64), |(lo, hi), v| (lo.min(v), hi.max(v)));
     let pad = 0.05 * (high - low).max(1.0);
     let mut chart = ChartBuilder::on(&root)
@@ -155,13 +155,13 @@ pub fn plot_torque(path: &Path, runs: &[(&str, &Trace)]) -> Result<(), String> {
         .map_err(draw_error)?;
     let mut color_index = 0;
     for (label, trace) in runs {
-        let n = trace.samples.first().map_or(0, |s| s.v.len());
+        let n = trace.samples.first().map_or(0, |s| s.v().len());
         for joint in 0..n {
             let color = COLORS[color_index % COLORS.len()];
             color_index += 1;
             chart
                 .draw_series(LineSeries::new(
-                    trace.samples.iter().map(|s| (s.t, s.v[joint])),
+                    trace.samples.iter().map(|s| (s.t, s.v()[joint])),
                     &color,
                 ))
                 .map_err(draw_error)?

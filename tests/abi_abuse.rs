@@ -383,7 +383,7 @@ fn library_saturation_in_closed_loop_keeps_the_torque_within_limits() {
             trace
                 .samples
                 .iter()
-                .map(|s| s.v[i].abs())
+                .map(|s| s.v()[i].abs())
                 .fold(0.0, f64::max)
         })
         .collect();

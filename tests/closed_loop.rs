@@ -209,8 +209,8 @@ fn from_zero_error_the_sliding_variable_and_the_error_stay_zero() {
     // Sampled, s = 0 means: no step leaves more than one step's worth of the
     // worst-case uncertainty, ||s|| <= h kappa.
     let h = 1e-3;
-    for sample in trace.samples.iter().filter(|s| s.s.is_some()) {
-        let s_norm = finite_time_controller::law::norm(sample.s.as_ref().unwrap());
+    for sample in trace.samples.iter().filter(|s| s.s().is_some()) {
+        let s_norm = finite_time_controller::law::norm(sample.s().unwrap());
         let kappa = sample.kappa.unwrap();
         assert!(
             s_norm <= h * kappa,

@@ -33,7 +33,7 @@ fn two_joint_fmu_meets_the_library_bounds_and_reproduces_the_library() {
     let library = section7_run(Discretization::Implicit, Hold::ZeroOrder);
     assert_eq!(implicit.samples.len(), library.samples.len());
     for (a, b) in implicit.samples.iter().zip(&library.samples) {
-        assert_eq!(a.v, b.v, "torques differ at t = {}", a.t);
+        assert_eq!(a.v(), b.v(), "torques differ at t = {}", a.t);
     }
 
     let first_order = cosimulate_section7(&fmu, &Parameters::default(), Hold::FirstOrder).unwrap();
@@ -67,8 +67,8 @@ fn seven_joint_fmu_meets_the_bound() {
     let mut library = Controller::new(&parameters, &config.v0).unwrap();
     let direct = simulate(&mut library, &arm, &reference, &config).unwrap();
     assert_eq!(
-        through_fmu.samples.last().unwrap().v,
-        direct.samples.last().unwrap().v
+        through_fmu.samples.last().unwrap().v(),
+        direct.samples.last().unwrap().v()
     );
 }
 

@@ -163,3 +163,29 @@ fn disturbance_derivative_bound_holds() {
             && (alpha1_1 - defaults.alpha1_1).abs() < 1e-12
     );
 }
+
+/// The allocation-free `q''` used in closed loops equals the one composed from
+/// `M`, `H`, `G` and `D`, on arms small enough for the stack and beyond.
+#[test]
+fn allocation_free_acceleration_matches_the_composed_one() {
+    use finite_time_controller::sim::plant::STACK_DOF;
+    for n in [1, 2, 3, 7, STACK_DOF, STACK_DOF + 3] {
+        let mut arm = PlanarArm::tapered(n, 3.0, 0.8, 0.45, 0.9, 0.5);
+        arm.disturbance.position_coupling = 0.3;
+        for k in 0..20 {
+            let x = |i: usize, scale: f64| scale * ((i * 7 + k * 13) as f64 * 0.37).sin();
+            let q: Vec<f64> = (0..n).map(|i| x(i, 2.5)).collect();
+            let qdot: Vec<f64> = (0..n).map(|i| x(i + 3, 1.5)).collect();
+            let v: Vec<f64> = (0..n).map(|i| x(i + 5, 20.0)).collect();
+            let t = 0.3 * k as f64;
+            let composed = arm.acceleration(t, &q, &qdot, &v);
+            let mut fast = vec![0.0; n];
+            arm.acceleration_into(t, &q, &qdot, &v, &mut fast);
+            let difference = (DVector::from_column_slice(&fast) - &composed).norm();
+            assert!(
+                difference <= 1e-9 * (1.0 + composed.norm()),
+                "n = {n}, sample {k}: differ by {difference:e}"
+            );
+        }
+    }
+}

@@ -14,14 +14,13 @@ pub struct FmuController<'s, 'fmu> {
     input_references: Vec<u32>,
     inputs: Vec<f64>,
     v_references: Vec<u32>,
-    s_references: Vec<u32>,
-    kappa_reference: u32,
+    /// `s[1..n]`, then `kappa`: read with one call.
+    sliding_references: Vec<u32>,
+    sliding_values: Vec<f64>,
     first_order: Vec<i32>,
     v_start: Vec<f64>,
     v_now: Vec<f64>,
     rate: Vec<f64>,
-    s: Vec<f64>,
-    kappa: f64,
 }
 
 fn references(fmu: &Fmu, base: &str, n: usize) -> Result<Vec<u32>, String> {
@@ -78,14 +77,15 @@ impl<'s, 'fmu> FmuController<'s, 'fmu> {
             inputs: vec![0.0; input_references.len()],
             input_references,
             v_references,
-            s_references: references(fmu, "s", n)?,
-            kappa_reference: fmu.value_reference("kappa")?,
+            sliding_references: references(fmu, "s", n)?
+                .into_iter()
+                .chain([fmu.value_reference("kappa")?])
+                .collect(),
+            sliding_values: vec![0.0; n + 1],
             first_order: vec![1; n],
             v_start: v_now.clone(),
             v_now,
             rate: vec![0.0; n],
-            s: vec![0.0; n],
-            kappa: 0.0,
         })
     }
 }
@@ -131,13 +131,8 @@ impl TrackingController for FmuController<'_, '_> {
             .get_real_output_derivatives(&self.v_references, &self.first_order, &mut self.rate)
             .map_err(failed)?;
         slave
-            .get_real(&self.s_references, &mut self.s)
+            .get_real(&self.sliding_references, &mut self.sliding_values)
             .map_err(failed)?;
-        let mut kappa = [0.0];
-        slave
-            .get_real(&[self.kappa_reference], &mut kappa)
-            .map_err(failed)?;
-        self.kappa = kappa[0];
         Ok(TorqueSegment {
             start: &self.v_start,
             rate: &self.rate,
@@ -145,10 +140,10 @@ impl TrackingController for FmuController<'_, '_> {
     }
 
     fn sliding_variable(&self) -> Option<&[f64]> {
-        Some(&self.s)
+        Some(&self.sliding_values[..self.n])
     }
 
     fn robust_gain(&self) -> Option<f64> {
-        Some(self.kappa)
+        Some(self.sliding_values[self.n])
     }
 }

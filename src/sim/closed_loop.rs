@@ -1,10 +1,9 @@
 //! Controller + plant + reference, stepped at the communication step `h` with the
 //! plant integrated by RK4 inside each step.
 
-use super::plant::Plant;
-use super::reference::Reference;
+use super::plant::{Plant, STACK_DOF};
+use super::reference::{Reference, ReferenceSample};
 use crate::law::{norm, Measurement};
-use nalgebra::DVector;
 use rand::{rngs::StdRng, Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -111,14 +110,71 @@ impl SimConfig {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sample {
     pub t: f64,
-    pub q: Vec<f64>,
-    pub q_d: Vec<f64>,
-    pub e: Vec<f64>,
     pub e_norm: f64,
-    /// The torque at the start of the step (what a zero-order hold applies).
-    pub v: Vec<f64>,
-    pub s: Option<Vec<f64>>,
     pub kappa: Option<f64>,
+    n: usize,
+    /// `q, q', q_d, e, v`, then `s` where the law has one; `n` entries each,
+    /// in one allocation (a run records one sample per step).
+    values: Vec<f64>,
+}
+
+impl Sample {
+    fn new(
+        t: f64,
+        q: &[f64],
+        qdot: &[f64],
+        q_d: &[f64],
+        v: &[f64],
+        s: Option<&[f64]>,
+        kappa: Option<f64>,
+    ) -> Self {
+        let n = q.len();
+        let mut values = Vec::with_capacity(6 * n);
+        values.extend_from_slice(q);
+        values.extend_from_slice(qdot);
+        values.extend_from_slice(q_d);
+        values.extend(q.iter().zip(q_d).map(|(a, b)| a - b));
+        values.extend_from_slice(v);
+        values.extend(s.into_iter().flatten());
+        Sample {
+            t,
+            e_norm: norm(&values[3 * n..4 * n]),
+            kappa,
+            n,
+            values,
+        }
+    }
+
+    fn block(&self, k: usize) -> &[f64] {
+        &self.values[k * self.n..(k + 1) * self.n]
+    }
+
+    pub fn q(&self) -> &[f64] {
+        self.block(0)
+    }
+
+    pub fn qdot(&self) -> &[f64] {
+        self.block(1)
+    }
+
+    pub fn q_d(&self) -> &[f64] {
+        self.block(2)
+    }
+
+    /// `e = q - q_d`.
+    pub fn e(&self) -> &[f64] {
+        self.block(3)
+    }
+
+    /// The torque at the start of the step (what a zero-order hold applies).
+    pub fn v(&self) -> &[f64] {
+        self.block(4)
+    }
+
+    /// The integral sliding variable, where the controller has one.
+    pub fn s(&self) -> Option<&[f64]> {
+        (self.values.len() == 6 * self.n).then(|| self.block(5))
+    }
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -155,7 +211,7 @@ impl Trace {
         let mut max_torque_step = 0.0f64;
         let mut total_variation = 0.0;
         for pair in self.samples.windows(2) {
-            for (a, b) in pair[0].v.iter().zip(&pair[1].v) {
+            for (a, b) in pair[0].v().iter().zip(pair[1].v()) {
                 max_torque_step = max_torque_step.max((b - a).abs());
                 total_variation += (b - a).abs();
             }
@@ -169,7 +225,7 @@ impl Trace {
             peak_torque: self
                 .samples
                 .iter()
-                .flat_map(|s| s.v.iter())
+                .flat_map(|s| s.v().iter())
                 .fold(0.0f64, |acc, v| acc.max(v.abs())),
         }
     }
@@ -226,19 +282,25 @@ pub fn simulate_with_model(
     let mut qdot = config.qdot0.clone();
     let mut v_now = config.v0.clone();
     let zeros = vec![0.0; n];
+    let (mut qddot, mut q_measured, mut qdot_measured) = (zeros.clone(), q.clone(), qdot.clone());
+    let (mut start, mut rate, mut f_hat) = (zeros.clone(), zeros.clone(), zeros.clone());
+    let mut m_hat = nominal.map(|_| vec![0.0; n * n]);
+    let mut r = ReferenceSample::zeros(n);
     let mut noise = StdRng::seed_from_u64(config.noise.seed);
-    let mut noisy = |x: &[f64], amplitude: f64| -> Vec<f64> {
-        x.iter()
-            .map(|v| {
-                if amplitude > 0.0 {
-                    v + amplitude * noise.random_range(-1.0..=1.0)
-                } else {
-                    *v
-                }
-            })
-            .collect()
+    let mut add_noise = |x: &[f64], amplitude: f64, out: &mut [f64]| {
+        for (o, v) in out.iter_mut().zip(x) {
+            *o = if amplitude > 0.0 {
+                v + amplitude * noise.random_range(-1.0..=1.0)
+            } else {
+                *v
+            };
+        }
     };
-    let mut samples = Vec::new();
+    let steps = match config.steps {
+        StepSchedule::Fixed(h) => (config.duration / h).ceil() as usize + 1,
+        StepSchedule::Variable { min, .. } => (config.duration / min).ceil() as usize + 1,
+    };
+    let mut samples = Vec::with_capacity(steps.min(10_000_000));
     while t < config.duration - 1e-12 {
         let h = match (&config.steps, rng.as_mut()) {
             (StepSchedule::Variable { min, max, .. }, Some(rng)) => rng.random_range(*min..=*max),
@@ -248,28 +310,19 @@ pub fn simulate_with_model(
             }
         }
         .min(config.duration - t);
-        let qddot = plant.acceleration(t, &q, &qdot, &v_now);
-        let r = reference.sample(t);
-        let m_hat = nominal.map(|model| model.inertia(&q).transpose().as_slice().to_vec());
-        let f_hat = nominal.map_or_else(
-            || zeros.clone(),
-            |model| {
-                model
-                    .bias_rate(&q, &qdot, qddot.as_slice())
-                    .total()
-                    .as_slice()
-                    .to_vec()
-            },
-        );
-        let (q_measured, qdot_measured) = (
-            noisy(&q, config.noise.position),
-            noisy(&qdot, config.noise.velocity),
-        );
+        plant.acceleration_into(t, &q, &qdot, &v_now, &mut qddot);
+        reference.sample_into(t, &mut r);
+        if let (Some(model), Some(m_hat)) = (nominal, m_hat.as_mut()) {
+            m_hat.copy_from_slice(model.inertia(&q).transpose().as_slice());
+            f_hat.copy_from_slice(model.bias_rate(&q, &qdot, &qddot).total().as_slice());
+        }
+        add_noise(&q, config.noise.position, &mut q_measured);
+        add_noise(&qdot, config.noise.velocity, &mut qdot_measured);
         let measurement = Measurement {
             t,
             q: &q_measured,
             qdot: &qdot_measured,
-            qddot: qddot.as_slice(),
+            qddot: &qddot,
             q_d: &r.q,
             q_d_dot: &r.qdot,
             q_d_ddot: &r.qddot,
@@ -278,24 +331,25 @@ pub fn simulate_with_model(
             m_hat: m_hat.as_deref(),
         };
         let segment = controller.step(&measurement, h)?;
-        let start = segment.start.to_vec();
-        let rate = segment.rate.to_vec();
+        start.copy_from_slice(segment.start);
+        rate.copy_from_slice(segment.rate);
         let held_rate = match config.hold {
             Hold::ZeroOrder => &zeros,
             Hold::FirstOrder => &rate,
         };
-        let e: Vec<f64> = q.iter().zip(&r.q).map(|(a, b)| a - b).collect();
-        samples.push(Sample {
+        samples.push(Sample::new(
             t,
-            e_norm: norm(&e),
-            e,
-            q: q.clone(),
-            q_d: r.q,
-            v: start.clone(),
-            s: controller.sliding_variable().map(<[f64]>::to_vec),
-            kappa: controller.robust_gain(),
-        });
-        integrate(
+            &q,
+            &qdot,
+            &r.q,
+            &start,
+            controller.sliding_variable(),
+            controller.robust_gain(),
+        ));
+        // The measured q'' is the first stage's slope when the plant sees the
+        // same torque it did at t.
+        let known = (start == v_now).then_some(&qddot[..]);
+        integrate_from(
             plant,
             t,
             h,
@@ -304,9 +358,12 @@ pub fn simulate_with_model(
             &mut qdot,
             &start,
             held_rate,
+            known,
         );
         // The controller's torque at t + h, whatever the plant saw inside the step.
-        v_now = start.iter().zip(&rate).map(|(v, r)| v + h * r).collect();
+        for ((v, s), r) in v_now.iter_mut().zip(&start).zip(&rate) {
+            *v = s + h * r;
+        }
         if !(q.iter().chain(&qdot).all(|x| x.is_finite())) {
             return Err(ControllerError(format!(
                 "the plant diverged at t = {t}: q = {q:?}"
@@ -314,23 +371,20 @@ pub fn simulate_with_model(
         }
         t += h;
     }
-    let r = reference.sample(t);
-    let e: Vec<f64> = q.iter().zip(&r.q).map(|(a, b)| a - b).collect();
-    samples.push(Sample {
+    samples.push(Sample::new(
         t,
-        e_norm: norm(&e),
-        e,
-        q,
-        q_d: r.q,
-        v: v_now,
-        s: None,
-        kappa: None,
-    });
+        &q,
+        &qdot,
+        &reference.sample(t).q,
+        &v_now,
+        None,
+        None,
+    ));
     Ok(Trace { samples })
 }
 
 /// RK4 of `(q, q')` over `[t, t + h]` with `substeps` steps, the torque
-/// `start + tau * rate` at `t + tau`.
+/// `start + tau * rate` at `t + tau`. Allocation-free up to [`STACK_DOF`] joints.
 #[allow(clippy::too_many_arguments)]
 pub fn integrate(
     plant: &dyn Plant,
@@ -342,25 +396,66 @@ pub fn integrate(
     start: &[f64],
     rate: &[f64],
 ) {
+    integrate_from(plant, t, h, substeps, q, qdot, start, rate, None);
+}
+
+/// As [`integrate`], given `q''` at `(t, q, q')` under `start` when the caller
+/// has it already (the first stage then reuses it).
+#[allow(clippy::too_many_arguments)]
+fn integrate_from(
+    plant: &dyn Plant,
+    t: f64,
+    h: f64,
+    substeps: usize,
+    q: &mut [f64],
+    qdot: &mut [f64],
+    start: &[f64],
+    rate: &[f64],
+    initial_acceleration: Option<&[f64]>,
+) {
     let n = q.len();
-    let dt = h / substeps as f64;
-    let derivative = |tau: f64, x: &DVector<f64>| -> DVector<f64> {
-        let v: Vec<f64> = start.iter().zip(rate).map(|(s, r)| s + tau * r).collect();
-        let acceleration = plant.acceleration(t + tau, &x.as_slice()[..n], &x.as_slice()[n..], &v);
-        let mut dx = DVector::zeros(2 * n);
-        dx.rows_mut(0, n).copy_from(&x.rows(n, n));
-        dx.rows_mut(n, n).copy_from(&acceleration);
-        dx
+    // x, k1 .. k4, the stage state, the stage torque: 6 blocks of 2n and one of n.
+    let size = 13 * n;
+    let mut on_stack = [0.0; 13 * STACK_DOF];
+    let mut on_heap = Vec::new();
+    let scratch: &mut [f64] = if n <= STACK_DOF {
+        &mut on_stack[..size]
+    } else {
+        on_heap.resize(size, 0.0);
+        &mut on_heap
     };
-    let mut x = DVector::from_iterator(2 * n, q.iter().chain(qdot.iter()).copied());
+    let (x, rest) = scratch.split_at_mut(2 * n);
+    let (slopes, rest) = rest.split_at_mut(8 * n);
+    let (stage, torque) = rest.split_at_mut(2 * n);
+    x[..n].copy_from_slice(q);
+    x[n..].copy_from_slice(qdot);
+    let dt = h / substeps as f64;
     for k in 0..substeps {
-        let tau = k as f64 * dt;
-        let k1 = derivative(tau, &x);
-        let k2 = derivative(tau + dt / 2.0, &(&x + &k1 * (dt / 2.0)));
-        let k3 = derivative(tau + dt / 2.0, &(&x + &k2 * (dt / 2.0)));
-        let k4 = derivative(tau + dt, &(&x + &k3 * dt));
-        x += (k1 + k2 * 2.0 + k3 * 2.0 + k4) * (dt / 6.0);
+        let tau0 = k as f64 * dt;
+        // Stage j is evaluated at tau0 + offset_j dt, at x + offset_j dt k_(j-1).
+        for (j, offset) in [0.0, 0.5, 0.5, 1.0].into_iter().enumerate() {
+            let (done, current) = slopes.split_at_mut(2 * n * j);
+            let previous = done.get(done.len().saturating_sub(2 * n)..).unwrap_or(&[]);
+            for (i, value) in stage.iter_mut().enumerate() {
+                *value = x[i] + previous.get(i).map_or(0.0, |k| offset * dt * k);
+            }
+            let tau = tau0 + offset * dt;
+            for ((v, s), r) in torque.iter_mut().zip(start).zip(rate) {
+                *v = s + tau * r;
+            }
+            let slope = &mut current[..2 * n];
+            let (stage_q, stage_qdot) = stage.split_at(n);
+            slope[..n].copy_from_slice(stage_qdot);
+            match initial_acceleration {
+                Some(known) if k == 0 && j == 0 => slope[n..].copy_from_slice(known),
+                _ => plant.acceleration_into(t + tau, stage_q, stage_qdot, torque, &mut slope[n..]),
+            }
+        }
+        for i in 0..2 * n {
+            let [k1, k2, k3, k4] = [0, 1, 2, 3].map(|j| slopes[2 * n * j + i]);
+            x[i] += (k1 + 2.0 * k2 + 2.0 * k3 + k4) * (dt / 6.0);
+        }
     }
-    q.copy_from_slice(&x.as_slice()[..n]);
-    qdot.copy_from_slice(&x.as_slice()[n..]);
+    q.copy_from_slice(&x[..n]);
+    qdot.copy_from_slice(&x[n..]);
 }

@@ -27,6 +27,12 @@ pub trait Plant {
         }
     }
 
+    /// As [`Plant::acceleration`], written into `out` (`n` entries). Models
+    /// used in long closed loops override it with an allocation-free form.
+    fn acceleration_into(&self, t: f64, q: &[f64], qdot: &[f64], v: &[f64], out: &mut [f64]) {
+        out.copy_from_slice(self.acceleration(t, q, qdot, v).as_slice());
+    }
+
     /// The parts of `F = M' q'' + H' + G'` (the time derivative of `M q'' + H + G`
     /// along the motion, the disturbance left out), by central differences.
     fn bias_rate(&self, q: &[f64], qdot: &[f64], qddot: &[f64]) -> BiasRate {
@@ -154,18 +160,27 @@ impl Disturbance {
     }
 
     fn growth(&self, t: f64) -> f64 {
-        (1.0 + self.growth_rate * t).powf(self.growth_power)
+        let base = 1.0 + self.growth_rate * t;
+        if self.growth_power == 1.0 {
+            return base;
+        }
+        base.powf(self.growth_power)
     }
 
     pub fn evaluate(&self, t: f64, q: &[f64]) -> DVector<f64> {
+        let mut d = DVector::zeros(q.len());
+        self.evaluate_into(t, q, d.as_mut_slice());
+        d
+    }
+
+    pub fn evaluate_into(&self, t: f64, q: &[f64], out: &mut [f64]) {
         let growth = self.growth(t);
-        DVector::from_iterator(
-            q.len(),
-            q.iter().enumerate().map(|(i, qi)| {
-                self.amplitudes[i] * growth * (self.frequencies[i] * t + self.phases[i]).sin()
-                    + self.position_coupling * qi.sin()
-            }),
-        )
+        for (i, (d, qi)) in out.iter_mut().zip(q).enumerate() {
+            *d = self.amplitudes[i] * growth * (self.frequencies[i] * t + self.phases[i]).sin();
+            if self.position_coupling != 0.0 {
+                *d += self.position_coupling * qi.sin();
+            }
+        }
     }
 
     /// A bound on `||dD/dt||` from its explicit time dependence, as
@@ -352,9 +367,158 @@ impl PlanarArm {
     }
 }
 
+/// The largest arm [`PlanarArm::acceleration_into`] computes on the stack; larger
+/// ones take the allocating path.
+pub const STACK_DOF: usize = 16;
+
+impl PlanarArm {
+    /// `q''` with no allocation: the same composite-inertia `M` and Newton-Euler
+    /// `H + G` (one pass: zero `q''`, gravity as a base acceleration) as the
+    /// methods of [`Plant`], solved by an in-place Cholesky factorization.
+    /// `false` (and `out` untouched) if `n > STACK_DOF`.
+    fn acceleration_on_stack(
+        &self,
+        t: f64,
+        q: &[f64],
+        qdot: &[f64],
+        v: &[f64],
+        out: &mut [f64],
+    ) -> bool {
+        // Arrays sized to the arm, not to STACK_DOF, so that small arms do not
+        // pay for clearing large ones.
+        match self.links.len() {
+            0..=2 => self.acceleration_in::<2>(t, q, qdot, v, out),
+            3..=4 => self.acceleration_in::<4>(t, q, qdot, v, out),
+            5..=8 => self.acceleration_in::<8>(t, q, qdot, v, out),
+            9..=STACK_DOF => self.acceleration_in::<STACK_DOF>(t, q, qdot, v, out),
+            _ => return false,
+        }
+        true
+    }
+
+    fn acceleration_in<const N: usize>(
+        &self,
+        t: f64,
+        q: &[f64],
+        qdot: &[f64],
+        v: &[f64],
+        out: &mut [f64],
+    ) {
+        let n = self.links.len();
+        let mut along = [[0.0; 2]; N];
+        let mut joints = [[0.0; 2]; N];
+        let mut centers = [[0.0; 2]; N];
+        let (mut angle, mut joint) = (0.0, [0.0, 0.0]);
+        for (i, link) in self.links.iter().enumerate() {
+            angle += q[i];
+            let (sin, cos) = angle.sin_cos();
+            along[i] = [cos, sin];
+            joints[i] = joint;
+            centers[i] = [
+                joint[0] + link.center_of_mass * cos,
+                joint[1] + link.center_of_mass * sin,
+            ];
+            joint = [joint[0] + link.length * cos, joint[1] + link.length * sin];
+        }
+
+        let mut inertia = [[0.0; N]; N];
+        for i in 0..n {
+            for j in 0..=i {
+                let mut m_ij = 0.0;
+                for l in i..n {
+                    let link = &self.links[l];
+                    m_ij += link.mass
+                        * dot(sub(centers[l], joints[i]), sub(centers[l], joints[j]))
+                        + link.inertia;
+                }
+                inertia[i][j] = m_ij;
+            }
+            inertia[i][i] += self.links[i].rotor_inertia;
+        }
+
+        // Forward pass: accelerations of centres and joints with q'' = 0.
+        let mut center_acceleration = [[0.0; 2]; N];
+        let (mut omega, mut joint_acceleration) = (0.0, [0.0, self.gravity]);
+        for (i, link) in self.links.iter().enumerate() {
+            omega += qdot[i];
+            let centripetal = omega * omega;
+            center_acceleration[i] = [
+                joint_acceleration[0] - centripetal * link.center_of_mass * along[i][0],
+                joint_acceleration[1] - centripetal * link.center_of_mass * along[i][1],
+            ];
+            joint_acceleration = [
+                joint_acceleration[0] - centripetal * link.length * along[i][0],
+                joint_acceleration[1] - centripetal * link.length * along[i][1],
+            ];
+        }
+        // Backward pass: joint torques H + G, subtracted from v - D.
+        self.disturbance.evaluate_into(t, q, out);
+        let (mut force_on_next, mut torque_on_next) = ([0.0, 0.0], 0.0);
+        for i in (0..n).rev() {
+            let link = &self.links[i];
+            let net_force = [
+                link.mass * center_acceleration[i][0],
+                link.mass * center_acceleration[i][1],
+            ];
+            let to_next = [link.length * along[i][0], link.length * along[i][1]];
+            let torque = torque_on_next
+                + cross(sub(centers[i], joints[i]), net_force)
+                + cross(to_next, force_on_next);
+            out[i] = v[i] - torque - out[i];
+            force_on_next = [
+                force_on_next[0] + net_force[0],
+                force_on_next[1] + net_force[1],
+            ];
+            torque_on_next = torque;
+        }
+
+        // M = L D L^T (unit L in the lower triangle; no square roots), then
+        // L y = rhs, x = L^-T D^-1 y.
+        let (mut diagonal_of, mut inverse_diagonal) = ([0.0; N], [0.0; N]);
+        for j in 0..n {
+            let mut diagonal = inertia[j][j];
+            for k in 0..j {
+                diagonal -= inertia[j][k] * inertia[j][k] * diagonal_of[k];
+            }
+            if !(diagonal > 0.0) {
+                out[..n].fill(f64::NAN);
+                return;
+            }
+            diagonal_of[j] = diagonal;
+            inverse_diagonal[j] = 1.0 / diagonal;
+            for i in j + 1..n {
+                let mut l_ij = inertia[i][j];
+                for k in 0..j {
+                    l_ij -= inertia[i][k] * inertia[j][k] * diagonal_of[k];
+                }
+                inertia[i][j] = l_ij * inverse_diagonal[j];
+            }
+        }
+        for i in 0..n {
+            for k in 0..i {
+                out[i] -= inertia[i][k] * out[k];
+            }
+        }
+        for i in 0..n {
+            out[i] *= inverse_diagonal[i];
+        }
+        for i in (0..n).rev() {
+            for k in i + 1..n {
+                out[i] -= inertia[k][i] * out[k];
+            }
+        }
+    }
+}
+
 impl Plant for PlanarArm {
     fn dof(&self) -> usize {
         self.links.len()
+    }
+
+    fn acceleration_into(&self, t: f64, q: &[f64], qdot: &[f64], v: &[f64], out: &mut [f64]) {
+        if !self.acceleration_on_stack(t, q, qdot, v, out) {
+            out.copy_from_slice(self.acceleration(t, q, qdot, v).as_slice());
+        }
     }
 
     /// `M_ij = sum over links k >= max(i, j) of m_k (c_k - p_i).(c_k - p_j) + I_k`,

@@ -13,7 +13,25 @@ pub struct ReferenceSample {
 
 pub trait Reference {
     fn dof(&self) -> usize;
-    fn sample(&self, t: f64) -> ReferenceSample;
+    /// Writes `q_d(t)` and its derivatives into `out` (each of `n` entries).
+    fn sample_into(&self, t: f64, out: &mut ReferenceSample);
+
+    fn sample(&self, t: f64) -> ReferenceSample {
+        let mut out = ReferenceSample::zeros(self.dof());
+        self.sample_into(t, &mut out);
+        out
+    }
+}
+
+impl ReferenceSample {
+    pub fn zeros(n: usize) -> Self {
+        ReferenceSample {
+            q: vec![0.0; n],
+            qdot: vec![0.0; n],
+            qddot: vec![0.0; n],
+            qdddot: vec![0.0; n],
+        }
+    }
 }
 
 /// `q_d,i(t) = offset_i + amplitude_i sin(frequency_i t + phase_i)`.
@@ -42,15 +60,8 @@ impl Reference for Sinusoids {
         self.amplitudes.len()
     }
 
-    fn sample(&self, t: f64) -> ReferenceSample {
-        let n = self.dof();
-        let mut r = ReferenceSample {
-            q: vec![0.0; n],
-            qdot: vec![0.0; n],
-            qddot: vec![0.0; n],
-            qdddot: vec![0.0; n],
-        };
-        for i in 0..n {
+    fn sample_into(&self, t: f64, r: &mut ReferenceSample) {
+        for i in 0..self.dof() {
             let (a, w) = (self.amplitudes[i], self.frequencies[i]);
             let (sin, cos) = (w * t + self.phases[i]).sin_cos();
             r.q[i] = self.offsets[i] + a * sin;
@@ -58,7 +69,6 @@ impl Reference for Sinusoids {
             r.qddot[i] = -a * w * w * sin;
             r.qdddot[i] = -a * w * w * w * cos;
         }
-        r
     }
 }
 
@@ -78,7 +88,7 @@ impl Reference for PointToPoint {
         self.start.len()
     }
 
-    fn sample(&self, t: f64) -> ReferenceSample {
+    fn sample_into(&self, t: f64, out: &mut ReferenceSample) {
         let tau = ((t - self.t_start) / self.duration).clamp(0.0, 1.0);
         let moving = t > self.t_start && t < self.t_start + self.duration;
         // s(tau) = 35 tau^4 - 84 tau^5 + 70 tau^6 - 20 tau^7 and its derivatives.
@@ -93,23 +103,12 @@ impl Reference for PointToPoint {
             (0.0, 0.0, 0.0)
         };
         let scale = 1.0 / self.duration;
-        let along = |f: f64, k: i32| -> Vec<f64> {
-            self.start
-                .iter()
-                .zip(&self.goal)
-                .map(|(a, b)| (b - a) * f * scale.powi(k))
-                .collect()
-        };
-        ReferenceSample {
-            q: self
-                .start
-                .iter()
-                .zip(&self.goal)
-                .map(|(a, b)| a + (b - a) * shape)
-                .collect(),
-            qdot: along(d1, 1),
-            qddot: along(d2, 2),
-            qdddot: along(d3, 3),
+        for (i, (a, b)) in self.start.iter().zip(&self.goal).enumerate() {
+            let distance = b - a;
+            out.q[i] = a + distance * shape;
+            out.qdot[i] = distance * d1 * scale;
+            out.qddot[i] = distance * d2 * scale * scale;
+            out.qdddot[i] = distance * d3 * scale * scale * scale;
         }
     }
 }
