@@ -424,14 +424,14 @@ impl PlanarArm {
         let mut inertia = [[0.0; N]; N];
         for i in 0..n {
             for j in 0..=i {
-                let mut m_ij = 0.0;
-                for l in i..n {
-                    let link = &self.links[l];
-                    m_ij += link.mass
-                        * dot(sub(centers[l], joints[i]), sub(centers[l], joints[j]))
-                        + link.inertia;
-                }
-                inertia[i][j] = m_ij;
+                inertia[i][j] = self.links[i..n]
+                    .iter()
+                    .zip(&centers[i..n])
+                    .map(|(link, &center)| {
+                        link.mass * dot(sub(center, joints[i]), sub(center, joints[j]))
+                            + link.inertia
+                    })
+                    .sum();
             }
             inertia[i][i] += self.links[i].rotor_inertia;
         }
@@ -480,7 +480,8 @@ impl PlanarArm {
             for k in 0..j {
                 diagonal -= inertia[j][k] * inertia[j][k] * diagonal_of[k];
             }
-            if !(diagonal > 0.0) {
+            // Not positive (or NaN): the state has left the finite range.
+            if diagonal.is_nan() || diagonal <= 0.0 {
                 out[..n].fill(f64::NAN);
                 return;
             }
