@@ -5,7 +5,7 @@
 use crate::law::{Discretization, Parameters};
 use crate::master::{Fmu, FmuController};
 use crate::package;
-use crate::report;
+use crate::report::{self, Quantity};
 use crate::sim::baselines::PdComputedTorque;
 use crate::sim::plant::PlanarArm;
 use crate::sim::reference::Sinusoids;
@@ -72,16 +72,31 @@ pub fn run(out_dir: &Path) -> Result<String, String> {
     for (name, trace) in files {
         report::write_csv(&out_dir.join(name), trace)?;
     }
-    report::plot_tracking_error(&out_dir.join("tracking_error.svg"), &runs)?;
-    report::plot_torque(&out_dir.join("torque.svg"), &runs[..2])?;
-    report::plot_torque(&out_dir.join("torque_explicit_sign.svg"), &runs[2..3])?;
+    let plots = [
+        ("tracking_error", Quantity::ErrorNorm, &runs[..]),
+        ("tracking_error_per_joint", Quantity::JointError, &runs[..]),
+        ("torque", Quantity::Torque, &runs[..2]),
+        ("torque_explicit_sign", Quantity::Torque, &runs[2..3]),
+        ("sliding_variable", Quantity::SlidingVariable, &runs[..3]),
+    ];
+    let plotted = plots
+        .iter()
+        .map(|(stem, quantity, runs)| report::plot(&out_dir.join(stem), *quantity, runs))
+        .collect::<Result<Vec<_>, String>>();
+    let plot_line = match plotted {
+        Ok(_) => {
+            let stems: Vec<&str> = plots.iter().map(|(stem, _, _)| *stem).collect();
+            format!("plots (.svg and .png): {}", stems.join(", "))
+        }
+        Err(reason) => format!("plots not written: {reason}"),
+    };
 
     let rows: Vec<(&str, _)> = runs
         .iter()
-        .map(|(label, trace)| (*label, trace.summary()))
+        .map(|(label, trace)| (*label, Ok(trace.summary())))
         .collect();
     Ok(format!(
-        "FMU: {}\n2-DOF vertical arm of controller.md section 7, h = 1 ms, 6 s, disturbance 0.5 (1 + t) (sin 2t, cos 3t)\n\n{}\nwrote {}/*.csv, tracking_error.svg, torque.svg, torque_explicit_sign.svg\n",
+        "FMU: {}\n2-DOF vertical arm of controller.md section 7, h = 1 ms, 6 s, disturbance 0.5 (1 + t) (sin 2t, cos 3t)\n\n{}\nwrote to {}: time series (.csv); {plot_line}\n",
         fmu_path.display(),
         report::summary_table(&rows),
         out_dir.display()

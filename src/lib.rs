@@ -9,6 +9,8 @@
 //! - [`report`], [`demo`]: the main job's tables, files and plots.
 #![deny(unsafe_code)]
 
+pub mod cli;
+pub mod compare;
 pub mod demo;
 pub mod differentiator;
 pub mod fmi2;
@@ -17,4 +19,5 @@ pub mod law;
 pub mod master;
 pub mod package;
 pub mod report;
+pub mod scenario;
 pub mod sim;

@@ -1,8 +1,9 @@
-use std::path::Path;
+use clap::Parser;
+use finite_time_controller::cli::{self, Cli};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    match finite_time_controller::demo::run(Path::new("out")) {
+    match cli::run(Cli::parse()) {
         Ok(report) => {
             print!("{report}");
             ExitCode::SUCCESS

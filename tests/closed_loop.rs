@@ -7,7 +7,7 @@ use finite_time_controller::law::{Controller, Discretization, InertiaEstimate, P
 use finite_time_controller::sim::baselines::{BoundaryLayerSlidingMode, PdComputedTorque};
 use finite_time_controller::sim::bounds;
 use finite_time_controller::sim::plant::{Disturbance, PlanarArm, Plant};
-use finite_time_controller::sim::reference::{PointToPoint, Reference, Sinusoids};
+use finite_time_controller::sim::reference::{PointToPoint, Profile, Reference, Sinusoids};
 use finite_time_controller::sim::{simulate, simulate_with_model, Hold, SimConfig, Trace};
 
 const ACCURACY: f64 = 1e-4;
@@ -63,6 +63,7 @@ fn another_trajectory_point_to_point_then_hold() {
         goal: vec![-0.6, 0.9],
         t_start: 0.5,
         duration: 2.5,
+        profile: Profile::Smooth,
     };
     let trace = run(
         &Parameters::default(),

@@ -2,7 +2,7 @@
 
 use finite_time_controller::sim::bounds;
 use finite_time_controller::sim::plant::{Disturbance, PlanarArm, Plant};
-use finite_time_controller::sim::reference::{PointToPoint, Reference, Sinusoids};
+use finite_time_controller::sim::reference::{PointToPoint, Profile, Reference, Sampled, Sinusoids};
 use nalgebra::{DMatrix, DVector};
 
 /// The closed-form 2-DOF vertical arm of controller.md section 7.
@@ -130,11 +130,59 @@ fn references_have_consistent_derivatives() {
         goal: vec![1.0, -1.0],
         t_start: 0.5,
         duration: 2.0,
+        profile: Profile::Smooth,
     };
     check_derivatives(&p2p, &[0.2, 0.6, 1.3, 2.4, 3.0]);
     let ends = (p2p.sample(0.5), p2p.sample(2.5));
     assert_eq!(ends.0.q, vec![0.0, 1.0]);
     assert!((ends.1.q[0] - 1.0).abs() < 1e-12 && (ends.1.q[1] + 1.0).abs() < 1e-12);
+
+    let minimum_jerk = PointToPoint {
+        profile: Profile::MinimumJerk,
+        ..p2p
+    };
+    check_derivatives(&minimum_jerk, &[0.2, 0.6, 1.3, 2.4, 3.0]);
+    let (start, middle, end) = (
+        minimum_jerk.sample(0.5 + 1e-9),
+        minimum_jerk.sample(1.5),
+        minimum_jerk.sample(2.5 - 1e-9),
+    );
+    assert!(start.qdot[0].abs() < 1e-9 && end.qddot[0].abs() < 1e-6);
+    // The minimum-jerk profile's peak speed is 15/8 of the mean speed.
+    assert!((middle.qdot[0] - 15.0 / 8.0 / 2.0).abs() < 1e-12);
+}
+
+/// A spline through samples of a smooth motion reproduces it and its first
+/// two derivatives, and is continuous with consistent derivatives between samples.
+#[test]
+fn sampled_reference_follows_a_smooth_motion() {
+    let truth = Sinusoids::section7();
+    let times: Vec<f64> = (0..=600).map(|k| k as f64 * 0.01).collect();
+    let values = times.iter().map(|&t| truth.sample(t).q).collect();
+    let sampled = Sampled::new(times, values).unwrap();
+    for t in [0.5, 1.234, 3.0, 4.567] {
+        let (spline, exact) = (sampled.sample(t), truth.sample(t));
+        for i in 0..2 {
+            assert!((spline.q[i] - exact.q[i]).abs() < 1e-8, "q at {t}");
+            assert!((spline.qdot[i] - exact.qdot[i]).abs() < 1e-5, "q' at {t}");
+            assert!((spline.qddot[i] - exact.qddot[i]).abs() < 1e-3, "q'' at {t}");
+        }
+    }
+    // Inside one interval (the third derivative is constant there).
+    check_derivatives(&sampled, &[1.2345, 3.0055]);
+    let (end, beyond) = (sampled.sample(6.0), sampled.sample(7.0));
+    assert_eq!(end.q, beyond.q);
+    assert_eq!(beyond.qdot, vec![0.0, 0.0]);
+}
+
+#[test]
+fn sampled_reference_refuses_bad_samples() {
+    let error = Sampled::new(vec![0.0], vec![vec![1.0]]).unwrap_err();
+    assert!(error.contains("at least 2 samples"), "{error}");
+    let error = Sampled::new(vec![0.0, 1.0, 1.0], vec![vec![0.0]; 3]).unwrap_err();
+    assert!(error.contains("increase strictly: sample 3"), "{error}");
+    let error = Sampled::new(vec![0.0, 1.0], vec![vec![0.0, 1.0], vec![0.0]]).unwrap_err();
+    assert!(error.contains("sample 2 has 1 joints"), "{error}");
 }
 
 #[test]

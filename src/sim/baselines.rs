@@ -72,7 +72,9 @@ impl TrackingController for PdComputedTorque {
 
 /// First-order sliding mode on `sigma = e' + lambda e` with the unit vector
 /// replaced by a saturation of width `phi`: a continuous torque, but only
-/// ultimately bounded error. Its gain comes from bounds of the same kind as the
+/// ultimately bounded error. Sampled at `h`, the layer's slope
+/// `lambda_max_invM mu gain / width` must stay below `1 / h`, so the width
+/// used is at least `h lambda_max_invM mu gain`. Its gain comes from bounds of the same kind as the
 /// law's: `||H + G + D|| <= c1 ||q'||^2 + c2 + alpha0_0 + alpha0_1 t`.
 #[derive(Debug, Clone)]
 pub struct BoundaryLayerSlidingMode {
@@ -126,7 +128,7 @@ impl TrackingController for BoundaryLayerSlidingMode {
         self.torque.len()
     }
 
-    fn step(&mut self, m: &Measurement, _h: f64) -> Result<TorqueSegment<'_>, ControllerError> {
+    fn step(&mut self, m: &Measurement, h: f64) -> Result<TorqueSegment<'_>, ControllerError> {
         let n = self.torque.len();
         for i in 0..n {
             let e_dot = m.qdot[i] - m.q_d_dot[i];
@@ -137,10 +139,11 @@ impl TrackingController for BoundaryLayerSlidingMode {
         let gain =
             (self.rho * norm(&self.nominal) + self.lambda_max_inv_m * force_bound + self.eta)
                 / (1.0 - self.rho);
+        let width = self.phi.max(h * self.lambda_max_inv_m * self.mu * gain);
         for i in 0..n {
             let e = m.q[i] - m.q_d[i];
             let sigma = (m.qdot[i] - m.q_d_dot[i]) + self.lambda * e;
-            let saturated = (sigma / self.phi).clamp(-1.0, 1.0);
+            let saturated = (sigma / width).clamp(-1.0, 1.0);
             self.torque[i] = self.mu * (self.nominal[i] - gain * saturated);
         }
         Ok(TorqueSegment {

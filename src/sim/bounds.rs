@@ -2,7 +2,8 @@
 //! the eigenvalue bounds of `M^-1` (seed, eq. 3), the coefficients `c3, c4, c5`
 //! of (5), and the `rho` that a nominal model of the arm achieves.
 
-use super::plant::Plant;
+use super::plant::{PlanarArm, Plant};
+use crate::law::{InertiaEstimate, Parameters};
 use nalgebra::{DMatrix, DVector};
 use rand::{rngs::StdRng, Rng, SeedableRng};
 use serde::Serialize;
@@ -115,4 +116,46 @@ pub fn nominal_model_rho(plant: &dyn Plant, nominal: &dyn Plant, samples: usize,
             error.singular_values().max()
         })
         .fold(0.0, f64::max)
+}
+
+/// `(c1, c2)` with `||H(q, q')|| <= c1 ||q'||^2` and `||G(q)|| <= c2`, sampled
+/// (the bound a first-order sliding mode needs on the forces it must dominate).
+pub fn force_bounds(plant: &dyn Plant, samples: usize, seed: u64) -> (f64, f64) {
+    let mut rng = StdRng::seed_from_u64(seed.wrapping_add(2));
+    let n = plant.dof();
+    let (mut c1, mut c2) = (0.0f64, 0.0f64);
+    for _ in 0..samples {
+        let q = random_configuration(&mut rng, n);
+        let qdot = random_unit_vector(&mut rng, n);
+        c1 = c1.max(plant.coriolis_centrifugal(&q, qdot.as_slice()).norm());
+        c2 = c2.max(plant.gravity(&q).norm());
+    }
+    (c1, c2)
+}
+
+/// A working parameter set for `arm` over `[0, horizon]`: the bounds sampled
+/// over its workspace and widened by `margin`, the disturbance's `alpha1` from
+/// its derivative bound, its `q`-dependent part added to `c5`; gains and the
+/// other choices from `base`.
+pub fn parameters_for(
+    arm: &PlanarArm,
+    horizon: f64,
+    samples: usize,
+    margin: f64,
+    base: &Parameters,
+) -> (Parameters, ArmBounds) {
+    let sampled = estimate(arm, samples, 7).with_margin(margin);
+    let (alpha1_0, alpha1_1) = arm.disturbance.derivative_bound(horizon);
+    let parameters = Parameters {
+        lambda_min_inv_m: sampled.lambda_min_inv_m,
+        lambda_max_inv_m: sampled.lambda_max_inv_m,
+        c3: sampled.c3,
+        c4: sampled.c4,
+        c5: sampled.c5 + arm.disturbance.velocity_gain(),
+        alpha1_0,
+        alpha1_1,
+        inertia_estimate: InertiaEstimate::Scalar,
+        ..base.clone()
+    };
+    (parameters, sampled)
 }

@@ -46,6 +46,7 @@ impl std::error::Error for ControllerError {}
 
 /// How the plant sees the torque inside a step.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
 pub enum Hold {
     /// `v` held at its value at the start of the step.
     ZeroOrder,
@@ -82,6 +83,7 @@ pub struct SimConfig {
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
 pub struct MeasurementNoise {
     /// rad
     pub position: f64,
@@ -194,6 +196,9 @@ pub struct Summary {
     /// `sum over steps and joints of |v_i(t_k+1) - v_i(t_k)|`.
     pub total_variation: f64,
     pub peak_torque: f64,
+    /// `integral of sum_i |v_i q'_i| dt`, J: the work the actuators do, counted
+    /// whether they drive or brake.
+    pub energy: f64,
 }
 
 pub const SETTLING_THRESHOLDS: [f64; 5] = [1e-2, 1e-3, 1e-4, 1e-5, 1e-6];
@@ -210,7 +215,15 @@ impl Trace {
             .collect();
         let mut max_torque_step = 0.0f64;
         let mut total_variation = 0.0;
+        let mut energy = 0.0;
         for pair in self.samples.windows(2) {
+            let power: f64 = pair[0]
+                .v()
+                .iter()
+                .zip(pair[0].qdot())
+                .map(|(v, qdot)| (v * qdot).abs())
+                .sum();
+            energy += power * (pair[1].t - pair[0].t);
             for (a, b) in pair[0].v().iter().zip(pair[1].v()) {
                 max_torque_step = max_torque_step.max((b - a).abs());
                 total_variation += (b - a).abs();
@@ -227,6 +240,7 @@ impl Trace {
                 .iter()
                 .flat_map(|s| s.v().iter())
                 .fold(0.0f64, |acc, v| acc.max(v.abs())),
+            energy,
         }
     }
 
@@ -269,6 +283,19 @@ pub fn simulate_with_model(
     nominal: Option<&dyn Plant>,
     reference: &dyn Reference,
     config: &SimConfig,
+) -> Result<Trace, ControllerError> {
+    simulate_observed(controller, plant, nominal, reference, config, &mut |_| {})
+}
+
+/// As [`simulate_with_model`], calling `progress(t)` after every step (for a
+/// progress bar).
+pub fn simulate_observed(
+    controller: &mut dyn TrackingController,
+    plant: &dyn Plant,
+    nominal: Option<&dyn Plant>,
+    reference: &dyn Reference,
+    config: &SimConfig,
+    progress: &mut dyn FnMut(f64),
 ) -> Result<Trace, ControllerError> {
     let n = plant.dof();
     assert_eq!(controller.dof(), n, "controller and plant differ in joints");
@@ -370,6 +397,7 @@ pub fn simulate_with_model(
             )));
         }
         t += h;
+        progress(t);
     }
     samples.push(Sample::new(
         t,

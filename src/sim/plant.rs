@@ -188,7 +188,7 @@ impl Disturbance {
     /// bound when the growth is at least linear, its tangent at 0 otherwise.
     /// The `q`-dependent part is bounded by [`Disturbance::velocity_gain`] `||q'||`.
     pub fn derivative_bound(&self, horizon: f64) -> (f64, f64) {
-        let amplitude_norm = self.amplitudes.iter().map(|a| a * a).sum::<f64>().sqrt();
+        let amplitude_norm = self.amplitude_norm();
         let weighted_frequency_norm = self
             .amplitudes
             .iter()
@@ -204,6 +204,25 @@ impl Disturbance {
         let bound = |t: f64| {
             amplitude_norm * growth_rate_at(t).abs() + weighted_frequency_norm * self.growth(t)
         };
+        self.linear_in_time(bound, horizon)
+    }
+
+    /// A bound on `||D||` as `alpha0_0 + alpha0_1 t` on `[0, horizon]`, the
+    /// `q`-dependent part included at its largest.
+    pub fn magnitude_bound(&self, horizon: f64) -> (f64, f64) {
+        let amplitude_norm = self.amplitude_norm();
+        let coupling = self.position_coupling.abs() * (self.amplitudes.len() as f64).sqrt();
+        self.linear_in_time(|t| amplitude_norm * self.growth(t) + coupling, horizon)
+    }
+
+    fn amplitude_norm(&self) -> f64 {
+        self.amplitudes.iter().map(|a| a * a).sum::<f64>().sqrt()
+    }
+
+    /// `(value at 0, slope)` of a line above `bound` on `[0, horizon]`, for a
+    /// bound that is convex in `t` when the growth is at least linear (the
+    /// chord) and concave otherwise (the tangent at 0).
+    fn linear_in_time(&self, bound: impl Fn(f64) -> f64, horizon: f64) -> (f64, f64) {
         let at_zero = bound(0.0);
         let slope = if self.growth_power >= 1.0 {
             (bound(horizon) - at_zero) / horizon

@@ -26,27 +26,13 @@ pub fn section7_run(discretization: Discretization, hold: Hold) -> Trace {
     .unwrap()
 }
 
-use finite_time_controller::law::InertiaEstimate;
 use finite_time_controller::sim::bounds::{self, ArmBounds};
 use finite_time_controller::sim::plant::Plant;
 
-/// Parameters for an arm from its sampled bounds (with a 1.2 margin) and its
-/// disturbance's derivative bound over `horizon`.
+/// Parameters for an arm from its sampled bounds (400 samples, a 1.2 margin)
+/// and its disturbance's derivative bound over `horizon`.
 pub fn parameters_for(arm: &PlanarArm, horizon: f64) -> (Parameters, ArmBounds) {
-    let sampled = bounds::estimate(arm, 400, 7).with_margin(1.2);
-    let (alpha1_0, alpha1_1) = arm.disturbance.derivative_bound(horizon);
-    let parameters = Parameters {
-        lambda_min_inv_m: sampled.lambda_min_inv_m,
-        lambda_max_inv_m: sampled.lambda_max_inv_m,
-        c3: sampled.c3,
-        c4: sampled.c4,
-        c5: sampled.c5 + arm.disturbance.velocity_gain(),
-        alpha1_0,
-        alpha1_1,
-        inertia_estimate: InertiaEstimate::Scalar,
-        ..Parameters::default()
-    };
-    (parameters, sampled)
+    bounds::parameters_for(arm, horizon, 400, 1.2, &Parameters::default())
 }
 
 /// A 7-link arm whose links taper gently; its rotor inertias keep M well

@@ -1,0 +1,374 @@
+//! The command line: the main job by default, and `package`, `simulate`,
+//! `compare`, `bounds`. Each command returns the text to print.
+
+use crate::compare::{self, Run, CONTROLLERS};
+use crate::demo;
+use crate::master::Fmu;
+use crate::package;
+use crate::report::{self, Quantity};
+use crate::scenario::Scenario;
+use crate::sim::bounds;
+use crate::sim::plant::{PlanarArm, Plant};
+use crate::sim::Trace;
+use clap::{Parser, Subcommand, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "finite-time-controller",
+    version,
+    about = "Finite-time robust trajectory tracking for robot manipulators, as an FMI 2.0 co-simulation FMU",
+    long_about = "Without a command: package the 2-joint FMU, co-simulate it with the built-in \
+                  2-DOF arm (controller.md section 7), print the table and write CSV and plots."
+)]
+pub struct Cli {
+    /// Folder for the main job's time series and plots.
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Write the FMU for N joints.
+    Package {
+        /// Number of joints.
+        #[arg(long, default_value_t = 2)]
+        dof: usize,
+        /// Where to write the .fmu.
+        #[arg(long, value_name = "PATH", default_value_os_t = package::default_fmu_path())]
+        out: PathBuf,
+    },
+    /// Run a scenario file through the FMU.
+    Simulate {
+        /// The scenario (.toml or .json).
+        #[arg(long)]
+        scenario: PathBuf,
+        /// An FMU to use instead of packaging one for the scenario's arm.
+        #[arg(long)]
+        fmu: Option<PathBuf>,
+        /// Folder for the results (a subfolder named after the scenario file).
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+    /// Run a scenario with this law and every baseline controller.
+    Compare {
+        #[arg(long)]
+        scenario: PathBuf,
+        #[arg(long)]
+        fmu: Option<PathBuf>,
+        #[arg(long, default_value = "out")]
+        out: PathBuf,
+    },
+    /// Estimate the bounds the law needs for a built-in arm (or a scenario's),
+    /// and print a [controller] table that uses them.
+    Bounds {
+        /// The built-in arm.
+        #[arg(long, value_enum, default_value_t = BuiltInArm::TwoLink)]
+        arm: BuiltInArm,
+        /// Joints of the tapered arm.
+        #[arg(long, default_value_t = 3)]
+        joints: usize,
+        /// Take the arm (and disturbance) from this scenario instead.
+        #[arg(long)]
+        scenario: Option<PathBuf>,
+        /// Random configurations sampled.
+        #[arg(long, default_value_t = 2000)]
+        samples: usize,
+        /// Factor by which every sampled bound is widened.
+        #[arg(long, default_value_t = 1.2)]
+        margin: f64,
+        /// The disturbance bound holds on [0, horizon] s.
+        #[arg(long, default_value_t = 6.0)]
+        horizon: f64,
+    },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum BuiltInArm {
+    /// The 2-DOF vertical arm of controller.md section 7.
+    TwoLink,
+    /// Rods shrinking from the base: 3 kg, 0.45 m, ratios 0.8 and 0.9.
+    Tapered,
+}
+
+/// Runs one command line.
+pub fn run(cli: Cli) -> Result<String, String> {
+    match cli.command {
+        None => demo::run(&cli.out),
+        Some(Command::Package { dof, out }) => {
+            let library = package::build_shared_library()?;
+            package::write_fmu(dof, &library, &out)?;
+            Ok(format!("wrote {} ({dof} joints)\n", out.display()))
+        }
+        Some(Command::Simulate { scenario, fmu, out }) => {
+            simulate(&scenario, fmu.as_deref(), &out)
+        }
+        Some(Command::Compare { scenario, fmu, out }) => compare(&scenario, fmu.as_deref(), &out),
+        Some(Command::Bounds {
+            arm,
+            joints,
+            scenario,
+            samples,
+            margin,
+            horizon,
+        }) => {
+            let (arm, name) = match scenario {
+                Some(path) => {
+                    let scenario = Scenario::load(&path).map_err(|e| e.to_string())?;
+                    (scenario.arm, format!("the arm of {}", path.display()))
+                }
+                None => built_in_arm(arm, joints)?,
+            };
+            bounds_report(&arm, &name, samples, margin, horizon)
+        }
+    }
+}
+
+fn built_in_arm(arm: BuiltInArm, joints: usize) -> Result<(PlanarArm, String), String> {
+    Ok(match arm {
+        BuiltInArm::TwoLink => (PlanarArm::section7(), "the built-in 2-DOF arm".into()),
+        BuiltInArm::Tapered => {
+            if joints == 0 || joints > crate::fmu::variables::MAX_DOF {
+                return Err(format!(
+                    "--joints {joints}: expected 1 to {}",
+                    crate::fmu::variables::MAX_DOF
+                ));
+            }
+            (
+                PlanarArm::tapered(joints, 3.0, 0.8, 0.45, 0.9, 0.5),
+                format!("the built-in tapered {joints}-link arm"),
+            )
+        }
+    })
+}
+
+fn bounds_report(
+    arm: &PlanarArm,
+    name: &str,
+    samples: usize,
+    margin: f64,
+    horizon: f64,
+) -> Result<String, String> {
+    if samples == 0 {
+        return Err("--samples 0: expected at least 1".into());
+    }
+    if !(margin.is_finite() && margin >= 1.0) {
+        return Err(format!("--margin {margin}: expected a number >= 1"));
+    }
+    if !(horizon.is_finite() && horizon > 0.0) {
+        return Err(format!("--horizon {horizon}: expected a number > 0"));
+    }
+    let sampled = bounds::estimate(arm, samples, 7);
+    let (parameters, _) = bounds::parameters_for(
+        arm,
+        horizon,
+        samples,
+        margin,
+        &crate::law::Parameters::default(),
+    );
+    let mut text = String::new();
+    let _ = writeln!(
+        text,
+        "{name}, {} joints, {samples} sampled configurations\n",
+        arm.dof()
+    );
+    let _ = writeln!(text, "| bound | sampled | with margin {margin} |");
+    let _ = writeln!(text, "|---|---|---|");
+    let widened = sampled.with_margin(margin);
+    for (label, raw, used) in [
+        ("lambda_min_invM", sampled.lambda_min_inv_m, widened.lambda_min_inv_m),
+        ("lambda_max_invM", sampled.lambda_max_inv_m, widened.lambda_max_inv_m),
+        ("c3", sampled.c3, widened.c3),
+        ("c4", sampled.c4, widened.c4),
+        ("c5", sampled.c5, widened.c5),
+    ] {
+        let _ = writeln!(text, "| {label} | {raw:.6} | {used:.6} |");
+    }
+    let _ = writeln!(
+        text,
+        "\nscalar estimate mu = {:.4}, rho = {:.4} (the law needs rho < 1)\n",
+        parameters.mu(),
+        parameters.rho()
+    );
+    let _ = writeln!(
+        text,
+        "# paste into a scenario file (disturbance bound over [0, {horizon}] s)"
+    );
+    let _ = writeln!(text, "[controller]");
+    for (key, value) in [
+        ("lambda_min_invM", parameters.lambda_min_inv_m),
+        ("lambda_max_invM", parameters.lambda_max_inv_m),
+        ("c3", parameters.c3),
+        ("c4", parameters.c4),
+        ("c5", parameters.c5),
+        ("alpha1_0", parameters.alpha1_0),
+        ("alpha1_1", parameters.alpha1_1),
+    ] {
+        let _ = writeln!(text, "{key} = {value:.6}");
+    }
+    Ok(text)
+}
+
+/// The FMU given, checked against the scenario's joints, or one packaged for
+/// them under `out`.
+fn fmu_for(scenario: &Scenario, given: Option<&Path>, out: &Path) -> Result<(Fmu, PathBuf), String> {
+    let path = match given {
+        Some(path) => path.to_path_buf(),
+        None => {
+            let library = package::build_shared_library()?;
+            let path = out.join(format!("FiniteTimeController_{}dof.fmu", scenario.dof()));
+            package::write_fmu(scenario.dof(), &library, &path)?;
+            path
+        }
+    };
+    let fmu = Fmu::load(&path)?;
+    if fmu.dof() != scenario.dof() {
+        return Err(format!(
+            "--fmu {}: the FMU has {} joints, the scenario's arm {}",
+            path.display(),
+            fmu.dof(),
+            scenario.dof()
+        ));
+    }
+    Ok((fmu, path))
+}
+
+fn progress_bar(duration: f64, runs: usize) -> ProgressBar {
+    let bar = ProgressBar::new((duration * 1000.0 * runs as f64).ceil() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{msg:32} [{bar:40}] {percent:>3}% {elapsed_precise}")
+            .expect("the template is valid")
+            .progress_chars("=> "),
+    );
+    bar
+}
+
+fn scenario_folder(out: &Path, scenario_path: &Path) -> Result<PathBuf, String> {
+    let stem = scenario_path
+        .file_stem()
+        .map_or("scenario".into(), |s| s.to_string_lossy().into_owned());
+    let folder = out.join(stem);
+    std::fs::create_dir_all(&folder)
+        .map_err(|e| format!("cannot create {}: {e}", folder.display()))?;
+    Ok(folder)
+}
+
+fn write_plots(folder: &Path, prefix: &str, plots: &[(&str, Quantity, Vec<(&str, &Trace)>)]) -> String {
+    let mut written = Vec::new();
+    for (stem, quantity, runs) in plots {
+        if runs.is_empty() {
+            continue;
+        }
+        match report::plot(&folder.join(format!("{prefix}{stem}")), *quantity, runs) {
+            Ok(_) => written.push(format!("{prefix}{stem}")),
+            Err(reason) => return format!("plots not written: {reason}"),
+        }
+    }
+    format!("plots (.svg and .png): {}", written.join(", "))
+}
+
+fn describe(scenario: &Scenario, fmu_path: &Path) -> String {
+    format!(
+        "{}: {} joints, {} s, FMU {}\n",
+        scenario.name,
+        scenario.dof(),
+        scenario.config.duration,
+        fmu_path.display()
+    )
+}
+
+fn simulate(scenario_path: &Path, fmu: Option<&Path>, out: &Path) -> Result<String, String> {
+    let scenario = Scenario::load(scenario_path).map_err(|e| e.to_string())?;
+    let folder = scenario_folder(out, scenario_path)?;
+    let (fmu, fmu_path) = fmu_for(&scenario, fmu, &folder)?;
+    let bar = progress_bar(scenario.config.duration, 1);
+    bar.set_message(CONTROLLERS[0]);
+    let trace = compare::through_fmu(&fmu, &scenario, &scenario.parameters, &mut |t| {
+        bar.set_position((t * 1000.0) as u64)
+    });
+    bar.finish_and_clear();
+    let trace = trace?;
+    let csv = folder.join("trace.csv");
+    report::write_csv(&csv, &trace)?;
+    let label = CONTROLLERS[0];
+    let runs = vec![(label, &trace)];
+    let plots = write_plots(
+        &folder,
+        "",
+        &[
+            ("tracking_error", Quantity::ErrorNorm, runs.clone()),
+            ("tracking_error_per_joint", Quantity::JointError, runs.clone()),
+            ("torque", Quantity::Torque, runs.clone()),
+            ("sliding_variable", Quantity::SlidingVariable, runs),
+        ],
+    );
+    Ok(format!(
+        "{}\n{}\nwrote to {}: trace.csv; {plots}\n",
+        describe(&scenario, &fmu_path),
+        report::summary_table(&[(label, Ok(trace.summary()))]),
+        folder.display()
+    ))
+}
+
+fn compare(scenario_path: &Path, fmu: Option<&Path>, out: &Path) -> Result<String, String> {
+    let scenario = Scenario::load(scenario_path).map_err(|e| e.to_string())?;
+    let folder = scenario_folder(out, scenario_path)?;
+    let (fmu, fmu_path) = fmu_for(&scenario, fmu, &folder)?;
+    let duration = scenario.config.duration;
+    let bar = progress_bar(duration, CONTROLLERS.len());
+    let runs: Vec<Run> = compare::compare(&fmu, &scenario, &mut |run, t| {
+        bar.set_message(CONTROLLERS[run]);
+        bar.set_position(((run as f64 * duration + t) * 1000.0) as u64);
+    });
+    bar.finish_and_clear();
+    let rows: Vec<(&str, Result<_, String>)> = runs
+        .iter()
+        .map(|run| {
+            (
+                run.label.as_str(),
+                run.outcome.as_ref().map(Trace::summary).map_err(Clone::clone),
+            )
+        })
+        .collect();
+    let table = report::summary_table(&rows);
+    let table_path = folder.join("compare.md");
+    std::fs::write(&table_path, &table)
+        .map_err(|e| format!("cannot write {}: {e}", table_path.display()))?;
+    let finished: Vec<(&str, &Trace)> = runs
+        .iter()
+        .filter_map(|run| run.outcome.as_ref().ok().map(|t| (run.label.as_str(), t)))
+        .collect();
+    for (k, (_, trace)) in finished.iter().enumerate() {
+        report::write_csv(&folder.join(format!("compare_{k}.csv")), trace)?;
+    }
+    let with_sliding: Vec<(&str, &Trace)> = finished
+        .iter()
+        .filter(|(_, t)| t.samples.first().is_some_and(|s| s.s().is_some()))
+        .copied()
+        .collect();
+    let plots = write_plots(
+        &folder,
+        "compare_",
+        &[
+            ("tracking_error", Quantity::ErrorNorm, finished.clone()),
+            ("tracking_error_per_joint", Quantity::JointError, finished.clone()),
+            ("torque", Quantity::Torque, finished.clone()),
+            ("sliding_variable", Quantity::SlidingVariable, with_sliding),
+        ],
+    );
+    let legend: Vec<String> = finished
+        .iter()
+        .enumerate()
+        .map(|(k, (label, _))| format!("compare_{k}.csv = {label}"))
+        .collect();
+    Ok(format!(
+        "{}\n{table}\nwrote to {}: compare.md, {}; {plots}\n",
+        describe(&scenario, &fmu_path),
+        folder.display(),
+        legend.join(", ")
+    ))
+}

@@ -1,0 +1,113 @@
+//! A scenario run through the FMU, and the same scenario with this law and
+//! every baseline controller side by side.
+
+use crate::law::{Discretization, Parameters};
+use crate::master::{Fmu, FmuController};
+use crate::scenario::Scenario;
+use crate::sim::baselines::{BoundaryLayerSlidingMode, PdComputedTorque};
+use crate::sim::bounds;
+use crate::sim::plant::Plant;
+use crate::sim::{simulate_observed, Trace, TrackingController};
+
+/// Called with the simulated time after every step.
+pub type Progress<'a> = &'a mut dyn FnMut(f64);
+
+/// One controller's run of a scenario: its trace, or why it stopped (a
+/// baseline may let the arm diverge).
+#[derive(Debug, Clone)]
+pub struct Run {
+    pub label: String,
+    pub outcome: Result<Trace, String>,
+}
+
+fn closed_loop(
+    controller: &mut dyn TrackingController,
+    scenario: &Scenario,
+    progress: Progress,
+) -> Result<Trace, String> {
+    simulate_observed(
+        controller,
+        &scenario.arm,
+        scenario.nominal.as_ref().map(|model| model as &dyn Plant),
+        &scenario.trajectory,
+        &scenario.config,
+        progress,
+    )
+    .map_err(|e| e.to_string())
+}
+
+/// The scenario with `parameters`, through an instance of `fmu`.
+pub fn through_fmu(
+    fmu: &Fmu,
+    scenario: &Scenario,
+    parameters: &Parameters,
+    progress: Progress,
+) -> Result<Trace, String> {
+    if fmu.dof() != scenario.dof() {
+        return Err(format!(
+            "the FMU has {} joints, the scenario's arm {}",
+            fmu.dof(),
+            scenario.dof()
+        ));
+    }
+    let slave = fmu
+        .instantiate(&scenario.name, false)
+        .map_err(|e| e.to_string())?;
+    let mut controller = FmuController::new(fmu, &slave, parameters, &scenario.config.v0)?;
+    closed_loop(&mut controller, scenario, progress)
+}
+
+/// The labels of [`compare`]'s runs, in order.
+pub const CONTROLLERS: [&str; 4] = [
+    "this law (FMU, implicit)",
+    "this law, explicit sign (FMU)",
+    "PD computed torque",
+    "boundary-layer sliding mode",
+];
+
+/// The scenario with this law (as configured, and with the explicit sign
+/// rule), PD computed torque and a boundary-layer sliding mode. The baselines
+/// get the same inertia bounds as the law; the sliding mode's force bounds are
+/// sampled from the arm (margin 1.2) and its disturbance.
+pub fn compare(
+    fmu: &Fmu,
+    scenario: &Scenario,
+    progress: &mut dyn FnMut(usize, f64),
+) -> Vec<Run> {
+    let parameters = &scenario.parameters;
+    let explicit = Parameters {
+        discretization: Discretization::Explicit,
+        ..parameters.clone()
+    };
+    let n = scenario.dof();
+    let settings = &scenario.baselines;
+    let mut pd = PdComputedTorque::new(n, parameters.mu(), settings.pd_bandwidth);
+    let (c1, c2) = bounds::force_bounds(&scenario.arm, 2000, 7);
+    let mut smc = BoundaryLayerSlidingMode::new(
+        n,
+        parameters.lambda_min_inv_m,
+        parameters.lambda_max_inv_m,
+        settings.smc_lambda,
+        settings.smc_boundary_layer,
+        1.2 * c1,
+        1.2 * c2,
+        scenario
+            .arm
+            .disturbance
+            .magnitude_bound(scenario.config.duration),
+    );
+    let traces = [
+        through_fmu(fmu, scenario, parameters, &mut |t| progress(0, t)),
+        through_fmu(fmu, scenario, &explicit, &mut |t| progress(1, t)),
+        closed_loop(&mut pd, scenario, &mut |t| progress(2, t)),
+        closed_loop(&mut smc, scenario, &mut |t| progress(3, t)),
+    ];
+    CONTROLLERS
+        .iter()
+        .zip(traces)
+        .map(|(label, outcome)| Run {
+            label: label.to_string(),
+            outcome,
+        })
+        .collect()
+}

@@ -1,0 +1,838 @@
+//! Scenario files: an arm, a trajectory, a disturbance, an initial state, the
+//! controller's parameters, the steps and the duration, in TOML or JSON.
+//! Every refusal names the file, the key and the reason.
+
+use crate::law::{Field, Parameters, Value};
+use crate::sim::bounds;
+use crate::sim::plant::{Disturbance, Link, PlanarArm, Plant};
+use crate::sim::reference::{PointToPoint, Profile, Reference, ReferenceSample, Sampled, Sinusoids};
+use crate::sim::{Hold, MeasurementNoise, SimConfig, StepSchedule};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// A refused scenario file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenarioError {
+    pub file: PathBuf,
+    /// Line and column, for a syntax or type error the parser located.
+    pub position: Option<(usize, usize)>,
+    /// The key, as a path (`arm.links[1].mass`); empty for the whole file.
+    pub key: String,
+    pub reason: String,
+}
+
+impl fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}", self.file.display())?;
+        if let Some((line, column)) = self.position {
+            write!(f, ":{line}:{column}")?;
+        }
+        if !self.key.is_empty() {
+            write!(f, ": {}", self.key)?;
+        }
+        write!(f, ": {}", self.reason)
+    }
+}
+
+impl std::error::Error for ScenarioError {}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum ArmKind {
+    /// The 2-DOF vertical arm of controller.md section 7, with its disturbance.
+    TwoLink,
+    /// Links given one by one.
+    Planar,
+    /// Links shrinking geometrically from the base ([`PlanarArm::tapered`]).
+    Tapered,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LinkSpec {
+    mass: f64,
+    length: f64,
+    center_of_mass: Option<f64>,
+    inertia: Option<f64>,
+    #[serde(default)]
+    rotor_inertia: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ArmSpec {
+    kind: ArmKind,
+    gravity: Option<f64>,
+    links: Option<Vec<LinkSpec>>,
+    joints: Option<usize>,
+    base_mass: Option<f64>,
+    mass_ratio: Option<f64>,
+    base_length: Option<f64>,
+    length_ratio: Option<f64>,
+    rotor_inertia: Option<f64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct DisturbanceSpec {
+    amplitudes: Vec<f64>,
+    #[serde(default)]
+    growth_rate: f64,
+    #[serde(default = "one")]
+    growth_power: f64,
+    frequencies: Option<Vec<f64>>,
+    phases: Option<Vec<f64>>,
+    #[serde(default)]
+    position_coupling: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+enum TrajectoryKind {
+    Sines,
+    PointToPoint,
+    Csv,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TrajectorySpec {
+    kind: TrajectoryKind,
+    offsets: Option<Vec<f64>>,
+    amplitudes: Option<Vec<f64>>,
+    frequencies: Option<Vec<f64>>,
+    phases: Option<Vec<f64>>,
+    start: Option<Vec<f64>>,
+    goal: Option<Vec<f64>>,
+    t_start: Option<f64>,
+    duration: Option<f64>,
+    profile: Option<Profile>,
+    file: Option<PathBuf>,
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct InitialSpec {
+    q: Option<Vec<f64>>,
+    qdot: Option<Vec<f64>>,
+    v: Option<Vec<f64>>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct VariableStep {
+    min: f64,
+    max: f64,
+    #[serde(default)]
+    seed: u64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ModelSpec {
+    /// Masses and inertias of the nominal model relative to the arm's.
+    mass_scale: f64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BoundsSpec {
+    #[serde(default = "default_bound_samples")]
+    samples: usize,
+    #[serde(default = "default_margin")]
+    margin: f64,
+}
+
+/// Settings of the controllers `compare` runs beside the law.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaselineSettings {
+    /// PD computed torque: critically damped at this bandwidth, 1/s.
+    #[serde(default = "default_pd_bandwidth")]
+    pub pd_bandwidth: f64,
+    /// Boundary-layer sliding mode: `sigma = e' + lambda e`, 1/s.
+    #[serde(default = "default_pd_bandwidth")]
+    pub smc_lambda: f64,
+    /// Boundary-layer width of the sliding mode, rad/s.
+    #[serde(default = "default_boundary_layer")]
+    pub smc_boundary_layer: f64,
+}
+
+impl Default for BaselineSettings {
+    fn default() -> Self {
+        BaselineSettings {
+            pd_bandwidth: default_pd_bandwidth(),
+            smc_lambda: default_pd_bandwidth(),
+            smc_boundary_layer: default_boundary_layer(),
+        }
+    }
+}
+
+/// A parameter as written in the file: a number, or the name of a choice.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+enum ParameterText {
+    Integer(i64),
+    Real(f64),
+    Name(String),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ScenarioFile {
+    name: Option<String>,
+    duration: f64,
+    #[serde(default = "default_step")]
+    step: f64,
+    variable_step: Option<VariableStep>,
+    #[serde(default = "default_hold")]
+    hold: Hold,
+    #[serde(default = "default_substeps")]
+    substeps: usize,
+    arm: ArmSpec,
+    disturbance: Option<DisturbanceSpec>,
+    trajectory: TrajectorySpec,
+    #[serde(default)]
+    initial: InitialSpec,
+    noise: Option<MeasurementNoise>,
+    model: Option<ModelSpec>,
+    bounds: Option<BoundsSpec>,
+    #[serde(default)]
+    controller: BTreeMap<String, ParameterText>,
+    #[serde(default)]
+    baselines: BaselineSettings,
+}
+
+fn one() -> f64 {
+    1.0
+}
+fn default_step() -> f64 {
+    1e-3
+}
+fn default_hold() -> Hold {
+    Hold::FirstOrder
+}
+fn default_substeps() -> usize {
+    4
+}
+fn default_bound_samples() -> usize {
+    2000
+}
+fn default_margin() -> f64 {
+    1.2
+}
+fn default_pd_bandwidth() -> f64 {
+    10.0
+}
+fn default_boundary_layer() -> f64 {
+    0.05
+}
+
+/// The trajectories a scenario can name.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Trajectory {
+    Sines(Sinusoids),
+    PointToPoint(PointToPoint),
+    Sampled(Sampled),
+}
+
+impl Reference for Trajectory {
+    fn dof(&self) -> usize {
+        match self {
+            Trajectory::Sines(r) => r.dof(),
+            Trajectory::PointToPoint(r) => r.dof(),
+            Trajectory::Sampled(r) => r.dof(),
+        }
+    }
+
+    fn sample_into(&self, t: f64, out: &mut ReferenceSample) {
+        match self {
+            Trajectory::Sines(r) => r.sample_into(t, out),
+            Trajectory::PointToPoint(r) => r.sample_into(t, out),
+            Trajectory::Sampled(r) => r.sample_into(t, out),
+        }
+    }
+}
+
+/// A checked scenario, ready to run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    pub name: String,
+    pub arm: PlanarArm,
+    /// The model that supplies `M_hat` and `F_hat`, if the file gives one.
+    pub nominal: Option<PlanarArm>,
+    pub trajectory: Trajectory,
+    pub config: SimConfig,
+    pub parameters: Parameters,
+    pub baselines: BaselineSettings,
+}
+
+impl Scenario {
+    pub fn dof(&self) -> usize {
+        self.arm.dof()
+    }
+
+    /// Reads a `.toml` or `.json` file; a CSV trajectory is read relative to it.
+    pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ScenarioError {
+            file: path.to_path_buf(),
+            position: None,
+            key: String::new(),
+            reason: format!("cannot read: {e}"),
+        })?;
+        let format = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+        Scenario::parse(&text, format, path)
+    }
+
+    /// Parses `text` as `format` ("toml" or "json"); `path` names it in errors
+    /// and anchors a relative CSV path.
+    pub fn parse(text: &str, format: &str, path: &Path) -> Result<Scenario, ScenarioError> {
+        let file = parse_file(text, format, path)?;
+        let context = Context { path };
+        context.resolve(file)
+    }
+}
+
+fn parse_file(text: &str, format: &str, path: &Path) -> Result<ScenarioFile, ScenarioError> {
+    let error = |position, key: String, reason: String| ScenarioError {
+        file: path.to_path_buf(),
+        position,
+        key,
+        reason,
+    };
+    let key_of = |path: &serde_path_to_error::Path| {
+        let key = path.to_string();
+        if key == "." {
+            String::new()
+        } else {
+            key
+        }
+    };
+    match format {
+        "toml" => {
+            let deserializer = toml::Deserializer::parse(text).map_err(|e| {
+                error(line_and_column(text, e.span()), String::new(), e.message().to_string())
+            })?;
+            serde_path_to_error::deserialize(deserializer).map_err(|e| {
+                let key = key_of(e.path());
+                let inner = e.into_inner();
+                error(line_and_column(text, inner.span()), key, inner.message().to_string())
+            })
+        }
+        "json" => {
+            let mut deserializer = serde_json::Deserializer::from_str(text);
+            serde_path_to_error::deserialize(&mut deserializer).map_err(|e| {
+                let key = key_of(e.path());
+                let inner = e.into_inner();
+                let reason = inner.to_string();
+                // serde_json appends " at line L column C"; the position is reported apart.
+                let reason = reason
+                    .rsplit_once(" at line ")
+                    .map_or(reason.clone(), |(message, _)| message.to_string());
+                error(Some((inner.line(), inner.column())), key, reason)
+            })
+        }
+        other => Err(error(
+            None,
+            String::new(),
+            format!("unknown format {other:?}: expected a .toml or .json file"),
+        )),
+    }
+}
+
+fn line_and_column(text: &str, span: Option<std::ops::Range<usize>>) -> Option<(usize, usize)> {
+    let offset = span?.start.min(text.len());
+    let before = &text[..offset];
+    let line = before.matches('\n').count() + 1;
+    let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+    Some((line, column))
+}
+
+struct Context<'a> {
+    path: &'a Path,
+}
+
+type Checked<T> = Result<T, ScenarioError>;
+
+impl Context<'_> {
+    fn fail<T>(&self, key: &str, reason: impl Into<String>) -> Checked<T> {
+        Err(ScenarioError {
+            file: self.path.to_path_buf(),
+            position: None,
+            key: key.to_string(),
+            reason: reason.into(),
+        })
+    }
+
+    fn required<T>(&self, value: Option<T>, key: &str, kind: &str) -> Checked<T> {
+        match value {
+            Some(v) => Ok(v),
+            None => self.fail(key, format!("is required for kind = \"{kind}\"")),
+        }
+    }
+
+    fn refuse_present<T>(&self, value: &Option<T>, key: &str, kind: &str) -> Checked<()> {
+        match value {
+            Some(_) => self.fail(key, format!("does not apply to kind = \"{kind}\"")),
+            None => Ok(()),
+        }
+    }
+
+    fn positive(&self, x: f64, key: &str) -> Checked<f64> {
+        if x.is_finite() && x > 0.0 {
+            Ok(x)
+        } else {
+            self.fail(key, format!("is {x}; expected a finite number > 0"))
+        }
+    }
+
+    fn finite(&self, x: f64, key: &str) -> Checked<f64> {
+        if x.is_finite() {
+            Ok(x)
+        } else {
+            self.fail(key, format!("is {x}; expected a finite number"))
+        }
+    }
+
+    fn vector(&self, values: Vec<f64>, n: usize, key: &str) -> Checked<Vec<f64>> {
+        if values.len() != n {
+            return self.fail(
+                key,
+                format!("has {} entries; the arm has {n} joints", values.len()),
+            );
+        }
+        for (i, x) in values.iter().enumerate() {
+            self.finite(*x, &format!("{key}[{i}]"))?;
+        }
+        Ok(values)
+    }
+
+    fn resolve(&self, file: ScenarioFile) -> Checked<Scenario> {
+        let duration = self.positive(file.duration, "duration")?;
+        let steps = match &file.variable_step {
+            None => {
+                let h = self.positive(file.step, "step")?;
+                if h > duration {
+                    return self.fail("step", format!("is {h} s, longer than duration = {duration} s"));
+                }
+                StepSchedule::Fixed(h)
+            }
+            Some(variable) => {
+                let min = self.positive(variable.min, "variable_step.min")?;
+                let max = self.positive(variable.max, "variable_step.max")?;
+                if max < min {
+                    return self.fail("variable_step.max", format!("is {max}, below min = {min}"));
+                }
+                StepSchedule::Variable {
+                    min,
+                    max,
+                    seed: variable.seed,
+                }
+            }
+        };
+        if file.substeps == 0 {
+            return self.fail("substeps", "is 0; expected at least 1 RK4 step per communication step");
+        }
+        let mut arm = self.arm(&file.arm)?;
+        let n = arm.dof();
+        if let Some(spec) = file.disturbance {
+            arm.disturbance = self.disturbance(spec, n)?;
+        }
+        let trajectory = self.trajectory(file.trajectory, n, duration)?;
+        let start = trajectory.sample(0.0);
+        let q0 = match file.initial.q {
+            Some(q) => self.vector(q, n, "initial.q")?,
+            None => start.q,
+        };
+        let qdot0 = match file.initial.qdot {
+            Some(qdot) => self.vector(qdot, n, "initial.qdot")?,
+            None => start.qdot,
+        };
+        let v0 = match file.initial.v {
+            Some(v) => self.vector(v, n, "initial.v")?,
+            None => vec![0.0; n],
+        };
+        let noise = file.noise.unwrap_or_default();
+        for (value, key) in [(noise.position, "noise.position"), (noise.velocity, "noise.velocity")] {
+            if !(value.is_finite() && value >= 0.0) {
+                return self.fail(key, format!("is {value}; expected a finite number >= 0"));
+            }
+        }
+        let nominal = match file.model {
+            Some(model) => Some(scaled(&arm, self.positive(model.mass_scale, "model.mass_scale")?)),
+            None => None,
+        };
+        let mut parameters = Parameters::default();
+        if let Some(spec) = file.bounds {
+            if spec.samples == 0 {
+                return self.fail("bounds.samples", "is 0; expected at least 1");
+            }
+            if !(spec.margin.is_finite() && spec.margin >= 1.0) {
+                return self.fail("bounds.margin", format!("is {}; expected a number >= 1", spec.margin));
+            }
+            parameters =
+                bounds::parameters_for(&arm, duration, spec.samples, spec.margin, &parameters).0;
+        }
+        for (name, text) in &file.controller {
+            self.set_parameter(&mut parameters, name, text)?;
+        }
+        if let Err(error) = parameters.check() {
+            let keys: Vec<String> = error.names().map(|name| format!("controller.{name}")).collect();
+            return self.fail(&keys.join(", "), error.to_string());
+        }
+        let baselines = file.baselines;
+        self.positive(baselines.pd_bandwidth, "baselines.pd_bandwidth")?;
+        self.positive(baselines.smc_lambda, "baselines.smc_lambda")?;
+        self.positive(baselines.smc_boundary_layer, "baselines.smc_boundary_layer")?;
+        let name = file.name.unwrap_or_else(|| {
+            self.path
+                .file_stem()
+                .map_or("scenario".into(), |s| s.to_string_lossy().into_owned())
+        });
+        Ok(Scenario {
+            name,
+            arm,
+            nominal,
+            trajectory,
+            config: SimConfig {
+                steps,
+                duration,
+                substeps: file.substeps,
+                hold: file.hold,
+                q0,
+                qdot0,
+                v0,
+                noise,
+            },
+            parameters,
+            baselines,
+        })
+    }
+
+    fn arm(&self, spec: &ArmSpec) -> Checked<PlanarArm> {
+        let kind_name = match spec.kind {
+            ArmKind::TwoLink => "two-link",
+            ArmKind::Planar => "planar",
+            ArmKind::Tapered => "tapered",
+        };
+        let tapered_fields = [
+            (spec.joints.map(|_| 0.0), "arm.joints"),
+            (spec.base_mass, "arm.base_mass"),
+            (spec.mass_ratio, "arm.mass_ratio"),
+            (spec.base_length, "arm.base_length"),
+            (spec.length_ratio, "arm.length_ratio"),
+            (spec.rotor_inertia, "arm.rotor_inertia"),
+        ];
+        let mut arm = match spec.kind {
+            ArmKind::TwoLink => {
+                self.refuse_present(&spec.links, "arm.links", kind_name)?;
+                for (value, key) in tapered_fields {
+                    self.refuse_present(&value, key, kind_name)?;
+                }
+                PlanarArm::section7()
+            }
+            ArmKind::Planar => {
+                for (value, key) in tapered_fields {
+                    self.refuse_present(&value, key, kind_name)?;
+                }
+                let links = self.required(spec.links.as_ref(), "arm.links", kind_name)?;
+                if links.is_empty() {
+                    return self.fail("arm.links", "is empty; expected at least one link");
+                }
+                let links = links
+                    .iter()
+                    .enumerate()
+                    .map(|(i, link)| self.link(link, &format!("arm.links[{i}]")))
+                    .collect::<Checked<Vec<Link>>>()?;
+                PlanarArm {
+                    disturbance: Disturbance::none(links.len()),
+                    links,
+                    gravity: 9.81,
+                }
+            }
+            ArmKind::Tapered => {
+                self.refuse_present(&spec.links, "arm.links", kind_name)?;
+                let joints = self.required(spec.joints, "arm.joints", kind_name)?;
+                if joints == 0 {
+                    return self.fail("arm.joints", "is 0; expected at least 1");
+                }
+                let get = |value: Option<f64>, key: &str| {
+                    self.positive(self.required(value, key, kind_name)?, key)
+                };
+                PlanarArm::tapered(
+                    joints,
+                    get(spec.base_mass, "arm.base_mass")?,
+                    get(spec.mass_ratio, "arm.mass_ratio")?,
+                    get(spec.base_length, "arm.base_length")?,
+                    get(spec.length_ratio, "arm.length_ratio")?,
+                    self.finite(spec.rotor_inertia.unwrap_or(0.0), "arm.rotor_inertia")?,
+                )
+            }
+        };
+        if let Some(gravity) = spec.gravity {
+            arm.gravity = self.finite(gravity, "arm.gravity")?;
+        }
+        let max = crate::fmu::variables::MAX_DOF;
+        if arm.dof() > max {
+            return self.fail("arm", format!("has {} joints; the FMU takes 1 to {max}", arm.dof()));
+        }
+        Ok(arm)
+    }
+
+    fn link(&self, spec: &LinkSpec, key: &str) -> Checked<Link> {
+        let mass = self.positive(spec.mass, &format!("{key}.mass"))?;
+        let length = self.positive(spec.length, &format!("{key}.length"))?;
+        let mut link = Link::rod(mass, length, spec.rotor_inertia);
+        if spec.rotor_inertia < 0.0 || !spec.rotor_inertia.is_finite() {
+            return self.fail(
+                &format!("{key}.rotor_inertia"),
+                format!("is {}; expected a finite number >= 0", spec.rotor_inertia),
+            );
+        }
+        if let Some(center) = spec.center_of_mass {
+            link.center_of_mass = self.finite(center, &format!("{key}.center_of_mass"))?;
+        }
+        if let Some(inertia) = spec.inertia {
+            link.inertia = self.positive(inertia, &format!("{key}.inertia"))?;
+        }
+        Ok(link)
+    }
+
+    fn disturbance(&self, spec: DisturbanceSpec, n: usize) -> Checked<Disturbance> {
+        let mut disturbance = Disturbance::growing(
+            self.vector(spec.amplitudes, n, "disturbance.amplitudes")?,
+            self.finite(spec.growth_rate, "disturbance.growth_rate")?,
+            self.finite(spec.growth_power, "disturbance.growth_power")?,
+        );
+        if spec.growth_rate < 0.0 {
+            return self.fail(
+                "disturbance.growth_rate",
+                format!("is {}; expected >= 0 (1 + rate t must stay positive)", spec.growth_rate),
+            );
+        }
+        if let Some(frequencies) = spec.frequencies {
+            disturbance.frequencies = self.vector(frequencies, n, "disturbance.frequencies")?;
+        }
+        if let Some(phases) = spec.phases {
+            disturbance.phases = self.vector(phases, n, "disturbance.phases")?;
+        }
+        disturbance.position_coupling =
+            self.finite(spec.position_coupling, "disturbance.position_coupling")?;
+        Ok(disturbance)
+    }
+
+    fn trajectory(&self, spec: TrajectorySpec, n: usize, horizon: f64) -> Checked<Trajectory> {
+        let key = |field: &str| format!("trajectory.{field}");
+        let sines_only = [
+            (&spec.offsets, "offsets"),
+            (&spec.amplitudes, "amplitudes"),
+            (&spec.frequencies, "frequencies"),
+            (&spec.phases, "phases"),
+        ];
+        let motion_only = [(&spec.start, "start"), (&spec.goal, "goal")];
+        let scalar_motion_only = [(&spec.t_start, "t_start"), (&spec.duration, "duration")];
+        let kind = match spec.kind {
+            TrajectoryKind::Sines => "sines",
+            TrajectoryKind::PointToPoint => "point-to-point",
+            TrajectoryKind::Csv => "csv",
+        };
+        let refuse = |fields: &[(&Option<Vec<f64>>, &str)]| -> Checked<()> {
+            for (value, field) in fields {
+                self.refuse_present(value, &key(field), kind)?;
+            }
+            Ok(())
+        };
+        let refuse_motion = || -> Checked<()> {
+            refuse(&motion_only)?;
+            for (value, field) in scalar_motion_only {
+                self.refuse_present(value, &key(field), kind)?;
+            }
+            self.refuse_present(&spec.profile, &key("profile"), kind)
+        };
+        match spec.kind {
+            TrajectoryKind::Sines => {
+                refuse_motion()?;
+                self.refuse_present(&spec.file, &key("file"), kind)?;
+                let amplitudes = self.required(spec.amplitudes.clone(), &key("amplitudes"), kind)?;
+                let frequencies =
+                    self.required(spec.frequencies.clone(), &key("frequencies"), kind)?;
+                Ok(Trajectory::Sines(Sinusoids {
+                    offsets: self.vector(
+                        spec.offsets.clone().unwrap_or(vec![0.0; n]),
+                        n,
+                        &key("offsets"),
+                    )?,
+                    amplitudes: self.vector(amplitudes, n, &key("amplitudes"))?,
+                    frequencies: self.vector(frequencies, n, &key("frequencies"))?,
+                    phases: self.vector(
+                        spec.phases.clone().unwrap_or(vec![0.0; n]),
+                        n,
+                        &key("phases"),
+                    )?,
+                }))
+            }
+            TrajectoryKind::PointToPoint => {
+                refuse(&sines_only)?;
+                self.refuse_present(&spec.file, &key("file"), kind)?;
+                let start = self.required(spec.start.clone(), &key("start"), kind)?;
+                let goal = self.required(spec.goal.clone(), &key("goal"), kind)?;
+                let duration = self.required(spec.duration, &key("duration"), kind)?;
+                Ok(Trajectory::PointToPoint(PointToPoint {
+                    start: self.vector(start, n, &key("start"))?,
+                    goal: self.vector(goal, n, &key("goal"))?,
+                    t_start: self.finite(spec.t_start.unwrap_or(0.0), &key("t_start"))?,
+                    duration: self.positive(duration, &key("duration"))?,
+                    profile: spec.profile.unwrap_or_default(),
+                }))
+            }
+            TrajectoryKind::Csv => {
+                refuse(&sines_only)?;
+                refuse_motion()?;
+                let file = self.required(spec.file.clone(), &key("file"), kind)?;
+                self.csv_trajectory(&file, n, horizon).map(Trajectory::Sampled)
+            }
+        }
+    }
+
+    /// `t, q_d[1], ..., q_d[n]` per line; a first line that is not numbers is a header.
+    fn csv_trajectory(&self, file: &Path, n: usize, horizon: f64) -> Checked<Sampled> {
+        let key = "trajectory.file";
+        let path = match self.path.parent() {
+            Some(folder) if file.is_relative() => folder.join(file),
+            _ => file.to_path_buf(),
+        };
+        let text = match std::fs::read_to_string(&path) {
+            Ok(text) => text,
+            Err(e) => return self.fail(key, format!("cannot read {}: {e}", path.display())),
+        };
+        let (mut times, mut rows) = (Vec::new(), Vec::new());
+        for (index, line) in text.lines().enumerate() {
+            let line = line.trim();
+            if line.is_empty() || line.starts_with('#') {
+                continue;
+            }
+            let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+            let numbers: Result<Vec<f64>, _> = fields.iter().map(|f| f.parse::<f64>()).collect();
+            let numbers = match numbers {
+                Ok(numbers) => numbers,
+                Err(_) if times.is_empty() && rows.is_empty() && index == 0 => continue,
+                Err(_) => {
+                    return self.fail(
+                        key,
+                        format!("{} line {}: {line:?} is not all numbers", path.display(), index + 1),
+                    )
+                }
+            };
+            if numbers.len() != n + 1 {
+                return self.fail(
+                    key,
+                    format!(
+                        "{} line {}: {} values; expected {} (t, then one per joint of the arm's {n})",
+                        path.display(),
+                        index + 1,
+                        numbers.len(),
+                        n + 1
+                    ),
+                );
+            }
+            if let Some(bad) = numbers.iter().find(|x| !x.is_finite()) {
+                return self.fail(
+                    key,
+                    format!("{} line {}: {bad} is not finite", path.display(), index + 1),
+                );
+            }
+            times.push(numbers[0]);
+            rows.push(numbers[1..].to_vec());
+        }
+        let sampled = match Sampled::new(times, rows) {
+            Ok(sampled) => sampled,
+            Err(reason) => return self.fail(key, format!("{}: {reason}", path.display())),
+        };
+        let (first, last) = sampled.span();
+        if first > 0.0 || last < horizon {
+            return self.fail(
+                key,
+                format!(
+                    "{} spans t = {first} to {last} s; the run needs 0 to {horizon} s",
+                    path.display()
+                ),
+            );
+        }
+        Ok(sampled)
+    }
+
+    fn set_parameter(&self, parameters: &mut Parameters, name: &str, text: &ParameterText) -> Checked<()> {
+        let key = format!("controller.{name}");
+        let Some(field) = Field::ALL.into_iter().find(|f| f.name() == name) else {
+            let names: Vec<&str> = Field::ALL.iter().map(|f| f.name()).collect();
+            return self.fail(&key, format!("unknown parameter; expected one of {}", names.join(", ")));
+        };
+        let value = match (field.is_integer(), text) {
+            (true, ParameterText::Integer(i)) => match i32::try_from(*i) {
+                Ok(i) => Value::Integer(i),
+                Err(_) => return self.fail(&key, format!("{i} is out of the Integer range")),
+            },
+            (true, ParameterText::Real(x)) => {
+                return self.fail(&key, format!("is {x}; expected a whole number (an Integer parameter)"))
+            }
+            (true, ParameterText::Name(word)) => match choice_code(field, word) {
+                Some(code) => Value::Integer(code),
+                None => {
+                    return self.fail(
+                        &key,
+                        format!("{word:?} is not a choice of {name}; expected {}", choice_names(field)),
+                    )
+                }
+            },
+            (false, ParameterText::Integer(i)) => Value::Real(*i as f64),
+            (false, ParameterText::Real(x)) => Value::Real(*x),
+            (false, ParameterText::Name(word)) => {
+                return self.fail(&key, format!("is {word:?}; expected a number"))
+            }
+        };
+        parameters
+            .set(field, value)
+            .or_else(|error| self.fail(&key, error.to_string()))
+    }
+}
+
+/// The words a file may use for the Integer choices, by code.
+fn choices(field: Field) -> &'static [&'static str] {
+    match field {
+        Field::InertiaEstimate => &["scalar", "model"],
+        Field::Discretization => &["implicit", "explicit"],
+        Field::AccelerationSource | Field::ReferenceDerivatives => &["input", "estimated"],
+        _ => &[],
+    }
+}
+
+fn choice_code(field: Field, word: &str) -> Option<i32> {
+    choices(field).iter().position(|c| *c == word).map(|i| i as i32)
+}
+
+fn choice_names(field: Field) -> String {
+    let words = choices(field);
+    if words.is_empty() {
+        "a whole number".into()
+    } else {
+        words
+            .iter()
+            .enumerate()
+            .map(|(code, word)| format!("\"{word}\" (or {code})"))
+            .collect::<Vec<_>>()
+            .join(" or ")
+    }
+}
+
+/// `arm` with every mass and inertia multiplied by `scale`: a nominal model.
+fn scaled(arm: &PlanarArm, scale: f64) -> PlanarArm {
+    let mut model = arm.clone();
+    for link in &mut model.links {
+        link.mass *= scale;
+        link.inertia *= scale;
+        link.rotor_inertia *= scale;
+    }
+    model
+}
