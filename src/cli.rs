@@ -104,9 +104,7 @@ pub fn run(cli: Cli) -> Result<String, String> {
             package::write_fmu(dof, &library, &out)?;
             Ok(format!("wrote {} ({dof} joints)\n", out.display()))
         }
-        Some(Command::Simulate { scenario, fmu, out }) => {
-            simulate(&scenario, fmu.as_deref(), &out)
-        }
+        Some(Command::Simulate { scenario, fmu, out }) => simulate(&scenario, fmu.as_deref(), &out),
         Some(Command::Compare { scenario, fmu, out }) => compare(&scenario, fmu.as_deref(), &out),
         Some(Command::Bounds {
             arm,
@@ -180,8 +178,16 @@ fn bounds_report(
     let _ = writeln!(text, "|---|---|---|");
     let widened = sampled.with_margin(margin);
     for (label, raw, used) in [
-        ("lambda_min_invM", sampled.lambda_min_inv_m, widened.lambda_min_inv_m),
-        ("lambda_max_invM", sampled.lambda_max_inv_m, widened.lambda_max_inv_m),
+        (
+            "lambda_min_invM",
+            sampled.lambda_min_inv_m,
+            widened.lambda_min_inv_m,
+        ),
+        (
+            "lambda_max_invM",
+            sampled.lambda_max_inv_m,
+            widened.lambda_max_inv_m,
+        ),
         ("c3", sampled.c3, widened.c3),
         ("c4", sampled.c4, widened.c4),
         ("c5", sampled.c5, widened.c5),
@@ -215,7 +221,11 @@ fn bounds_report(
 
 /// The FMU given, checked against the scenario's joints, or one packaged for
 /// them under `out`.
-fn fmu_for(scenario: &Scenario, given: Option<&Path>, out: &Path) -> Result<(Fmu, PathBuf), String> {
+fn fmu_for(
+    scenario: &Scenario,
+    given: Option<&Path>,
+    out: &Path,
+) -> Result<(Fmu, PathBuf), String> {
     let path = match given {
         Some(path) => path.to_path_buf(),
         None => {
@@ -257,7 +267,11 @@ fn scenario_folder(out: &Path, scenario_path: &Path) -> Result<PathBuf, String> 
     Ok(folder)
 }
 
-fn write_plots(folder: &Path, prefix: &str, plots: &[(&str, Quantity, Vec<(&str, &Trace)>)]) -> String {
+fn write_plots(
+    folder: &Path,
+    prefix: &str,
+    plots: &[(&str, Quantity, Vec<(&str, &Trace)>)],
+) -> String {
     let mut written = Vec::new();
     for (stem, quantity, runs) in plots {
         if runs.is_empty() {
@@ -301,7 +315,11 @@ fn simulate(scenario_path: &Path, fmu: Option<&Path>, out: &Path) -> Result<Stri
         "",
         &[
             ("tracking_error", Quantity::ErrorNorm, runs.clone()),
-            ("tracking_error_per_joint", Quantity::JointError, runs.clone()),
+            (
+                "tracking_error_per_joint",
+                Quantity::JointError,
+                runs.clone(),
+            ),
             ("torque", Quantity::Torque, runs.clone()),
             ("sliding_variable", Quantity::SlidingVariable, runs),
         ],
@@ -330,7 +348,10 @@ fn compare(scenario_path: &Path, fmu: Option<&Path>, out: &Path) -> Result<Strin
         .map(|run| {
             (
                 run.label.as_str(),
-                run.outcome.as_ref().map(Trace::summary).map_err(Clone::clone),
+                run.outcome
+                    .as_ref()
+                    .map(Trace::summary)
+                    .map_err(Clone::clone),
             )
         })
         .collect();
@@ -355,7 +376,11 @@ fn compare(scenario_path: &Path, fmu: Option<&Path>, out: &Path) -> Result<Strin
         "compare_",
         &[
             ("tracking_error", Quantity::ErrorNorm, finished.clone()),
-            ("tracking_error_per_joint", Quantity::JointError, finished.clone()),
+            (
+                "tracking_error_per_joint",
+                Quantity::JointError,
+                finished.clone(),
+            ),
             ("torque", Quantity::Torque, finished.clone()),
             ("sliding_variable", Quantity::SlidingVariable, with_sliding),
         ],

@@ -69,11 +69,7 @@ pub const CONTROLLERS: [&str; 4] = [
 /// rule), PD computed torque and a boundary-layer sliding mode. The baselines
 /// get the same inertia bounds as the law; the sliding mode's force bounds are
 /// sampled from the arm (margin 1.2) and its disturbance.
-pub fn compare(
-    fmu: &Fmu,
-    scenario: &Scenario,
-    progress: &mut dyn FnMut(usize, f64),
-) -> Vec<Run> {
+pub fn compare(fmu: &Fmu, scenario: &Scenario, progress: &mut dyn FnMut(usize, f64)) -> Vec<Run> {
     let parameters = &scenario.parameters;
     let explicit = Parameters {
         discretization: Discretization::Explicit,

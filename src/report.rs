@@ -78,7 +78,14 @@ pub fn write_csv(path: &Path, trace: &Trace) -> Result<(), String> {
     for sample in &trace.samples {
         let _ = write!(text, "{}", sample.t);
         let s = sample.s().unwrap_or(&zeros);
-        for vector in [sample.q(), sample.qdot(), sample.q_d(), sample.e(), sample.v(), s] {
+        for vector in [
+            sample.q(),
+            sample.qdot(),
+            sample.q_d(),
+            sample.e(),
+            sample.v(),
+            s,
+        ] {
             for x in vector {
                 let _ = write!(text, ",{x}");
             }
@@ -189,9 +196,11 @@ fn register_font() -> Result<(), String> {
                     }
                 }
             }
-            Err("no TrueType font found for the plots' text: install one (Debian: \
+            Err(
+                "no TrueType font found for the plots' text: install one (Debian: \
                  fonts-dejavu-core) or set PLOT_FONT to a .ttf file"
-                .into())
+                    .into(),
+            )
         })
         .clone()
 }
@@ -218,7 +227,9 @@ fn draw<DB: DrawingBackend>(
     for (joint, area) in root.split_evenly((panels, 1)).into_iter().enumerate() {
         let values = || {
             runs.iter().flat_map(move |(_, t)| {
-                t.samples.iter().filter_map(move |s| quantity.value(s, joint))
+                t.samples
+                    .iter()
+                    .filter_map(move |s| quantity.value(s, joint))
             })
         };
         let (low, high) = values().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
@@ -323,7 +334,11 @@ where
 
 /// Draws `quantity` for every run into `<stem>.svg` and `<stem>.png` and
 /// returns the two paths.
-pub fn plot(stem: &Path, quantity: Quantity, runs: &[(&str, &Trace)]) -> Result<[PathBuf; 2], String> {
+pub fn plot(
+    stem: &Path,
+    quantity: Quantity,
+    runs: &[(&str, &Trace)],
+) -> Result<[PathBuf; 2], String> {
     register_font()?;
     let n = runs
         .first()
@@ -332,7 +347,15 @@ pub fn plot(stem: &Path, quantity: Quantity, runs: &[(&str, &Trace)]) -> Result<
     let size = (1000, 140 + 260 * quantity.panels(n) as u32);
     let svg = stem.with_extension("svg");
     let png = stem.with_extension("png");
-    draw(SVGBackend::new(&svg, size).into_drawing_area(), quantity, runs)?;
-    draw(BitMapBackend::new(&png, size).into_drawing_area(), quantity, runs)?;
+    draw(
+        SVGBackend::new(&svg, size).into_drawing_area(),
+        quantity,
+        runs,
+    )?;
+    draw(
+        BitMapBackend::new(&png, size).into_drawing_area(),
+        quantity,
+        runs,
+    )?;
     Ok([svg, png])
 }

@@ -5,7 +5,9 @@
 use crate::law::{Field, Parameters, Value};
 use crate::sim::bounds;
 use crate::sim::plant::{Disturbance, Link, PlanarArm, Plant};
-use crate::sim::reference::{PointToPoint, Profile, Reference, ReferenceSample, Sampled, Sinusoids};
+use crate::sim::reference::{
+    PointToPoint, Profile, Reference, ReferenceSample, Sampled, Sinusoids,
+};
 use crate::sim::{Hold, MeasurementNoise, SimConfig, StepSchedule};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -313,12 +315,20 @@ fn parse_file(text: &str, format: &str, path: &Path) -> Result<ScenarioFile, Sce
     match format {
         "toml" => {
             let deserializer = toml::Deserializer::parse(text).map_err(|e| {
-                error(line_and_column(text, e.span()), String::new(), e.message().to_string())
+                error(
+                    line_and_column(text, e.span()),
+                    String::new(),
+                    e.message().to_string(),
+                )
             })?;
             serde_path_to_error::deserialize(deserializer).map_err(|e| {
                 let key = key_of(e.path());
                 let inner = e.into_inner();
-                error(line_and_column(text, inner.span()), key, inner.message().to_string())
+                error(
+                    line_and_column(text, inner.span()),
+                    key,
+                    inner.message().to_string(),
+                )
             })
         }
         "json" => {
@@ -415,7 +425,10 @@ impl Context<'_> {
             None => {
                 let h = self.positive(file.step, "step")?;
                 if h > duration {
-                    return self.fail("step", format!("is {h} s, longer than duration = {duration} s"));
+                    return self.fail(
+                        "step",
+                        format!("is {h} s, longer than duration = {duration} s"),
+                    );
                 }
                 StepSchedule::Fixed(h)
             }
@@ -433,7 +446,10 @@ impl Context<'_> {
             }
         };
         if file.substeps == 0 {
-            return self.fail("substeps", "is 0; expected at least 1 RK4 step per communication step");
+            return self.fail(
+                "substeps",
+                "is 0; expected at least 1 RK4 step per communication step",
+            );
         }
         let mut arm = self.arm(&file.arm)?;
         let n = arm.dof();
@@ -455,13 +471,19 @@ impl Context<'_> {
             None => vec![0.0; n],
         };
         let noise = file.noise.unwrap_or_default();
-        for (value, key) in [(noise.position, "noise.position"), (noise.velocity, "noise.velocity")] {
+        for (value, key) in [
+            (noise.position, "noise.position"),
+            (noise.velocity, "noise.velocity"),
+        ] {
             if !(value.is_finite() && value >= 0.0) {
                 return self.fail(key, format!("is {value}; expected a finite number >= 0"));
             }
         }
         let nominal = match file.model {
-            Some(model) => Some(scaled(&arm, self.positive(model.mass_scale, "model.mass_scale")?)),
+            Some(model) => Some(scaled(
+                &arm,
+                self.positive(model.mass_scale, "model.mass_scale")?,
+            )),
             None => None,
         };
         let mut parameters = Parameters::default();
@@ -470,7 +492,10 @@ impl Context<'_> {
                 return self.fail("bounds.samples", "is 0; expected at least 1");
             }
             if !(spec.margin.is_finite() && spec.margin >= 1.0) {
-                return self.fail("bounds.margin", format!("is {}; expected a number >= 1", spec.margin));
+                return self.fail(
+                    "bounds.margin",
+                    format!("is {}; expected a number >= 1", spec.margin),
+                );
             }
             parameters =
                 bounds::parameters_for(&arm, duration, spec.samples, spec.margin, &parameters).0;
@@ -479,7 +504,10 @@ impl Context<'_> {
             self.set_parameter(&mut parameters, name, text)?;
         }
         if let Err(error) = parameters.check() {
-            let keys: Vec<String> = error.names().map(|name| format!("controller.{name}")).collect();
+            let keys: Vec<String> = error
+                .names()
+                .map(|name| format!("controller.{name}"))
+                .collect();
             return self.fail(&keys.join(", "), error.to_string());
         }
         let baselines = file.baselines;
@@ -576,7 +604,10 @@ impl Context<'_> {
         }
         let max = crate::fmu::variables::MAX_DOF;
         if arm.dof() > max {
-            return self.fail("arm", format!("has {} joints; the FMU takes 1 to {max}", arm.dof()));
+            return self.fail(
+                "arm",
+                format!("has {} joints; the FMU takes 1 to {max}", arm.dof()),
+            );
         }
         Ok(arm)
     }
@@ -609,7 +640,10 @@ impl Context<'_> {
         if spec.growth_rate < 0.0 {
             return self.fail(
                 "disturbance.growth_rate",
-                format!("is {}; expected >= 0 (1 + rate t must stay positive)", spec.growth_rate),
+                format!(
+                    "is {}; expected >= 0 (1 + rate t must stay positive)",
+                    spec.growth_rate
+                ),
             );
         }
         if let Some(frequencies) = spec.frequencies {
@@ -655,7 +689,8 @@ impl Context<'_> {
             TrajectoryKind::Sines => {
                 refuse_motion()?;
                 self.refuse_present(&spec.file, &key("file"), kind)?;
-                let amplitudes = self.required(spec.amplitudes.clone(), &key("amplitudes"), kind)?;
+                let amplitudes =
+                    self.required(spec.amplitudes.clone(), &key("amplitudes"), kind)?;
                 let frequencies =
                     self.required(spec.frequencies.clone(), &key("frequencies"), kind)?;
                 Ok(Trajectory::Sines(Sinusoids {
@@ -691,7 +726,8 @@ impl Context<'_> {
                 refuse(&sines_only)?;
                 refuse_motion()?;
                 let file = self.required(spec.file.clone(), &key("file"), kind)?;
-                self.csv_trajectory(&file, n, horizon).map(Trajectory::Sampled)
+                self.csv_trajectory(&file, n, horizon)
+                    .map(Trajectory::Sampled)
             }
         }
     }
@@ -721,7 +757,11 @@ impl Context<'_> {
                 Err(_) => {
                     return self.fail(
                         key,
-                        format!("{} line {}: {line:?} is not all numbers", path.display(), index + 1),
+                        format!(
+                            "{} line {}: {line:?} is not all numbers",
+                            path.display(),
+                            index + 1
+                        ),
                     )
                 }
             };
@@ -763,11 +803,19 @@ impl Context<'_> {
         Ok(sampled)
     }
 
-    fn set_parameter(&self, parameters: &mut Parameters, name: &str, text: &ParameterText) -> Checked<()> {
+    fn set_parameter(
+        &self,
+        parameters: &mut Parameters,
+        name: &str,
+        text: &ParameterText,
+    ) -> Checked<()> {
         let key = format!("controller.{name}");
         let Some(field) = Field::ALL.into_iter().find(|f| f.name() == name) else {
             let names: Vec<&str> = Field::ALL.iter().map(|f| f.name()).collect();
-            return self.fail(&key, format!("unknown parameter; expected one of {}", names.join(", ")));
+            return self.fail(
+                &key,
+                format!("unknown parameter; expected one of {}", names.join(", ")),
+            );
         };
         let value = match (field.is_integer(), text) {
             (true, ParameterText::Integer(i)) => match i32::try_from(*i) {
@@ -775,14 +823,20 @@ impl Context<'_> {
                 Err(_) => return self.fail(&key, format!("{i} is out of the Integer range")),
             },
             (true, ParameterText::Real(x)) => {
-                return self.fail(&key, format!("is {x}; expected a whole number (an Integer parameter)"))
+                return self.fail(
+                    &key,
+                    format!("is {x}; expected a whole number (an Integer parameter)"),
+                )
             }
             (true, ParameterText::Name(word)) => match choice_code(field, word) {
                 Some(code) => Value::Integer(code),
                 None => {
                     return self.fail(
                         &key,
-                        format!("{word:?} is not a choice of {name}; expected {}", choice_names(field)),
+                        format!(
+                            "{word:?} is not a choice of {name}; expected {}",
+                            choice_names(field)
+                        ),
                     )
                 }
             },
@@ -809,7 +863,10 @@ fn choices(field: Field) -> &'static [&'static str] {
 }
 
 fn choice_code(field: Field, word: &str) -> Option<i32> {
-    choices(field).iter().position(|c| *c == word).map(|i| i as i32)
+    choices(field)
+        .iter()
+        .position(|c| *c == word)
+        .map(|i| i as i32)
 }
 
 fn choice_names(field: Field) -> String {

@@ -2,7 +2,9 @@
 
 use finite_time_controller::sim::bounds;
 use finite_time_controller::sim::plant::{Disturbance, PlanarArm, Plant};
-use finite_time_controller::sim::reference::{PointToPoint, Profile, Reference, Sampled, Sinusoids};
+use finite_time_controller::sim::reference::{
+    PointToPoint, Profile, Reference, Sampled, Sinusoids,
+};
 use nalgebra::{DMatrix, DVector};
 
 /// The closed-form 2-DOF vertical arm of controller.md section 7.
@@ -165,7 +167,10 @@ fn sampled_reference_follows_a_smooth_motion() {
         for i in 0..2 {
             assert!((spline.q[i] - exact.q[i]).abs() < 1e-8, "q at {t}");
             assert!((spline.qdot[i] - exact.qdot[i]).abs() < 1e-5, "q' at {t}");
-            assert!((spline.qddot[i] - exact.qddot[i]).abs() < 1e-3, "q'' at {t}");
+            assert!(
+                (spline.qddot[i] - exact.qddot[i]).abs() < 1e-3,
+                "q'' at {t}"
+            );
         }
     }
     // Inside one interval (the third derivative is constant there).

@@ -8,7 +8,7 @@ pub mod plant;
 pub mod reference;
 
 pub use closed_loop::{
-    integrate, simulate, simulate_observed, simulate_with_model, ControllerError, Hold, MeasurementNoise, Sample,
-    SimConfig, StepSchedule, Summary, TorqueSegment, Trace, TrackingController,
-    SETTLING_THRESHOLDS,
+    integrate, simulate, simulate_observed, simulate_with_model, ControllerError, Hold,
+    MeasurementNoise, Sample, SimConfig, StepSchedule, Summary, TorqueSegment, Trace,
+    TrackingController, SETTLING_THRESHOLDS,
 };

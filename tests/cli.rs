@@ -1,0 +1,227 @@
+//! The command line as a user runs it: a scenario of their own through a
+//! 3-joint FMU, a comparison, bound estimation, and the errors they see.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn run(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_finite-time-controller"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn text(output: &Output) -> (String, String) {
+    (
+        String::from_utf8_lossy(&output.stdout).into_owned(),
+        String::from_utf8_lossy(&output.stderr).into_owned(),
+    )
+}
+
+const THREE_JOINTS: &str = r#"
+name = "my 3-joint arm"
+duration = 3.0
+[arm]
+kind = "planar"
+links = [
+  { mass = 2.0, length = 0.5, rotor_inertia = 0.4 },
+  { mass = 1.5, length = 0.4, rotor_inertia = 0.3 },
+  { mass = 0.8, length = 0.3, rotor_inertia = 0.2 },
+]
+[disturbance]
+amplitudes = [0.2, 0.1, 0.05]
+growth_rate = 1.0
+[trajectory]
+kind = "sines"
+amplitudes = [0.4, 0.3, 0.2]
+frequencies = [1.0, 1.5, 2.0]
+[initial]
+q = [0.1, -0.1, 0.1]
+[bounds]
+samples = 500
+"#;
+
+/// The last row of a summary table whose first cell is `label`, split into cells.
+fn row(table: &str, label: &str) -> Vec<String> {
+    table
+        .lines()
+        .find(|line| line.starts_with(&format!("| {label} |")))
+        .unwrap_or_else(|| panic!("no row {label} in\n{table}"))
+        .split('|')
+        .map(|cell| cell.trim().to_string())
+        .filter(|cell| !cell.is_empty())
+        .collect()
+}
+
+fn final_error(cells: &[String]) -> f64 {
+    cells[6].parse().unwrap()
+}
+
+#[test]
+fn simulate_and_compare_a_scenario_of_ones_own() {
+    let fmu = common::package(3);
+    let folder = tempfile::tempdir().unwrap();
+    let scenario = folder.path().join("mine.toml");
+    std::fs::write(&scenario, THREE_JOINTS).unwrap();
+    let out = folder.path().join("results");
+    let (fmu_path, scenario_path, out_path) = (
+        fmu.path.to_str().unwrap(),
+        scenario.to_str().unwrap(),
+        out.to_str().unwrap(),
+    );
+
+    let output = run(&[
+        "simulate",
+        "--scenario",
+        scenario_path,
+        "--fmu",
+        fmu_path,
+        "--out",
+        out_path,
+    ]);
+    let (stdout, stderr) = text(&output);
+    assert!(output.status.success(), "{stdout}\n{stderr}");
+    assert!(stdout.contains("my 3-joint arm: 3 joints"), "{stdout}");
+    let law = row(&stdout, "this law (FMU, implicit)");
+    assert!(final_error(&law) < 1e-4, "{stdout}");
+    let results = out.join("mine");
+    for name in [
+        "trace.csv",
+        "tracking_error.svg",
+        "tracking_error.png",
+        "torque.png",
+        "sliding_variable.svg",
+        "tracking_error_per_joint.png",
+    ] {
+        let size = std::fs::metadata(results.join(name))
+            .map(|m| m.len())
+            .unwrap_or(0);
+        assert!(size > 1000, "{name}: {size} bytes");
+    }
+    let csv = std::fs::read_to_string(results.join("trace.csv")).unwrap();
+    assert!(csv.starts_with("t,q[1],q[2],q[3],qdot[1]"));
+    assert_eq!(csv.lines().count(), 3002, "a header and 3001 samples");
+
+    let output = run(&[
+        "compare",
+        "--scenario",
+        scenario_path,
+        "--fmu",
+        fmu_path,
+        "--out",
+        out_path,
+    ]);
+    let (stdout, stderr) = text(&output);
+    assert!(output.status.success(), "{stdout}\n{stderr}");
+    let rows: Vec<Vec<String>> = finite_time_controller::compare::CONTROLLERS
+        .iter()
+        .map(|label| row(&stdout, label))
+        .collect();
+    assert!(final_error(&rows[0]) < 1e-4, "{stdout}");
+    // The law ends more accurate than PD and the boundary layer, and its torque
+    // varies far less than the explicit sign rule's.
+    for baseline in &rows[2..] {
+        assert!(
+            final_error(baseline) > 10.0 * final_error(&rows[0]),
+            "{stdout}"
+        );
+    }
+    let variation = |cells: &[String]| cells[9].trim_end_matches(" N m").parse::<f64>().unwrap();
+    assert!(variation(&rows[1]) > 5.0 * variation(&rows[0]), "{stdout}");
+    assert!(std::fs::read_to_string(results.join("compare.md"))
+        .unwrap()
+        .contains("PD computed torque"));
+    for name in [
+        "compare_tracking_error.png",
+        "compare_torque.svg",
+        "compare_0.csv",
+        "compare_3.csv",
+    ] {
+        assert!(results.join(name).exists(), "{name}");
+    }
+}
+
+#[test]
+fn bounds_prints_a_working_parameter_table() {
+    let output = run(&["bounds", "--samples", "500"]);
+    let (stdout, stderr) = text(&output);
+    assert!(output.status.success(), "{stderr}");
+    assert!(
+        stdout.contains("the built-in 2-DOF arm, 2 joints"),
+        "{stdout}"
+    );
+    // The sampled eigenvalue bounds of the 2-DOF arm (controller.md section 7).
+    let sampled = row(&stdout, "lambda_max_invM");
+    let lambda_max: f64 = sampled[1].parse().unwrap();
+    assert!((lambda_max - 1.757).abs() < 0.01, "{stdout}");
+    // The printed [controller] table is a valid scenario section.
+    let table = &stdout[stdout.find("[controller]").unwrap()..];
+    let scenario = format!(
+        "duration = 1.0\n[arm]\nkind = \"two-link\"\n[trajectory]\nkind = \"sines\"\namplitudes = [0.5, 0.4]\nfrequencies = [1.0, 1.5]\n{table}"
+    );
+    let parsed =
+        finite_time_controller::scenario::Scenario::parse(&scenario, "toml", Path::new("b.toml"))
+            .unwrap();
+    assert!((parsed.parameters.lambda_max_inv_m - 1.2 * lambda_max).abs() < 1e-5);
+
+    let output = run(&[
+        "bounds",
+        "--arm",
+        "tapered",
+        "--joints",
+        "4",
+        "--samples",
+        "200",
+    ]);
+    assert!(output.status.success());
+    assert!(text(&output).0.contains("tapered 4-link arm, 4 joints"));
+}
+
+#[test]
+fn mistakes_exit_with_a_message() {
+    let folder = tempfile::tempdir().unwrap();
+    let bad = folder.path().join("bad.toml");
+    std::fs::write(
+        &bad,
+        THREE_JOINTS.replace("amplitudes = [0.4, 0.3, 0.2]", "amplitudes = [0.4, 0.3]"),
+    )
+    .unwrap();
+    let output = run(&["simulate", "--scenario", bad.to_str().unwrap()]);
+    let (_, stderr) = text(&output);
+    assert!(!output.status.success());
+    assert!(
+        stderr.contains("bad.toml: trajectory.amplitudes: has 2 entries; the arm has 3 joints"),
+        "{stderr}"
+    );
+
+    let two_joint_fmu = common::package(2);
+    let good = folder.path().join("good.toml");
+    std::fs::write(&good, THREE_JOINTS).unwrap();
+    let output = run(&[
+        "simulate",
+        "--scenario",
+        good.to_str().unwrap(),
+        "--fmu",
+        two_joint_fmu.path.to_str().unwrap(),
+    ]);
+    let (_, stderr) = text(&output);
+    assert!(!output.status.success());
+    assert!(
+        stderr.contains("the FMU has 2 joints, the scenario's arm 3"),
+        "{stderr}"
+    );
+
+    let output = run(&["bounds", "--margin", "0.5"]);
+    assert!(text(&output)
+        .1
+        .contains("--margin 0.5: expected a number >= 1"));
+    let output = run(&["simulate"]);
+    assert!(text(&output).1.contains("--scenario"));
+    let output = run(&["--help"]);
+    let (stdout, _) = text(&output);
+    for command in ["package", "simulate", "compare", "bounds"] {
+        assert!(stdout.contains(command), "{stdout}");
+    }
+}

@@ -1,0 +1,299 @@
+//! Scenario files: the example files load, and every kind of mistake is
+//! refused with the file, the key and the reason.
+
+use finite_time_controller::law::{Discretization, InertiaEstimate, Parameters};
+use finite_time_controller::scenario::{Scenario, ScenarioError};
+use finite_time_controller::sim::plant::Plant;
+use finite_time_controller::sim::reference::Reference;
+use finite_time_controller::sim::{Hold, StepSchedule};
+use std::path::{Path, PathBuf};
+
+const MINIMAL: &str = r#"
+duration = 2.0
+[arm]
+kind = "two-link"
+[trajectory]
+kind = "sines"
+amplitudes = [0.5, 0.4]
+frequencies = [1.0, 1.5]
+"#;
+
+fn examples() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios")
+}
+
+fn parse(text: &str) -> Result<Scenario, ScenarioError> {
+    Scenario::parse(text, "toml", Path::new("my.toml"))
+}
+
+/// `MINIMAL` with `edit` applied, which must be refused at `key` with a
+/// reason containing `reason`.
+fn refused(text: &str, key: &str, reason: &str) -> ScenarioError {
+    let error = parse(text).expect_err(&format!("accepted:\n{text}"));
+    assert_eq!(error.file, Path::new("my.toml"));
+    assert_eq!(error.key, key, "{error}");
+    assert!(error.reason.contains(reason), "{error}");
+    let shown = error.to_string();
+    assert!(
+        shown.starts_with("my.toml") && shown.contains(reason),
+        "{shown}"
+    );
+    error
+}
+
+#[test]
+fn example_scenarios_load() {
+    let three = Scenario::load(&examples().join("three_link.toml")).unwrap();
+    assert_eq!(three.dof(), 3);
+    assert_eq!(three.config.hold, Hold::FirstOrder);
+    // [bounds] replaced the 2-DOF defaults by the arm's own.
+    assert_ne!(
+        three.parameters.lambda_max_inv_m,
+        Parameters::default().lambda_max_inv_m
+    );
+    let json = Scenario::load(&examples().join("two_link_sines.json")).unwrap();
+    assert_eq!(json.config.hold, Hold::ZeroOrder);
+    assert_eq!(json.config.q0, vec![0.3, -0.4]);
+    let sampled = Scenario::load(&examples().join("sampled_path.toml")).unwrap();
+    assert_eq!(sampled.parameters.inertia_estimate, InertiaEstimate::Model);
+    let (arm, model) = (&sampled.arm, sampled.nominal.as_ref().unwrap());
+    assert!((model.links[0].mass - 0.9 * arm.links[0].mass).abs() < 1e-12);
+    assert!(sampled.trajectory.sample(3.0).q[0].abs() > 0.0);
+}
+
+#[test]
+fn defaults_fill_what_a_file_leaves_out() {
+    let scenario = parse(MINIMAL).unwrap();
+    assert_eq!(scenario.name, "my");
+    assert_eq!(scenario.config.steps, StepSchedule::Fixed(1e-3));
+    assert_eq!(scenario.config.substeps, 4);
+    assert_eq!(scenario.parameters, Parameters::default());
+    // The arm starts on the trajectory, at rest torque 0.
+    let start = scenario.trajectory.sample(0.0);
+    assert_eq!(scenario.config.q0, start.q);
+    assert_eq!(scenario.config.qdot0, start.qdot);
+    assert_eq!(scenario.arm.dof(), 2);
+}
+
+#[test]
+fn parameters_accept_numbers_and_names() {
+    let scenario = parse(&format!(
+        "{MINIMAL}\n[controller]\ndiscretization = \"explicit\"\nk1 = 100\neta = 0.5\na = 5\nb = 7\n"
+    ))
+    .unwrap();
+    assert_eq!(scenario.parameters.discretization, Discretization::Explicit);
+    assert_eq!(scenario.parameters.k1, 100.0);
+    assert_eq!((scenario.parameters.a, scenario.parameters.b), (5, 7));
+}
+
+#[test]
+fn syntax_errors_give_the_line() {
+    let error = parse("duration = 2.0\n[arm\nkind = 1\n").unwrap_err();
+    assert_eq!(error.position.map(|p| p.0), Some(2), "{error}");
+    let error = Scenario::parse(
+        "{\"duration\": 2.0,\n \"arm\": }",
+        "json",
+        Path::new("s.json"),
+    )
+    .unwrap_err();
+    assert_eq!(error.position.map(|p| p.0), Some(2), "{error}");
+}
+
+#[test]
+fn unknown_and_missing_keys_are_refused() {
+    refused(
+        &format!("duraton = 3.0\n{MINIMAL}"),
+        "duraton",
+        "unknown field `duraton`",
+    );
+    refused(
+        &format!("{MINIMAL}\nduraton = 3.0\n"),
+        "trajectory.duraton",
+        "unknown field `duraton`",
+    );
+    refused(
+        &MINIMAL.replace("kind = \"two-link\"", "kind = \"two-link\"\nlenght = 1.0"),
+        "arm.lenght",
+        "unknown field `lenght`",
+    );
+    refused(
+        &MINIMAL.replace("duration = 2.0\n", ""),
+        "",
+        "missing field `duration`",
+    );
+    refused(
+        &MINIMAL.replace("\"two-link\"", "\"scara\""),
+        "arm.kind",
+        "unknown variant `scara`",
+    );
+    refused(
+        &format!("{MINIMAL}\n[controller]\nkappa = 1.0\n"),
+        "controller.kappa",
+        "unknown parameter",
+    );
+}
+
+#[test]
+fn wrong_types_name_the_key() {
+    let error = refused(
+        &MINIMAL.replace("duration = 2.0", "duration = \"two\""),
+        "duration",
+        "expected f64",
+    );
+    assert!(error.position.is_some());
+    refused(
+        &MINIMAL.replace("amplitudes = [0.5, 0.4]", "amplitudes = [0.5, \"x\"]"),
+        "trajectory.amplitudes[1]",
+        "expected f64",
+    );
+    refused(
+        &format!("{MINIMAL}\n[controller]\na = 7.5\n"),
+        "controller.a",
+        "expected a whole number",
+    );
+    refused(
+        &format!("{MINIMAL}\n[controller]\nk1 = \"fast\"\n"),
+        "controller.k1",
+        "expected a number",
+    );
+    refused(
+        &format!("{MINIMAL}\n[controller]\ndiscretization = \"implicitly\"\n"),
+        "controller.discretization",
+        "\"implicit\" (or 0) or \"explicit\" (or 1)",
+    );
+}
+
+#[test]
+fn values_out_of_range_are_refused() {
+    refused(
+        &MINIMAL.replace("duration = 2.0", "duration = -1.0"),
+        "duration",
+        "expected a finite number > 0",
+    );
+    refused(
+        &format!("step = 3.0\n{MINIMAL}"),
+        "step",
+        "longer than duration",
+    );
+    refused(
+        &format!("substeps = 0\n{MINIMAL}"),
+        "substeps",
+        "at least 1",
+    );
+    refused(
+        &format!("{MINIMAL}\n[controller]\na = 4\n"),
+        "controller.a",
+        "positive odd integer",
+    );
+    refused(
+        &format!("{MINIMAL}\n[controller]\nk1 = 2000.0\n"),
+        "controller.k1, controller.k2, controller.k3",
+        "Hurwitz",
+    );
+    refused(
+        &format!("{MINIMAL}\n[noise]\nposition = -1e-3\n"),
+        "noise.position",
+        ">= 0",
+    );
+    refused(
+        &format!("{MINIMAL}\n[bounds]\nmargin = 0.5\n"),
+        "bounds.margin",
+        ">= 1",
+    );
+    let planar = MINIMAL.replace(
+        "kind = \"two-link\"",
+        "kind = \"planar\"\nlinks = [{ mass = 1.0, length = 0.5 }, { mass = 0.0, length = 0.5 }]",
+    );
+    refused(&planar, "arm.links[1].mass", "> 0");
+}
+
+#[test]
+fn dimensions_must_match_the_arm() {
+    refused(
+        &MINIMAL.replace("amplitudes = [0.5, 0.4]", "amplitudes = [0.5]"),
+        "trajectory.amplitudes",
+        "has 1 entries; the arm has 2 joints",
+    );
+    refused(
+        &format!("{MINIMAL}\n[initial]\nq = [0.0, 0.0, 0.0]\n"),
+        "initial.q",
+        "has 3 entries",
+    );
+    refused(
+        &format!("{MINIMAL}\n[disturbance]\namplitudes = [1.0]\n"),
+        "disturbance.amplitudes",
+        "has 1 entries",
+    );
+}
+
+#[test]
+fn fields_of_another_kind_are_refused() {
+    refused(
+        &MINIMAL.replace("kind = \"two-link\"", "kind = \"two-link\"\njoints = 3"),
+        "arm.joints",
+        "does not apply to kind = \"two-link\"",
+    );
+    refused(
+        &MINIMAL.replace("kind = \"sines\"", "kind = \"sines\"\ngoal = [1.0, 1.0]"),
+        "trajectory.goal",
+        "does not apply to kind = \"sines\"",
+    );
+    refused(
+        &MINIMAL.replace("kind = \"two-link\"", "kind = \"tapered\"\njoints = 3"),
+        "arm.base_mass",
+        "is required for kind = \"tapered\"",
+    );
+}
+
+#[test]
+fn csv_trajectories_are_checked() {
+    let folder = tempfile::tempdir().unwrap();
+    let scenario_path = folder.path().join("s.toml");
+    let write = |csv: &str| {
+        std::fs::write(folder.path().join("q.csv"), csv).unwrap();
+        let text = MINIMAL.replace(
+            "kind = \"sines\"\namplitudes = [0.5, 0.4]\nfrequencies = [1.0, 1.5]",
+            "kind = \"csv\"\nfile = \"q.csv\"",
+        );
+        std::fs::write(&scenario_path, text).unwrap();
+        Scenario::load(&scenario_path)
+    };
+    let good: String = std::iter::once("t,q1,q2\n".to_string())
+        .chain((0..=30).map(|k| format!("{},{},{}\n", k as f64 * 0.1, 0.1 * k as f64, 0.0)))
+        .collect();
+    assert_eq!(write(&good).unwrap().dof(), 2);
+    let cases = [
+        ("t,q1,q2\n0,0,0\n1,0\n", "line 3: 2 values; expected 3"),
+        ("0,0,0\n1,x,0\n", "line 2: \"1,x,0\" is not all numbers"),
+        (
+            "0,0,0\n1,0,0\n",
+            "spans t = 0 to 1 s; the run needs 0 to 2 s",
+        ),
+        ("0,0,0\n2,0,0\n1,0,0\n3,0,0\n", "increase strictly"),
+    ];
+    for (csv, reason) in cases {
+        let error = write(csv).unwrap_err();
+        assert_eq!(error.key, "trajectory.file", "{error}");
+        assert!(error.reason.contains(reason), "{csv:?}: {error}");
+        assert_eq!(error.file, scenario_path);
+    }
+    std::fs::remove_file(folder.path().join("q.csv")).unwrap();
+    let text = MINIMAL.replace(
+        "kind = \"sines\"\namplitudes = [0.5, 0.4]\nfrequencies = [1.0, 1.5]",
+        "kind = \"csv\"\nfile = \"q.csv\"",
+    );
+    std::fs::write(&scenario_path, text).unwrap();
+    let error = Scenario::load(&scenario_path).unwrap_err();
+    assert!(error.reason.contains("cannot read"), "{error}");
+}
+
+#[test]
+fn unreadable_files_and_formats_are_refused() {
+    let error = Scenario::load(Path::new("no/such/file.toml")).unwrap_err();
+    assert!(error.reason.starts_with("cannot read"), "{error}");
+    let error = Scenario::parse(MINIMAL, "yaml", Path::new("s.yaml")).unwrap_err();
+    assert!(
+        error.reason.contains("expected a .toml or .json file"),
+        "{error}"
+    );
+}
