@@ -267,11 +267,10 @@ fn scenario_folder(out: &Path, scenario_path: &Path) -> Result<PathBuf, String> 
     Ok(folder)
 }
 
-fn write_plots(
-    folder: &Path,
-    prefix: &str,
-    plots: &[(&str, Quantity, Vec<(&str, &Trace)>)],
-) -> String {
+/// A plot's file stem, what it shows, and the labelled runs it shows.
+type PlotSpec<'a> = (&'a str, Quantity, Vec<(&'a str, &'a Trace)>);
+
+fn write_plots(folder: &Path, prefix: &str, plots: &[PlotSpec]) -> String {
     let mut written = Vec::new();
     for (stem, quantity, runs) in plots {
         if runs.is_empty() {

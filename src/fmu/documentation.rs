@@ -153,7 +153,20 @@ bilinear in <code>(q', q'')</code>, cubic and linear in <code>q'</code>;
 <code>alpha1(t)</code> bounds <code>|dD/dt|</code>. Overestimates are harmless with the
 implicit discretization (the gain is capped at <code>|s|/h</code>).</li>
 <li>Gains from a bandwidth <code>lam</code>: <code>k1 = lam^3, k2 = 3 lam^2, k3 = 3 lam</code>.</li>
+<li>For a planar arm, <code>finite-time-controller bounds</code> samples all of these over
+the workspace and prints a ready <code>[controller]</code> table; a scenario file's
+<code>[bounds]</code> section does the same before a run.</li>
 </ul>
+
+<h2>Convergence and chattering (2-DOF arm of the design, h = 1 ms, 6 s)</h2>
+<p>Disturbance <code>0.5 (1 + t) (sin 2t, cos 3t)</code>, start 0.5 rad off the
+reference, the defaults above. Measured with the Rust master and with fmpy (same
+figures):</p>
+<table><tr><th>master's hold</th><th>||e|| &le; 1e-4 from</th><th>||e|| &le; 1e-6 from</th><th>final ||e||</th><th>largest torque step</th><th>total variation of v</th></tr>
+<tr><td>first-order (uses dv/dt)</td><td>2.200 s</td><td>2.742 s</td><td>4.1e-8</td><td>0.236 N m</td><td>165.6 N m</td></tr>
+<tr><td>zero-order</td><td>2.322 s</td><td>never (ends 1.4e-5)</td><td>1.4e-5</td><td>0.236 N m</td><td>167.2 N m</td></tr>
+<tr><td>zero-order, <code>discretization = 1</code> (explicit sign)</td><td>5.808 s</td><td>never</td><td>1.6e-5</td><td>0.614 N m</td><td>1519 N m (chatters)</td></tr>
+</table>
 
 <h2>Actuator limits</h2>
 <p><code>torque_limit[i]</code> &gt; 0 holds <code>|v[i]|</code> at that limit: the torque
