@@ -137,7 +137,9 @@ impl Sample {
         values.extend_from_slice(q_d);
         values.extend(q.iter().zip(q_d).map(|(a, b)| a - b));
         values.extend_from_slice(v);
-        values.extend(s.into_iter().flatten());
+        if let Some(s) = s {
+            values.extend_from_slice(s);
+        }
         Sample {
             t,
             e_norm: norm(&values[3 * n..4 * n]),
