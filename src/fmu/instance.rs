@@ -281,6 +281,15 @@ pub fn default_input(n: usize, index: usize) -> f64 {
 
 const NOT_AN_INPUT: u32 = u32::MAX;
 
+/// `Some(r)` if input store entry `k` has value reference `r + k` for every `k`.
+fn contiguous_inputs(input_index: &[u32]) -> Option<u32> {
+    let first = input_index.iter().position(|&i| i == 0)? as u32;
+    let inputs = input_index.iter().filter(|&&i| i != NOT_AN_INPUT).count();
+    (0..inputs as u32)
+        .all(|k| input_index.get((first + k) as usize) == Some(&k))
+        .then_some(first)
+}
+
 fn input_count(n: usize) -> usize {
     InputKind::MHat.offset(n) + InputKind::MHat.len(n)
 }
@@ -301,6 +310,9 @@ pub struct Instance {
     access: Vec<Access>,
     /// For each value reference, its index in the input store, or `NOT_AN_INPUT`.
     input_index: Vec<u32>,
+    /// The value reference of input store entry 0 when the inputs' references
+    /// are consecutive in store order (the variable table makes them so).
+    first_input_reference: Option<u32>,
     logger: Option<Box<dyn Logger>>,
     logging: [bool; Category::ALL.len()],
     machine: MachineState,
@@ -329,19 +341,21 @@ impl Instance {
                 slot: v.slot,
             })
             .collect();
-        let input_index = variables
+        let input_index: Vec<u32> = variables
             .iter()
             .map(|v| match v.slot {
                 Slot::Input(index) => index as u32,
                 _ => NOT_AN_INPUT,
             })
             .collect();
+        let first_input_reference = contiguous_inputs(&input_index);
         let mut instance = Instance {
             name: name.to_string(),
             n,
             variables,
             access,
             input_index,
+            first_input_reference,
             logger,
             logging: Category::ALL.map(|c| c.enabled_by_default(logging_on)),
             machine: MachineState::Instantiated,
@@ -763,18 +777,24 @@ impl Instance {
         self.check_state(Function::SetReal)?;
         // The per-step batch holds finite inputs only: check and store without the
         // general path; anything else (or any refusal) takes the general path.
-        let mut plain_inputs = true;
-        for (&vr, &x) in value_references.iter().zip(values) {
-            let index = self
-                .input_index
-                .get(vr as usize)
-                .copied()
-                .unwrap_or(NOT_AN_INPUT);
-            plain_inputs &= (index != NOT_AN_INPUT) & x.is_finite();
+        // Most masters pass the same run of consecutive input references every
+        // step: that is one copy.
+        if let Some(store) = self.consecutive_inputs(value_references) {
+            if values.iter().all(|x| x.is_finite()) {
+                self.inputs[store].copy_from_slice(&values[..value_references.len()]);
+                return Ok(());
+            }
         }
+        let input_index = &self.input_index;
+        let plain_inputs = value_references.iter().zip(values).all(|(&vr, x)| {
+            input_index
+                .get(vr as usize)
+                .is_some_and(|&index| index != NOT_AN_INPUT)
+                && x.is_finite()
+        });
         if plain_inputs {
             for (&vr, &x) in value_references.iter().zip(values) {
-                self.inputs[self.input_index[vr as usize] as usize] = x;
+                self.inputs[input_index[vr as usize] as usize] = x;
             }
             return Ok(());
         }
@@ -783,6 +803,19 @@ impl Instance {
             |k| Value::Real(values[k]),
             ScalarType::Real,
         )
+    }
+
+    /// The input store range that `value_references` address, if they are
+    /// consecutive input references.
+    fn consecutive_inputs(&self, value_references: &[u32]) -> Option<std::ops::Range<usize>> {
+        let first_input = self.first_input_reference?;
+        let (&first, count) = (value_references.first()?, value_references.len());
+        let start = first.checked_sub(first_input)? as usize;
+        let consecutive = value_references
+            .iter()
+            .enumerate()
+            .all(|(k, &vr)| u64::from(vr) == u64::from(first) + k as u64);
+        (consecutive && start + count <= self.inputs.len()).then_some(start..start + count)
     }
 
     pub fn set_integer(

@@ -150,6 +150,8 @@ pub struct Controller {
     /// `|v_i| <= torque_limits[i]`; 0 for no limit.
     torque_limits: Vec<f64>,
     cholesky_scratch: Vec<f64>,
+    /// `1 / (1 - rho)`, the factor of the robust gain (10).
+    robust_scale: f64,
 }
 
 impl Controller {
@@ -164,6 +166,7 @@ impl Controller {
             parameters: parameters.clone(),
             mu: parameters.mu(),
             rho: parameters.rho(),
+            robust_scale: 1.0 / (1.0 - parameters.rho()),
             state: ControllerState {
                 z: vec![0.0; n],
                 e_ddot_0: vec![0.0; n],
@@ -268,23 +271,29 @@ impl Controller {
             state.e_ddot_0.copy_from_slice(&self.report.e_ddot);
             state.started = true;
         }
+        let report = &mut self.report;
         let mut saturated = 0;
-        for i in 0..self.n {
-            let limit = self.torque_limits[i];
-            let unlimited = state.v[i] + h * self.report.vdot[i];
-            let v = if limit > 0.0 {
+        for (((v, z), (vdot, psi)), &limit) in state
+            .v
+            .iter_mut()
+            .zip(state.z.iter_mut())
+            .zip(report.vdot.iter_mut().zip(&report.psi))
+            .zip(&self.torque_limits)
+        {
+            let unlimited = *v + h * *vdot;
+            let limited = if limit > 0.0 {
                 unlimited.clamp(-limit, limit)
             } else {
                 unlimited
             };
-            if v != unlimited {
+            if limited != unlimited {
                 saturated += 1;
-                self.report.vdot[i] = (v - state.v[i]) / h;
+                *vdot = (limited - *v) / h;
             }
-            state.v[i] = v;
-            state.z[i] += h * self.report.psi[i];
+            *v = limited;
+            *z += h * psi;
         }
-        self.report.saturated = saturated;
+        report.saturated = saturated;
         Ok(())
     }
 
@@ -313,25 +322,38 @@ impl Controller {
         let n = self.n;
         let state = &self.state;
         let r = &mut self.candidate;
-        let powers = &mut self.powers;
+        // Slices bound once: the loops below then index nothing out of range and
+        // reload no vector pointer.
+        let (e, e_dot, e_ddot) = (&mut r.e[..n], &mut r.e_dot[..n], &mut r.e_ddot[..n]);
+        let (powers_ddot, rest) = self.powers.split_at_mut(n);
+        let (powers_dot, rest) = rest.split_at_mut(n);
+        let powers_e = &mut rest[..n];
+        let (q, qdot, qddot) = (&m.q[..n], &m.qdot[..n], &m.qddot[..n]);
+        let (q_d, q_d_dot, q_d_ddot) = (&m.q_d[..n], &m.q_d_dot[..n], &m.q_d_ddot[..n]);
         for i in 0..n {
-            r.e[i] = m.q[i] - m.q_d[i];
-            r.e_dot[i] = m.qdot[i] - m.q_d_dot[i];
-            r.e_ddot[i] = m.qddot[i] - m.q_d_ddot[i];
-            powers[i] = r.e_ddot[i];
-            powers[n + i] = r.e_dot[i];
-            powers[2 * n + i] = r.e[i];
+            e[i] = q[i] - q_d[i];
+            e_dot[i] = qdot[i] - q_d_dot[i];
+            e_ddot[i] = qddot[i] - q_d_ddot[i];
         }
-        signed_powers(powers, &self.power_exponents);
+        powers_ddot.copy_from_slice(e_ddot);
+        powers_dot.copy_from_slice(e_dot);
+        powers_e.copy_from_slice(e);
+        signed_powers(&mut self.powers, &self.power_exponents);
+        let (powers_ddot, rest) = self.powers.split_at(n);
+        let (powers_dot, rest) = rest.split_at(n);
+        let powers_e = &rest[..n];
+        let (psi, s, u0) = (&mut r.psi[..n], &mut r.s[..n], &mut r.u0[..n]);
+        let (z, e_ddot_0) = (&state.z[..n], &state.e_ddot_0[..n]);
+        let q_d_dddot = &m.q_d_dddot[..n];
         for i in 0..n {
-            r.psi[i] = p.k3 * powers[i] + p.k2 * powers[n + i] + p.k1 * powers[2 * n + i];
-            let e_ddot_0 = if state.started {
-                state.e_ddot_0[i]
+            psi[i] = p.k3 * powers_ddot[i] + p.k2 * powers_dot[i] + p.k1 * powers_e[i];
+            let start = if state.started {
+                e_ddot_0[i]
             } else {
-                r.e_ddot[i]
+                e_ddot[i]
             };
-            r.s[i] = r.e_ddot[i] - e_ddot_0 + state.z[i];
-            r.u0[i] = m.q_d_dddot[i] - r.psi[i];
+            s[i] = e_ddot[i] - start + z[i];
+            u0[i] = q_d_dddot[i] - psi[i];
         }
         let speed = norm(m.qdot);
         r.bound_e = p.c3 * speed * norm(m.qddot)
@@ -340,27 +362,30 @@ impl Controller {
             + p.alpha1_0
             + p.alpha1_1 * m.t;
         r.beta = p.lambda_max_inv_m * (norm(m.f_hat) + r.bound_e);
-        r.kappa = (self.rho * norm(&r.u0) + r.beta + p.eta) / (1.0 - self.rho);
+        r.kappa = (self.rho * norm(&r.u0) + r.beta + p.eta) * self.robust_scale;
         r.e_norm = norm(&r.e);
         r.s_norm = norm(&r.s);
 
+        // The gain on s: kappa / ||s||, capped by the implicit rule at
+        // 1 / (reaching_steps h) (that is, min(kappa, ||s|| / (reaching_steps h)) / ||s||;
+        // in this form the two divisions do not wait for each other).
         let unit_gain = if r.s_norm == 0.0 {
             0.0
         } else {
-            let gain = match p.discretization {
-                Discretization::Implicit => r.kappa.min(r.s_norm / (p.reaching_steps * h)),
-                Discretization::Explicit => r.kappa,
-            };
-            gain / r.s_norm
+            let gain = r.kappa / r.s_norm;
+            match p.discretization {
+                Discretization::Implicit => gain.min(1.0 / (p.reaching_steps * h)),
+                Discretization::Explicit => gain,
+            }
         };
-        for i in 0..self.n {
-            r.u[i] = r.u0[i] - unit_gain * r.s[i];
+        for ((u, u0), s) in r.u.iter_mut().zip(&r.u0).zip(&r.s) {
+            *u = u0 - unit_gain * s;
         }
 
         match p.inertia_estimate {
             InertiaEstimate::Scalar => {
-                for i in 0..self.n {
-                    r.vdot[i] = self.mu * r.u[i] + m.f_hat[i];
+                for ((vdot, u), f_hat) in r.vdot.iter_mut().zip(&r.u).zip(m.f_hat) {
+                    *vdot = self.mu * u + f_hat;
                 }
             }
             InertiaEstimate::Model => {
