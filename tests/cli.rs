@@ -188,7 +188,15 @@ fn mistakes_exit_with_a_message() {
         THREE_JOINTS.replace("amplitudes = [0.4, 0.3, 0.2]", "amplitudes = [0.4, 0.3]"),
     )
     .unwrap();
-    let output = run(&["simulate", "--scenario", bad.to_str().unwrap()]);
+    let out = folder.path().join("results");
+    let out = out.to_str().unwrap();
+    let output = run(&[
+        "simulate",
+        "--scenario",
+        bad.to_str().unwrap(),
+        "--out",
+        out,
+    ]);
     let (_, stderr) = text(&output);
     assert!(!output.status.success());
     assert!(
@@ -205,6 +213,8 @@ fn mistakes_exit_with_a_message() {
         good.to_str().unwrap(),
         "--fmu",
         two_joint_fmu.path.to_str().unwrap(),
+        "--out",
+        out,
     ]);
     let (_, stderr) = text(&output);
     assert!(!output.status.success());
