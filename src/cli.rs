@@ -161,13 +161,9 @@ fn bounds_report(
         return Err(format!("--horizon {horizon}: expected a number > 0"));
     }
     let sampled = bounds::estimate(arm, samples, 7);
-    let (parameters, _) = bounds::parameters_for(
-        arm,
-        horizon,
-        samples,
-        margin,
-        &crate::law::Parameters::default(),
-    );
+    let widened = sampled.with_margin(margin);
+    let parameters =
+        bounds::parameters_from_bounds(arm, &widened, horizon, &crate::law::Parameters::default());
     let mut text = String::new();
     let _ = writeln!(
         text,
@@ -176,7 +172,6 @@ fn bounds_report(
     );
     let _ = writeln!(text, "| bound | sampled | with margin {margin} |");
     let _ = writeln!(text, "|---|---|---|");
-    let widened = sampled.with_margin(margin);
     for (label, raw, used) in [
         (
             "lambda_min_invM",
@@ -267,17 +262,23 @@ fn scenario_folder(out: &Path, scenario_path: &Path) -> Result<PathBuf, String> 
     Ok(folder)
 }
 
-/// A plot's file stem, what it shows, and the labelled runs it shows.
-type PlotSpec<'a> = (&'a str, Quantity, Vec<(&'a str, &'a Trace)>);
-
-fn write_plots(folder: &Path, prefix: &str, plots: &[PlotSpec]) -> String {
+/// The four plots of a scenario's runs, `<prefix><stem>.svg` and `.png` under
+/// `folder`; runs without a sliding variable leave no line in its plot.
+fn write_plots(folder: &Path, prefix: &str, runs: &[(&str, &Trace)]) -> String {
+    if runs.is_empty() {
+        return "no plots: no run finished".into();
+    }
+    let plots = [
+        ("tracking_error", Quantity::ErrorNorm),
+        ("tracking_error_per_joint", Quantity::JointError),
+        ("torque", Quantity::Torque),
+        ("sliding_variable", Quantity::SlidingVariable),
+    ];
     let mut written = Vec::new();
-    for (stem, quantity, runs) in plots {
-        if runs.is_empty() {
-            continue;
-        }
-        match report::plot(&folder.join(format!("{prefix}{stem}")), *quantity, runs) {
-            Ok(_) => written.push(format!("{prefix}{stem}")),
+    for (stem, quantity) in plots {
+        let name = format!("{prefix}{stem}");
+        match report::plot(&folder.join(&name), quantity, runs) {
+            Ok(_) => written.push(name),
             Err(reason) => return format!("plots not written: {reason}"),
         }
     }
@@ -308,21 +309,7 @@ fn simulate(scenario_path: &Path, fmu: Option<&Path>, out: &Path) -> Result<Stri
     let csv = folder.join("trace.csv");
     report::write_csv(&csv, &trace)?;
     let label = CONTROLLERS[0];
-    let runs = vec![(label, &trace)];
-    let plots = write_plots(
-        &folder,
-        "",
-        &[
-            ("tracking_error", Quantity::ErrorNorm, runs.clone()),
-            (
-                "tracking_error_per_joint",
-                Quantity::JointError,
-                runs.clone(),
-            ),
-            ("torque", Quantity::Torque, runs.clone()),
-            ("sliding_variable", Quantity::SlidingVariable, runs),
-        ],
-    );
+    let plots = write_plots(&folder, "", &[(label, &trace)]);
     Ok(format!(
         "{}\n{}\nwrote to {}: trace.csv; {plots}\n",
         describe(&scenario, &fmu_path),
@@ -365,25 +352,7 @@ fn compare(scenario_path: &Path, fmu: Option<&Path>, out: &Path) -> Result<Strin
     for (k, (_, trace)) in finished.iter().enumerate() {
         report::write_csv(&folder.join(format!("compare_{k}.csv")), trace)?;
     }
-    let with_sliding: Vec<(&str, &Trace)> = finished
-        .iter()
-        .filter(|(_, t)| t.samples.first().is_some_and(|s| s.s().is_some()))
-        .copied()
-        .collect();
-    let plots = write_plots(
-        &folder,
-        "compare_",
-        &[
-            ("tracking_error", Quantity::ErrorNorm, finished.clone()),
-            (
-                "tracking_error_per_joint",
-                Quantity::JointError,
-                finished.clone(),
-            ),
-            ("torque", Quantity::Torque, finished.clone()),
-            ("sliding_variable", Quantity::SlidingVariable, with_sliding),
-        ],
-    );
+    let plots = write_plots(&folder, "compare_", &finished);
     let legend: Vec<String> = finished
         .iter()
         .enumerate()

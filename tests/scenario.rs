@@ -26,8 +26,8 @@ fn parse(text: &str) -> Result<Scenario, ScenarioError> {
     Scenario::parse(text, "toml", Path::new("my.toml"))
 }
 
-/// `MINIMAL` with `edit` applied, which must be refused at `key` with a
-/// reason containing `reason`.
+/// A scenario text that must be refused at `key` with a reason containing
+/// `reason`, the error naming the file `my.toml`.
 fn refused(text: &str, key: &str, reason: &str) -> ScenarioError {
     let error = parse(text).expect_err(&format!("accepted:\n{text}"));
     assert_eq!(error.file, Path::new("my.toml"));
@@ -249,13 +249,13 @@ fn fields_of_another_kind_are_refused() {
 fn csv_trajectories_are_checked() {
     let folder = tempfile::tempdir().unwrap();
     let scenario_path = folder.path().join("s.toml");
+    let text = MINIMAL.replace(
+        "kind = \"sines\"\namplitudes = [0.5, 0.4]\nfrequencies = [1.0, 1.5]",
+        "kind = \"csv\"\nfile = \"q.csv\"",
+    );
+    std::fs::write(&scenario_path, text).unwrap();
     let write = |csv: &str| {
         std::fs::write(folder.path().join("q.csv"), csv).unwrap();
-        let text = MINIMAL.replace(
-            "kind = \"sines\"\namplitudes = [0.5, 0.4]\nfrequencies = [1.0, 1.5]",
-            "kind = \"csv\"\nfile = \"q.csv\"",
-        );
-        std::fs::write(&scenario_path, text).unwrap();
         Scenario::load(&scenario_path)
     };
     let good: String = std::iter::once("t,q1,q2\n".to_string())
@@ -278,11 +278,6 @@ fn csv_trajectories_are_checked() {
         assert_eq!(error.file, scenario_path);
     }
     std::fs::remove_file(folder.path().join("q.csv")).unwrap();
-    let text = MINIMAL.replace(
-        "kind = \"sines\"\namplitudes = [0.5, 0.4]\nfrequencies = [1.0, 1.5]",
-        "kind = \"csv\"\nfile = \"q.csv\"",
-    );
-    std::fs::write(&scenario_path, text).unwrap();
     let error = Scenario::load(&scenario_path).unwrap_err();
     assert!(error.reason.contains("cannot read"), "{error}");
 }

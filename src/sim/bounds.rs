@@ -134,9 +134,8 @@ pub fn force_bounds(plant: &dyn Plant, samples: usize, seed: u64) -> (f64, f64) 
 }
 
 /// A working parameter set for `arm` over `[0, horizon]`: the bounds sampled
-/// over its workspace and widened by `margin`, the disturbance's `alpha1` from
-/// its derivative bound, its `q`-dependent part added to `c5`; gains and the
-/// other choices from `base`.
+/// over its workspace and widened by `margin` (returned too), then
+/// [`parameters_from_bounds`].
 pub fn parameters_for(
     arm: &PlanarArm,
     horizon: f64,
@@ -144,18 +143,32 @@ pub fn parameters_for(
     margin: f64,
     base: &Parameters,
 ) -> (Parameters, ArmBounds) {
-    let sampled = estimate(arm, samples, 7).with_margin(margin);
+    let widened = estimate(arm, samples, 7).with_margin(margin);
+    (
+        parameters_from_bounds(arm, &widened, horizon, base),
+        widened,
+    )
+}
+
+/// `base` with the arm's bounds: the eigenvalue bounds and `c3, c4, c5` from
+/// `bounds`, the disturbance's `alpha1` from its derivative bound, its
+/// `q`-dependent part added to `c5`.
+pub fn parameters_from_bounds(
+    arm: &PlanarArm,
+    bounds: &ArmBounds,
+    horizon: f64,
+    base: &Parameters,
+) -> Parameters {
     let (alpha1_0, alpha1_1) = arm.disturbance.derivative_bound(horizon);
-    let parameters = Parameters {
-        lambda_min_inv_m: sampled.lambda_min_inv_m,
-        lambda_max_inv_m: sampled.lambda_max_inv_m,
-        c3: sampled.c3,
-        c4: sampled.c4,
-        c5: sampled.c5 + arm.disturbance.velocity_gain(),
+    Parameters {
+        lambda_min_inv_m: bounds.lambda_min_inv_m,
+        lambda_max_inv_m: bounds.lambda_max_inv_m,
+        c3: bounds.c3,
+        c4: bounds.c4,
+        c5: bounds.c5 + arm.disturbance.velocity_gain(),
         alpha1_0,
         alpha1_1,
         inertia_estimate: InertiaEstimate::Scalar,
         ..base.clone()
-    };
-    (parameters, sampled)
+    }
 }

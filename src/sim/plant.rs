@@ -393,7 +393,7 @@ pub const STACK_DOF: usize = 16;
 impl PlanarArm {
     /// `q''` with no allocation: the same composite-inertia `M` and Newton-Euler
     /// `H + G` (one pass: zero `q''`, gravity as a base acceleration) as the
-    /// methods of [`Plant`], solved by an in-place Cholesky factorization.
+    /// methods of [`Plant`], solved by an in-place `L D L^T` factorization.
     /// `false` (and `out` untouched) if `n > STACK_DOF`.
     fn acceleration_on_stack(
         &self,
