@@ -198,8 +198,7 @@ fn powers(c: &mut Criterion) {
     let mut group = c.benchmark_group("21 signed powers (n = 7)");
     group.bench_function("batched, as the law does", |b| {
         b.iter(|| {
-            values.copy_from_slice(&base);
-            signed_powers(black_box(&mut values), &exponents);
+            signed_powers(black_box(&base), &exponents, &mut values);
             black_box(values[0])
         })
     });

@@ -56,3 +56,38 @@ fn special_values() {
         "the real branch of a cube root"
     );
 }
+
+#[test]
+fn a_batch_recomputes_only_the_values_outside_the_fast_path() {
+    use finite_time_controller::law::signed_powers;
+    let inputs = [
+        0.3,
+        -2.5e-3,
+        0.0,
+        7.0,
+        -5e-324,
+        1e-3,
+        f64::INFINITY,
+        -0.9,
+        f64::NAN,
+        4e300,
+        -1e-300,
+    ];
+    let exponents: Vec<f64> = (0..inputs.len())
+        .map(|i| [7.0 / 9.0, 7.0 / 11.0, 7.0 / 13.0][i % 3])
+        .collect();
+    let mut outputs = vec![0.0; inputs.len()];
+    signed_powers(&inputs, &exponents, &mut outputs);
+    for ((&x, &g), &y) in inputs.iter().zip(&exponents).zip(&outputs) {
+        let theirs = reference(x, g);
+        assert!(
+            y.to_bits() == theirs.to_bits() || ((y - theirs) / theirs).abs() < 1e-15,
+            "x = {x:e}, g = {g}: {y:e} vs {theirs:e}"
+        );
+        assert_eq!(
+            y.to_bits(),
+            signed_power(x, g).to_bits(),
+            "x = {x:e}: batch and single value differ"
+        );
+    }
+}

@@ -6,8 +6,8 @@ use super::variables::{variables, Causality, InputKind, OutputKind, ScalarType, 
 use super::{Category, Status};
 use crate::differentiator::Differentiator;
 use crate::law::{
-    Controller, ControllerState, InertiaEstimate, Measurement, Parameters, Source, StepReport,
-    Value,
+    all_finite, Controller, ControllerState, InertiaEstimate, Measurement, Parameters, Source,
+    StepReport, Value,
 };
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -422,7 +422,20 @@ impl Instance {
     }
 
     /// Logs the outcome of `function` and gives the status to return.
+    #[inline]
     pub fn conclude(&mut self, function: Function, outcome: Result<Status, FmiError>) -> Status {
+        match outcome {
+            Ok(status) if !self.logs(Category::Calls) => status,
+            outcome => self.conclude_with_log(function, outcome),
+        }
+    }
+
+    #[cold]
+    fn conclude_with_log(
+        &mut self,
+        function: Function,
+        outcome: Result<Status, FmiError>,
+    ) -> Status {
         match outcome {
             Ok(status) => {
                 if self.logs(Category::Calls) {
@@ -578,17 +591,28 @@ impl Instance {
             .ok_or_else(|| self.unknown(value_reference))
     }
 
+    #[inline]
     fn typed_access(&self, value_reference: u32, expected: ScalarType) -> Result<Access, FmiError> {
         match self.access.get(value_reference as usize) {
-            None => Err(self.unknown(value_reference)),
             Some(access) if access.scalar_type == expected => Ok(*access),
-            Some(access) => Err(FmiError::error(format!(
-                "{} (value reference {value_reference}) is {:?}, not {expected:?}",
-                self.variables[value_reference as usize].name, access.scalar_type
-            ))),
+            _ => Err(self.type_refusal(value_reference, expected)),
         }
     }
 
+    #[cold]
+    fn type_refusal(&self, value_reference: u32, expected: ScalarType) -> FmiError {
+        match self.access.get(value_reference as usize) {
+            None => self.unknown(value_reference),
+            Some(access) => FmiError::error(format!(
+                "{} (value reference {value_reference}) is {:?}, not {expected:?}",
+                self.variables[value_reference as usize].name, access.scalar_type
+            )),
+        }
+    }
+
+    // Inlined into the getters' loops: returned by value from a call, the
+    // `Value` makes a round trip through memory for every reference.
+    #[inline(always)]
     fn read(&self, slot: Slot) -> Value {
         match slot {
             Slot::Parameter(field) => self.parameters.get(field),
@@ -627,7 +651,8 @@ impl Instance {
         }
     }
 
-    /// Checks every reference first, then reads them all.
+    /// Reads each reference in turn; at the first bad one it stops with an error
+    /// (the standard leaves `values` undefined then).
     fn get_values<T>(
         &self,
         function: Function,
@@ -637,11 +662,9 @@ impl Instance {
         typed: impl Fn(Value) -> Option<T>,
     ) -> Result<(), FmiError> {
         self.check_state(function)?;
-        for &vr in value_references {
-            self.typed_access(vr, expected)?;
-        }
         for (&vr, value) in value_references.iter().zip(values.iter_mut()) {
-            if let Some(x) = typed(self.read(self.access[vr as usize].slot)) {
+            let access = self.typed_access(vr, expected)?;
+            if let Some(x) = typed(self.read(access.slot)) {
                 *value = x;
             }
         }
@@ -780,18 +803,21 @@ impl Instance {
         // Most masters pass the same run of consecutive input references every
         // step: that is one copy.
         if let Some(store) = self.consecutive_inputs(value_references) {
-            if values.iter().all(|x| x.is_finite()) {
+            if all_finite(values) {
                 self.inputs[store].copy_from_slice(&values[..value_references.len()]);
                 return Ok(());
             }
         }
         let input_index = &self.input_index;
-        let plain_inputs = value_references.iter().zip(values).all(|(&vr, x)| {
-            input_index
-                .get(vr as usize)
-                .is_some_and(|&index| index != NOT_AN_INPUT)
-                && x.is_finite()
-        });
+        let plain_inputs = value_references
+            .iter()
+            .zip(values)
+            .fold(true, |plain, (&vr, x)| {
+                let is_input = input_index
+                    .get(vr as usize)
+                    .is_some_and(|&index| index != NOT_AN_INPUT);
+                plain & is_input & x.is_finite()
+            });
         if plain_inputs {
             for (&vr, &x) in value_references.iter().zip(values) {
                 self.inputs[input_index[vr as usize] as usize] = x;
@@ -811,11 +837,18 @@ impl Instance {
         let first_input = self.first_input_reference?;
         let (&first, count) = (value_references.first()?, value_references.len());
         let start = first.checked_sub(first_input)? as usize;
+        let end = start
+            .checked_add(count)
+            .filter(|&end| end <= self.inputs.len())?;
+        // Within the store, so `first + k` does not overflow. Folded without an
+        // early exit, so that the check runs in SIMD lanes.
         let consecutive = value_references
             .iter()
-            .enumerate()
-            .all(|(k, &vr)| u64::from(vr) == u64::from(first) + k as u64);
-        (consecutive && start + count <= self.inputs.len()).then_some(start..start + count)
+            .zip(first..)
+            .fold(true, |consecutive, (&vr, expected)| {
+                consecutive & (vr == expected)
+            });
+        consecutive.then_some(start..end)
     }
 
     pub fn set_integer(
@@ -929,21 +962,27 @@ impl Instance {
         let input = |kind: InputKind| &inputs[kind.offset(n)..kind.offset(n) + kind.len(n)];
         // What the law uses: the inputs, or the differentiators' estimates at t.
         let used = &mut self.used_candidate;
-        let blocks = [
-            (0, InputKind::Qddot, &self.acceleration_estimator, 1),
-            (1, InputKind::QDDot, &self.reference_estimator, 1),
-            (2, InputKind::QDDdot, &self.reference_estimator, 2),
-            (3, InputKind::QDDddot, &self.reference_estimator, 3),
-        ];
-        for (block, kind, estimator, derivative) in blocks {
-            let target = &mut used[block * n..(block + 1) * n];
-            match estimator {
-                Some(estimator) => {
-                    for (i, value) in target.iter_mut().enumerate() {
+        let (used_acceleration, used_reference) = used.split_at_mut(n);
+        match &self.acceleration_estimator {
+            Some(estimator) => {
+                for (i, value) in used_acceleration.iter_mut().enumerate() {
+                    *value = estimator.estimate(i, 1);
+                }
+            }
+            None => used_acceleration.copy_from_slice(input(InputKind::Qddot)),
+        }
+        match &self.reference_estimator {
+            Some(estimator) => {
+                for (derivative, block) in (1..=3).zip(used_reference.chunks_exact_mut(n)) {
+                    for (i, value) in block.iter_mut().enumerate() {
                         *value = estimator.estimate(i, derivative);
                     }
                 }
-                None => target.copy_from_slice(input(kind)),
+            }
+            // q_d', q_d'', q_d''' follow each other in the input store: one copy.
+            None => {
+                let start = InputKind::QDDot.offset(n);
+                used_reference.copy_from_slice(&inputs[start..start + 3 * n]);
             }
         }
         let measurement = Measurement {

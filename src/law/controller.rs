@@ -114,7 +114,9 @@ impl StepReport {
         }
     }
 
-    fn first_non_finite(&self) -> Option<&'static str> {
+    /// Which quantity of a step found not finite to name in the error.
+    #[cold]
+    fn first_non_finite(&self) -> &'static str {
         let vectors: [(&'static str, &[f64]); 4] = [
             ("psi", &self.psi),
             ("s", &self.s),
@@ -123,10 +125,15 @@ impl StepReport {
         ];
         vectors
             .iter()
-            .find(|(_, xs)| xs.iter().any(|x| !x.is_finite()))
-            .map(|(name, _)| *name)
-            .or_else(|| (!self.kappa.is_finite()).then_some("kappa"))
+            .find(|(_, xs)| !all_finite(xs))
+            .map_or("kappa", |(name, _)| *name)
     }
+}
+
+/// Whether every value is finite; folded without an early exit, so that the
+/// check runs in SIMD lanes.
+pub fn all_finite(values: &[f64]) -> bool {
+    values.iter().fold(true, |finite, x| finite & x.is_finite())
 }
 
 pub fn norm(x: &[f64]) -> f64 {
@@ -141,9 +148,12 @@ pub struct Controller {
     mu: f64,
     rho: f64,
     state: ControllerState,
-    report: StepReport,
-    candidate: StepReport,
-    /// `(e'', e', e)` of every joint, then their signed powers.
+    /// The last accepted step's report, and the one the next step fills in:
+    /// accepting a step flips `current` instead of moving either.
+    reports: [StepReport; 2],
+    current: usize,
+    /// `(e'', e', e)` of every joint, and their signed powers.
+    power_bases: Vec<f64>,
     powers: Vec<f64>,
     /// `(alpha3, alpha2, alpha1)` for each block of `powers`.
     power_exponents: Vec<f64>,
@@ -173,8 +183,9 @@ impl Controller {
                 started: false,
                 v: v_start.to_vec(),
             },
-            report: StepReport::zeros(n),
-            candidate: StepReport::zeros(n),
+            reports: [StepReport::zeros(n), StepReport::zeros(n)],
+            current: 0,
+            power_bases: vec![0.0; 3 * n],
             powers: vec![0.0; 3 * n],
             power_exponents: [exponents.alpha3, exponents.alpha2, exponents.alpha1]
                 .iter()
@@ -183,7 +194,7 @@ impl Controller {
             cholesky_scratch: vec![0.0; n * n],
             torque_limits: vec![0.0; n],
         };
-        controller.report.v_start.copy_from_slice(v_start);
+        controller.reports[0].v_start.copy_from_slice(v_start);
         Ok(controller)
     }
 
@@ -236,7 +247,7 @@ impl Controller {
     }
 
     pub fn report(&self) -> &StepReport {
-        &self.report
+        &self.reports[self.current]
     }
 
     pub fn state(&self) -> &ControllerState {
@@ -251,7 +262,7 @@ impl Controller {
             "state is for another number of joints"
         );
         self.state = state;
-        self.report = report;
+        self.reports[self.current] = report;
     }
 
     /// One step `t -> t + h` from the inputs at `t`: on success `v` and `z` advance
@@ -262,16 +273,13 @@ impl Controller {
         }
         self.check_lengths(m);
         self.evaluate(m, h)?;
-        if let Some(quantity) = self.candidate.first_non_finite() {
-            return Err(StepError::NonFinite(quantity));
-        }
-        std::mem::swap(&mut self.report, &mut self.candidate);
+        self.current = 1 - self.current;
         let state = &mut self.state;
+        let report = &mut self.reports[self.current];
         if !state.started {
-            state.e_ddot_0.copy_from_slice(&self.report.e_ddot);
+            state.e_ddot_0.copy_from_slice(&report.e_ddot);
             state.started = true;
         }
-        let report = &mut self.report;
         let mut saturated = 0;
         for (((v, z), (vdot, psi)), &limit) in state
             .v
@@ -281,8 +289,9 @@ impl Controller {
             .zip(&self.torque_limits)
         {
             let unlimited = *v + h * *vdot;
+            // Limits are >= 0 (checked when set), so max/min is a clamp.
             let limited = if limit > 0.0 {
-                unlimited.clamp(-limit, limit)
+                unlimited.max(-limit).min(limit)
             } else {
                 unlimited
             };
@@ -316,35 +325,47 @@ impl Controller {
         }
     }
 
-    /// Sections 4-6 into `self.candidate`, from the committed state.
+    /// Sections 4-6 into the report after the current one, from the committed
+    /// state. Each loop over the joints does all the work of its stage (norms
+    /// and the finiteness check are accumulated in it, norms in the order
+    /// `norm` sums them), so that one step walks the inputs three times.
     fn evaluate(&mut self, m: &Measurement, h: f64) -> Result<(), StepError> {
         let p = &self.parameters;
         let n = self.n;
         let state = &self.state;
-        let r = &mut self.candidate;
+        let r = &mut self.reports[1 - self.current];
         // Slices bound once: the loops below then index nothing out of range and
         // reload no vector pointer.
         let (e, e_dot, e_ddot) = (&mut r.e[..n], &mut r.e_dot[..n], &mut r.e_ddot[..n]);
-        let (powers_ddot, rest) = self.powers.split_at_mut(n);
-        let (powers_dot, rest) = rest.split_at_mut(n);
-        let powers_e = &mut rest[..n];
+        let (bases_ddot, rest) = self.power_bases.split_at_mut(n);
+        let (bases_dot, rest) = rest.split_at_mut(n);
+        let bases_e = &mut rest[..n];
         let (q, qdot, qddot) = (&m.q[..n], &m.qdot[..n], &m.qddot[..n]);
         let (q_d, q_d_dot, q_d_ddot) = (&m.q_d[..n], &m.q_d_dot[..n], &m.q_d_ddot[..n]);
+        let f_hat = &m.f_hat[..n];
+        let (mut speed_squared, mut acceleration_squared) = (0.0, 0.0);
+        let (mut f_hat_squared, mut e_squared) = (0.0, 0.0);
         for i in 0..n {
             e[i] = q[i] - q_d[i];
             e_dot[i] = qdot[i] - q_d_dot[i];
             e_ddot[i] = qddot[i] - q_d_ddot[i];
+            bases_e[i] = e[i];
+            bases_dot[i] = e_dot[i];
+            bases_ddot[i] = e_ddot[i];
+            speed_squared += qdot[i] * qdot[i];
+            acceleration_squared += qddot[i] * qddot[i];
+            f_hat_squared += f_hat[i] * f_hat[i];
+            e_squared += e[i] * e[i];
         }
-        powers_ddot.copy_from_slice(e_ddot);
-        powers_dot.copy_from_slice(e_dot);
-        powers_e.copy_from_slice(e);
-        signed_powers(&mut self.powers, &self.power_exponents);
+        signed_powers(&self.power_bases, &self.power_exponents, &mut self.powers);
         let (powers_ddot, rest) = self.powers.split_at(n);
         let (powers_dot, rest) = rest.split_at(n);
         let powers_e = &rest[..n];
         let (psi, s, u0) = (&mut r.psi[..n], &mut r.s[..n], &mut r.u0[..n]);
         let (z, e_ddot_0) = (&state.z[..n], &state.e_ddot_0[..n]);
         let q_d_dddot = &m.q_d_dddot[..n];
+        let (mut s_squared, mut u0_squared) = (0.0, 0.0);
+        let mut finite = true;
         for i in 0..n {
             psi[i] = p.k3 * powers_ddot[i] + p.k2 * powers_dot[i] + p.k1 * powers_e[i];
             let start = if state.started {
@@ -354,17 +375,20 @@ impl Controller {
             };
             s[i] = e_ddot[i] - start + z[i];
             u0[i] = q_d_dddot[i] - psi[i];
+            s_squared += s[i] * s[i];
+            u0_squared += u0[i] * u0[i];
+            finite &= psi[i].is_finite() & s[i].is_finite();
         }
-        let speed = norm(m.qdot);
-        r.bound_e = p.c3 * speed * norm(m.qddot)
+        let speed = speed_squared.sqrt();
+        r.bound_e = p.c3 * speed * acceleration_squared.sqrt()
             + p.c4 * speed * speed * speed
             + p.c5 * speed
             + p.alpha1_0
             + p.alpha1_1 * m.t;
-        r.beta = p.lambda_max_inv_m * (norm(m.f_hat) + r.bound_e);
-        r.kappa = (self.rho * norm(&r.u0) + r.beta + p.eta) * self.robust_scale;
-        r.e_norm = norm(&r.e);
-        r.s_norm = norm(&r.s);
+        r.beta = p.lambda_max_inv_m * (f_hat_squared.sqrt() + r.bound_e);
+        r.kappa = (self.rho * u0_squared.sqrt() + r.beta + p.eta) * self.robust_scale;
+        r.e_norm = e_squared.sqrt();
+        r.s_norm = s_squared.sqrt();
 
         // The gain on s: kappa / ||s||, capped by the implicit rule at
         // 1 / (reaching_steps h) (that is, min(kappa, ||s|| / (reaching_steps h)) / ||s||;
@@ -378,30 +402,38 @@ impl Controller {
                 Discretization::Explicit => gain,
             }
         };
-        for ((u, u0), s) in r.u.iter_mut().zip(&r.u0).zip(&r.s) {
-            *u = u0 - unit_gain * s;
-        }
-
+        let (u, vdot, v_start) = (&mut r.u[..n], &mut r.vdot[..n], &mut r.v_start[..n]);
+        let v = &state.v[..n];
         match p.inertia_estimate {
             InertiaEstimate::Scalar => {
-                for ((vdot, u), f_hat) in r.vdot.iter_mut().zip(&r.u).zip(m.f_hat) {
-                    *vdot = self.mu * u + f_hat;
+                for i in 0..n {
+                    u[i] = u0[i] - unit_gain * s[i];
+                    vdot[i] = self.mu * u[i] + f_hat[i];
+                    v_start[i] = v[i];
+                    finite &= u[i].is_finite() & vdot[i].is_finite();
                 }
             }
             InertiaEstimate::Model => {
                 let m_hat = m.m_hat.ok_or(StepError::MissingNominalInertia)?;
-                if !is_symmetric_positive_definite(m_hat, self.n, &mut self.cholesky_scratch) {
+                if !is_symmetric_positive_definite(m_hat, n, &mut self.cholesky_scratch) {
                     return Err(StepError::NominalInertiaNotPositiveDefinite);
                 }
-                for i in 0..self.n {
-                    let row = &m_hat[i * self.n..(i + 1) * self.n];
-                    let mhat_u: f64 = row.iter().zip(&r.u).map(|(mij, uj)| mij * uj).sum();
-                    r.vdot[i] = mhat_u + m.f_hat[i];
+                for i in 0..n {
+                    u[i] = u0[i] - unit_gain * s[i];
+                    v_start[i] = v[i];
+                }
+                for (i, row) in m_hat.chunks_exact(n).enumerate() {
+                    let mhat_u: f64 = row.iter().zip(&*u).map(|(mij, uj)| mij * uj).sum();
+                    vdot[i] = mhat_u + f_hat[i];
+                    finite &= u[i].is_finite() & vdot[i].is_finite();
                 }
             }
         }
-        r.v_start.copy_from_slice(&state.v);
-        Ok(())
+        if finite && r.kappa.is_finite() {
+            Ok(())
+        } else {
+            Err(StepError::NonFinite(r.first_non_finite()))
+        }
     }
 }
 

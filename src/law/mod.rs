@@ -6,8 +6,8 @@ mod parameters;
 mod power;
 
 pub use controller::{
-    is_symmetric_positive_definite, norm, Controller, ControllerState, Measurement, StepError,
-    StepReport,
+    all_finite, is_symmetric_positive_definite, norm, Controller, ControllerState, Measurement,
+    StepError, StepReport,
 };
 pub use parameters::{
     Discretization, Estimation, Exponents, Field, InertiaEstimate, ParameterError, Parameters,

@@ -4,6 +4,14 @@
 //! (and in SIMD lanes) where one `powf` call after another cannot. Within
 //! 1e-15 of `powf` relative (tests/power.rs). Zero, subnormal, infinite and NaN
 //! `x`, and results beyond the normal range, are recomputed with `powf`.
+//!
+//! The two polynomials are near-minimax fits rather than truncated Taylor
+//! series, which is what keeps them short: `log2` over the reduced mantissa has
+//! degree 15 in `t` (error 1e-17) and `2^f` over `|f| <= 1/2` degree 11
+//! (relative error 2e-17), against 23 and 14 for series of the same accuracy.
+//! They were found by interpolation at Chebyshev nodes in 60-digit arithmetic:
+//! `(atanh(sqrt u)/sqrt u - 1)/u` at 7 nodes of `[0, 0.029440]` (then scaled by
+//! `2 / ln 2`), `(2^f - 1)/f` at 11 nodes of `[-0.5001, 0.5001]`.
 
 const SQRT_2: f64 = std::f64::consts::SQRT_2;
 const MANTISSA: u64 = (1 << 52) - 1;
@@ -12,81 +20,107 @@ const ONE_BITS: u64 = 1023 << 52;
 /// mantissa bits are the nearest integer to `v`.
 const SHIFTER: f64 = 6755399441055744.0;
 
+/// `log2 m = t P(t^2)` with `t = (m - 1)/(m + 1)`, for `m` in `[1/sqrt 2, sqrt 2)`
+/// (so `t^2 <= 0.02944`); `P(0) = 2 / ln 2`.
+const LOG2: [f64; 8] = [
+    2.8853900817779268,
+    0.961796693925976,
+    0.5770780163541346,
+    0.41219858389847885,
+    0.3205987379521345,
+    0.2623236444673447,
+    0.22118982877237345,
+    0.21087275307216716,
+];
+
+/// `2^f = sum EXP2[i] f^i` for `|f| <= 0.5001`.
+const EXP2: [f64; 12] = [
+    1.0,
+    0.6931471805599453,
+    0.24022650695910097,
+    0.0555041086648216,
+    0.009618129107606854,
+    0.0013333558146416916,
+    0.00015403530441794136,
+    1.525273382986708e-05,
+    1.3215442552522291e-06,
+    1.0178062426976924e-07,
+    7.072593027878997e-09,
+    4.4549643712692967e-10,
+];
+
 /// The fast path for one value, and whether it holds (else `powf` decides).
 #[inline(always)]
 fn fast_power(x: f64, g: f64) -> (f64, bool) {
-    let magnitude = x.abs();
-    let bits = magnitude.to_bits();
-    // x = m 2^k with m in [1/sqrt 2, sqrt 2).
+    let bits = x.abs().to_bits();
+    // |x| = m 2^k with m in [1/sqrt 2, sqrt 2).
     let biased_exponent = bits >> 52;
     let mut m = f64::from_bits((bits & MANTISSA) | ONE_BITS);
     let reduce = m >= SQRT_2;
     m = if reduce { m * 0.5 } else { m };
     let k = f64::from_bits(biased_exponent | 0x4330_0000_0000_0000) - (4503599627370496.0 + 1023.0)
         + if reduce { 1.0 } else { 0.0 };
-    // log2 m = (2 / ln 2) atanh(t), t = (m - 1)/(m + 1), |t| <= 0.172; t^2 <= 0.0295.
     let t = (m - 1.0) / (m + 1.0);
-    let t2 = t * t;
-    let t4 = t2 * t2;
-    let t8 = t4 * t4;
-    let a = 1.0 + t2 * (1.0 / 3.0) + t4 * (1.0 / 5.0 + t2 * (1.0 / 7.0));
-    let b = 1.0 / 9.0 + t2 * (1.0 / 11.0) + t4 * (1.0 / 13.0 + t2 * (1.0 / 15.0));
-    let c = 1.0 / 17.0 + t2 * (1.0 / 19.0) + t4 * (1.0 / 21.0 + t2 * (1.0 / 23.0));
-    let fraction = (2.0 * std::f64::consts::LOG2_E) * t * (a + t8 * (b + t8 * c));
-    // g = high + low with `high` on 26 bits: `high * k` (|k| < 2^11) is exact, so the
-    // reduced argument keeps full precision even for |log2 x| ~ 1000.
+    let u = t * t;
+    let u2 = u * u;
+    let u4 = u2 * u2;
+    let log2_m = t
+        * ((LOG2[0] + LOG2[1] * u)
+            + u2 * (LOG2[2] + LOG2[3] * u)
+            + u4 * ((LOG2[4] + LOG2[5] * u) + u2 * (LOG2[6] + LOG2[7] * u)));
+    // g log2|x| = whole + rest, with g = high + low and `high` on 26 bits: `high * k`
+    // (|k| < 2^11) is exact, and so is `whole - n` for the nearest integer n, so the
+    // reduced argument f keeps full precision even for |log2 x| ~ 1000.
     let high = f64::from_bits(g.to_bits() & !((1u64 << 27) - 1));
     let whole = high * k;
-    let n = (whole + SHIFTER) - SHIFTER;
-    let f = (whole - n) + ((g - high) * k + g * fraction);
-    let shift = (f + SHIFTER) - SHIFTER;
-    let n = n + shift;
-    // 2^r for r = (f - shift) ln 2, |r| <= 0.347: degree 14, by powers of r.
-    let r = (f - shift) * std::f64::consts::LN_2;
-    let r2 = r * r;
-    let r4 = r2 * r2;
-    let r8 = r4 * r4;
-    let p0 = 1.0 + r + r2 * (0.5 + r * (1.0 / 6.0));
-    let p1 = 1.0 / 24.0 + r * (1.0 / 120.0) + r2 * (1.0 / 720.0 + r * (1.0 / 5040.0));
-    let p2 = 1.0 / 40320.0 + r * (1.0 / 362880.0) + r2 * (1.0 / 3628800.0 + r * (1.0 / 39916800.0));
-    let p3 = 1.0 / 479001600.0 + r * (1.0 / 6227020800.0) + r2 * (1.0 / 87178291200.0);
-    let polynomial = p0 + r4 * p1 + r8 * (p2 + r4 * p3);
-    let scale = f64::from_bits(((n + SHIFTER).to_bits().wrapping_add(1023) & 0x7ff) << 52);
-    let fast = (polynomial * scale).copysign(x);
+    let rest = (g - high) * k + g * log2_m;
+    let n_shifted = (whole + rest) + SHIFTER;
+    let n = n_shifted - SHIFTER;
+    let f = (whole - n) + rest;
+    let f2 = f * f;
+    let f4 = f2 * f2;
+    let low = (EXP2[0] + EXP2[1] * f) + f2 * (EXP2[2] + EXP2[3] * f);
+    let middle = (EXP2[4] + EXP2[5] * f) + f2 * (EXP2[6] + EXP2[7] * f);
+    let high_order = (EXP2[8] + EXP2[9] * f) + f2 * (EXP2[10] + EXP2[11] * f);
+    let exp2_f = low + f4 * (middle + f4 * high_order);
+    // 2^n from the low bits of n_shifted, which hold n.
+    let scale = f64::from_bits((n_shifted.to_bits().wrapping_add(1023) & 0x7ff) << 52);
+    let fast = (exp2_f * scale).copysign(x);
     let trusted = (1..=2046).contains(&biased_exponent) && n.abs() <= 1000.0;
     (fast, trusted)
 }
 
-/// `values[i] <- |values[i]|^exponents[i] sign(values[i])` for positive exponents:
-/// for `g = a/b` with odd a, b the real branch of `x^(a/b)`.
+/// `outputs[i] <- |inputs[i]|^exponents[i] sign(inputs[i])` for positive
+/// exponents: for `g = a/b` with odd a, b the real branch of `x^(a/b)`.
 ///
 /// Built twice, for the x86-64 baseline (2 lanes) and for AVX2 (4 lanes), and
 /// dispatched on the running CPU. No operation is fused, so both give the same
-/// bits.
+/// bits. Inputs and outputs are separate so that the rare values the fast path
+/// does not cover are recomputed from their inputs after one branch-free pass.
 #[multiversion::multiversion(targets("x86_64+avx2"))]
-pub fn signed_powers(values: &mut [f64], exponents: &[f64]) {
-    assert_eq!(values.len(), exponents.len(), "one exponent per value");
-    for (chunk, chunk_exponents) in values.chunks_mut(64).zip(exponents.chunks(64)) {
-        let mut untrusted = 0u64;
-        for (lane, (x, &g)) in chunk.iter_mut().zip(chunk_exponents).enumerate() {
-            let (fast, trusted) = fast_power(*x, g);
-            untrusted |= u64::from(!trusted) << lane;
-            *x = if trusted { fast } else { *x };
-        }
-        while untrusted != 0 {
-            let lane = untrusted.trailing_zeros() as usize;
-            chunk[lane] = chunk[lane]
-                .abs()
-                .powf(chunk_exponents[lane])
-                .copysign(chunk[lane]);
-            untrusted &= untrusted - 1;
+pub fn signed_powers(inputs: &[f64], exponents: &[f64], outputs: &mut [f64]) {
+    assert!(
+        inputs.len() == exponents.len() && inputs.len() == outputs.len(),
+        "one exponent and one output per input"
+    );
+    let mut all_trusted = true;
+    for ((y, &x), &g) in outputs.iter_mut().zip(inputs).zip(exponents) {
+        let (fast, trusted) = fast_power(x, g);
+        all_trusted &= trusted;
+        *y = fast;
+    }
+    if !all_trusted {
+        for ((y, &x), &g) in outputs.iter_mut().zip(inputs).zip(exponents) {
+            if !fast_power(x, g).1 {
+                *y = x.abs().powf(g).copysign(x);
+            }
         }
     }
 }
 
 /// One value of [`signed_powers`].
 pub fn signed_power(x: f64, g: f64) -> f64 {
-    let mut value = [x];
-    signed_powers(&mut value, &[g]);
+    let mut value = [0.0];
+    signed_powers(&[x], &[g], &mut value);
     value[0]
 }
