@@ -290,6 +290,41 @@ fn contiguous_inputs(input_index: &[u32]) -> Option<u32> {
         .then_some(first)
 }
 
+/// The range of a store of `len` values that `value_references` address, if
+/// they are consecutive and the store's entry 0 has reference `first_of_store`.
+fn consecutive_run(
+    value_references: &[u32],
+    first_of_store: u32,
+    len: usize,
+) -> Option<std::ops::Range<usize>> {
+    let (&first, count) = (value_references.first()?, value_references.len());
+    let start = first.checked_sub(first_of_store)? as usize;
+    let end = start.checked_add(count).filter(|&end| end <= len)?;
+    // Within the store, so `first + k` does not overflow. Folded without an
+    // early exit, so that the check runs in SIMD lanes.
+    let consecutive = value_references
+        .iter()
+        .zip(first..)
+        .fold(true, |consecutive, (&vr, expected)| {
+            consecutive & (vr == expected)
+        });
+    consecutive.then_some(start..end)
+}
+
+/// The value reference of `v[1]` when those of `v[1..n]` are consecutive.
+fn consecutive_torques(variables: &[Variable], n: usize) -> Option<u32> {
+    let first = variables
+        .iter()
+        .position(|v| v.slot == Slot::Output(OutputKind::V, 0))?;
+    (0..n)
+        .all(|i| {
+            variables
+                .get(first + i)
+                .is_some_and(|v| v.slot == Slot::Output(OutputKind::V, i))
+        })
+        .then_some(first as u32)
+}
+
 fn input_count(n: usize) -> usize {
     InputKind::MHat.offset(n) + InputKind::MHat.len(n)
 }
@@ -313,6 +348,9 @@ pub struct Instance {
     /// The value reference of input store entry 0 when the inputs' references
     /// are consecutive in store order (the variable table makes them so).
     first_input_reference: Option<u32>,
+    /// The value reference of `v[1]` when the torques' references are
+    /// consecutive (the variable table makes them so).
+    first_torque_reference: Option<u32>,
     logger: Option<Box<dyn Logger>>,
     logging: [bool; Category::ALL.len()],
     machine: MachineState,
@@ -349,6 +387,7 @@ impl Instance {
             })
             .collect();
         let first_input_reference = contiguous_inputs(&input_index);
+        let first_torque_reference = consecutive_torques(&variables, n);
         let mut instance = Instance {
             name: name.to_string(),
             n,
@@ -356,6 +395,7 @@ impl Instance {
             access,
             input_index,
             first_input_reference,
+            first_torque_reference,
             logger,
             logging: Category::ALL.map(|c| c.enabled_by_default(logging_on)),
             machine: MachineState::Instantiated,
@@ -610,6 +650,13 @@ impl Instance {
         }
     }
 
+    /// The torque output now: the law's, or `v_start` before the law is built.
+    fn torque(&self) -> &[f64] {
+        self.controller
+            .as_ref()
+            .map_or(&self.v_start, |c| c.torque())
+    }
+
     // Inlined into the getters' loops: returned by value from a call, the
     // `Value` makes a round trip through memory for every reference.
     #[inline(always)]
@@ -626,18 +673,17 @@ impl Instance {
             Slot::Input(index) => Value::Real(self.inputs[index]),
             Slot::Mu => Value::Real(self.parameters.mu()),
             Slot::Rho => Value::Real(self.parameters.rho()),
+            Slot::Output(OutputKind::V, i) => Value::Real(self.torque()[i]),
             Slot::Output(kind, i) => Value::Real(match &self.controller {
-                None if kind == OutputKind::V => self.v_start[i],
                 None => 0.0,
                 Some(controller) => {
                     let report = controller.report();
                     match kind {
-                        OutputKind::V => controller.torque()[i],
                         OutputKind::E => report.e[i],
                         OutputKind::S => report.s[i],
                         OutputKind::ENorm => report.e_norm,
                         OutputKind::Kappa => report.kappa,
-                        OutputKind::Saturated => unreachable!("an Integer output, read above"),
+                        OutputKind::V | OutputKind::Saturated => unreachable!("read above"),
                         OutputKind::QddotUsed
                         | OutputKind::QDDotUsed
                         | OutputKind::QDDdotUsed
@@ -672,6 +718,15 @@ impl Instance {
     }
 
     pub fn get_real(&self, value_references: &[u32], values: &mut [f64]) -> Result<(), FmiError> {
+        // Most masters read the n torques, in order, every step: that is one copy.
+        if let Some(joints) = self
+            .first_torque_reference
+            .and_then(|first| consecutive_run(value_references, first, self.n))
+        {
+            self.check_state(Function::GetReal)?;
+            values.copy_from_slice(&self.torque()[joints]);
+            return Ok(());
+        }
         self.get_values(
             Function::GetReal,
             ScalarType::Real,
@@ -834,21 +889,11 @@ impl Instance {
     /// The input store range that `value_references` address, if they are
     /// consecutive input references.
     fn consecutive_inputs(&self, value_references: &[u32]) -> Option<std::ops::Range<usize>> {
-        let first_input = self.first_input_reference?;
-        let (&first, count) = (value_references.first()?, value_references.len());
-        let start = first.checked_sub(first_input)? as usize;
-        let end = start
-            .checked_add(count)
-            .filter(|&end| end <= self.inputs.len())?;
-        // Within the store, so `first + k` does not overflow. Folded without an
-        // early exit, so that the check runs in SIMD lanes.
-        let consecutive = value_references
-            .iter()
-            .zip(first..)
-            .fold(true, |consecutive, (&vr, expected)| {
-                consecutive & (vr == expected)
-            });
-        consecutive.then_some(start..end)
+        consecutive_run(
+            value_references,
+            self.first_input_reference?,
+            self.inputs.len(),
+        )
     }
 
     pub fn set_integer(

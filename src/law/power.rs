@@ -7,11 +7,11 @@
 //!
 //! The two polynomials are near-minimax fits rather than truncated Taylor
 //! series, which is what keeps them short: `log2` over the reduced mantissa has
-//! degree 15 in `t` (error 1e-17) and `2^f` over `|f| <= 1/2` degree 11
-//! (relative error 2e-17), against 23 and 14 for series of the same accuracy.
+//! degree 15 in `t` (error 1e-17) and `2^f` over `|f| <= 0.506` degree 11
+//! (relative error 3e-17), against 23 and 14 for series of the same accuracy.
 //! They were found by interpolation at Chebyshev nodes in 60-digit arithmetic:
 //! `(atanh(sqrt u)/sqrt u - 1)/u` at 7 nodes of `[0, 0.029440]` (then scaled by
-//! `2 / ln 2`), `(2^f - 1)/f` at 11 nodes of `[-0.5001, 0.5001]`.
+//! `2 / ln 2`), `(2^f - 1)/f` at 11 nodes of `[-0.506, 0.506]`.
 
 const SQRT_2: f64 = std::f64::consts::SQRT_2;
 const MANTISSA: u64 = (1 << 52) - 1;
@@ -33,34 +33,38 @@ const LOG2: [f64; 8] = [
     0.21087275307216716,
 ];
 
-/// `2^f = sum EXP2[i] f^i` for `|f| <= 0.5001`.
+/// `2^f = sum EXP2[i] f^i` for `|f| <= 0.506`.
 const EXP2: [f64; 12] = [
     1.0,
     0.6931471805599453,
-    0.24022650695910097,
+    0.24022650695910103,
     0.0555041086648216,
-    0.009618129107606854,
-    0.0013333558146416916,
-    0.00015403530441794136,
-    1.525273382986708e-05,
-    1.3215442552522291e-06,
-    1.0178062426976924e-07,
-    7.072593027878997e-09,
-    4.4549643712692967e-10,
+    0.009618129107604725,
+    0.0013333558146415782,
+    0.0001540353044532583,
+    1.525273383174957e-05,
+    1.321544042600934e-06,
+    1.0178061293491388e-07,
+    7.073013183146765e-09,
+    4.4551883241025514e-10,
 ];
 
 /// The fast path for one value, and whether it holds (else `powf` decides).
 #[inline(always)]
 fn fast_power(x: f64, g: f64) -> (f64, bool) {
     let bits = x.abs().to_bits();
-    // |x| = m 2^k with m in [1/sqrt 2, sqrt 2).
+    // |x| = m 2^(biased_exponent - 1023) with m in [1, 2). The reduced mantissa is
+    // m, or m/2 with k one more, whichever lies in [1/sqrt 2, sqrt 2); t of m/2 is
+    // (m - 2)/(m + 2) to the bit, so both divisions start without waiting for
+    // the choice.
     let biased_exponent = bits >> 52;
-    let mut m = f64::from_bits((bits & MANTISSA) | ONE_BITS);
+    let m = f64::from_bits((bits & MANTISSA) | ONE_BITS);
     let reduce = m >= SQRT_2;
-    m = if reduce { m * 0.5 } else { m };
     let k = f64::from_bits(biased_exponent | 0x4330_0000_0000_0000) - (4503599627370496.0 + 1023.0)
         + if reduce { 1.0 } else { 0.0 };
-    let t = (m - 1.0) / (m + 1.0);
+    let t_of_m = (m - 1.0) / (m + 1.0);
+    let t_of_half_m = (m - 2.0) / (m + 2.0);
+    let t = if reduce { t_of_half_m } else { t_of_m };
     let u = t * t;
     let u2 = u * u;
     let u4 = u2 * u2;
@@ -68,14 +72,16 @@ fn fast_power(x: f64, g: f64) -> (f64, bool) {
         * ((LOG2[0] + LOG2[1] * u)
             + u2 * (LOG2[2] + LOG2[3] * u)
             + u4 * ((LOG2[4] + LOG2[5] * u) + u2 * (LOG2[6] + LOG2[7] * u)));
-    // g log2|x| = whole + rest, with g = high + low and `high` on 26 bits: `high * k`
-    // (|k| < 2^11) is exact, and so is `whole - n` for the nearest integer n, so the
-    // reduced argument f keeps full precision even for |log2 x| ~ 1000.
+    // g log2|x| = n + f with n an integer and |f| <= 0.506. g = high + low with
+    // `high` on 26 bits: `high * k` (|k| < 2^11) is exact, and so is `whole - n`,
+    // so f keeps full precision even for |log2 x| ~ 1000. n is rounded from the
+    // first term of log2 m only (off by at most g 0.0049 from the full sum), so
+    // that it is ready long before the polynomial.
     let high = f64::from_bits(g.to_bits() & !((1u64 << 27) - 1));
     let whole = high * k;
-    let rest = (g - high) * k + g * log2_m;
-    let n_shifted = (whole + rest) + SHIFTER;
+    let n_shifted = (whole + (g * LOG2[0]) * t) + SHIFTER;
     let n = n_shifted - SHIFTER;
+    let rest = (g - high) * k + g * log2_m;
     let f = (whole - n) + rest;
     let f2 = f * f;
     let f4 = f2 * f2;
