@@ -165,7 +165,7 @@ figures):</p>
 <table><tr><th>master's hold</th><th>||e|| &le; 1e-4 from</th><th>||e|| &le; 1e-6 from</th><th>final ||e||</th><th>largest torque step</th><th>total variation of v</th></tr>
 <tr><td>first-order (uses dv/dt)</td><td>2.200 s</td><td>2.742 s</td><td>4.1e-8</td><td>0.236 N m</td><td>165.6 N m</td></tr>
 <tr><td>zero-order</td><td>2.322 s</td><td>never (ends 1.4e-5)</td><td>1.4e-5</td><td>0.236 N m</td><td>167.2 N m</td></tr>
-<tr><td>zero-order, <code>discretization = 1</code> (explicit sign)</td><td>5.808 s</td><td>never</td><td>1.6e-5</td><td>0.614 N m</td><td>1519 N m (chatters)</td></tr>
+<tr><td>zero-order, <code>discretization = 1</code> (explicit sign)</td><td>5.921 s</td><td>never</td><td>1.5e-5</td><td>0.614 N m</td><td>1520 N m (chatters)</td></tr>
 </table>
 
 <h2>Actuator limits</h2>
