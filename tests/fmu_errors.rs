@@ -326,3 +326,54 @@ fn instantiation_refuses_a_foreign_guid_model_exchange_and_a_tampered_descriptio
         "{error}"
     );
 }
+
+/// The torques read as one run (the per-step copy) and one by one agree, in
+/// initialization mode (`v_start`) and after steps; a run that starts at `v[1]` but
+/// goes on past `v[n]`, or holds an unknown reference, is read or refused as
+/// its references are one by one.
+#[test]
+fn torques_read_as_a_run_or_one_by_one_agree() {
+    let fx = fixture();
+    let fmu = &fx.fmu;
+    let slave = fmu.instantiate("under test", false).unwrap();
+    let torques = [vr(fmu, "v[1]"), vr(fmu, "v[2]")];
+    let read_run = |references: &[u32]| {
+        let mut values = vec![0.0; references.len()];
+        slave.get_real(references, &mut values).map(|_| values)
+    };
+    let read_each = |references: &[u32]| {
+        references
+            .iter()
+            .map(|&r| read_run(&[r]).map(|values| values[0]))
+            .collect::<Result<Vec<f64>, CallError>>()
+    };
+    slave
+        .set_real(
+            &[vr(fmu, "v_start[1]"), vr(fmu, "v_start[2]")],
+            &[1.5, -2.5],
+        )
+        .unwrap();
+    slave.setup_experiment(0.0, None).unwrap();
+    slave.enter_initialization_mode().unwrap();
+    assert_eq!(read_run(&torques).unwrap(), [1.5, -2.5]);
+    assert_eq!(read_each(&torques).unwrap(), [1.5, -2.5]);
+    slave.exit_initialization_mode().unwrap();
+    set_inputs(fmu, &slave);
+    for k in 0..3 {
+        slave.do_step(f64::from(k) * 1e-3, 1e-3).unwrap();
+    }
+    let after = read_run(&torques).unwrap();
+    assert_ne!(after, [1.5, -2.5], "the torques moved");
+    assert_eq!(after, read_each(&torques).unwrap());
+    assert_eq!(read_run(&torques[1..]).unwrap(), [after[1]]);
+
+    let past_the_end = [torques[0], torques[1], torques[1] + 1];
+    match read_each(&past_the_end) {
+        Ok(each) => assert_eq!(read_run(&past_the_end).unwrap(), each),
+        Err(_) => assert!(read_run(&past_the_end).is_err()),
+    }
+    assert_refused(
+        slave.get_real(&[torques[0], u32::MAX], &mut [0.0; 2]),
+        &["value reference 4294967295"],
+    );
+}
