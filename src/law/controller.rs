@@ -130,10 +130,15 @@ impl StepReport {
     }
 }
 
-/// Whether every value is finite; folded without an early exit, so that the
-/// check runs in SIMD lanes.
+/// Whether every value is finite. In integer arithmetic without an early exit,
+/// so that the check runs in SIMD lanes: an exponent field of all ones
+/// (infinite or NaN) carries into the sign bit when 2^52 is added to it.
 pub fn all_finite(values: &[f64]) -> bool {
-    values.iter().fold(true, |finite, x| finite & x.is_finite())
+    const EXPONENT: u64 = 0x7ff << 52;
+    let carries = values.iter().fold(0u64, |carries, x| {
+        carries | ((x.to_bits() & EXPONENT) + (1 << 52))
+    });
+    carries >> 63 == 0
 }
 
 pub fn norm(x: &[f64]) -> f64 {
@@ -366,13 +371,12 @@ impl Controller {
         let q_d_dddot = &m.q_d_dddot[..n];
         let (mut s_squared, mut u0_squared) = (0.0, 0.0);
         let mut finite = true;
+        // Scalars read into locals: the stores into the report's vectors could
+        // alias them for all the compiler knows, and it would reload them.
+        let (k1, k2, k3, started, mu) = (p.k1, p.k2, p.k3, state.started, self.mu);
         for i in 0..n {
-            psi[i] = p.k3 * powers_ddot[i] + p.k2 * powers_dot[i] + p.k1 * powers_e[i];
-            let start = if state.started {
-                e_ddot_0[i]
-            } else {
-                e_ddot[i]
-            };
+            psi[i] = k3 * powers_ddot[i] + k2 * powers_dot[i] + k1 * powers_e[i];
+            let start = if started { e_ddot_0[i] } else { e_ddot[i] };
             s[i] = e_ddot[i] - start + z[i];
             u0[i] = q_d_dddot[i] - psi[i];
             s_squared += s[i] * s[i];
@@ -408,7 +412,7 @@ impl Controller {
             InertiaEstimate::Scalar => {
                 for i in 0..n {
                     u[i] = u0[i] - unit_gain * s[i];
-                    vdot[i] = self.mu * u[i] + f_hat[i];
+                    vdot[i] = mu * u[i] + f_hat[i];
                     v_start[i] = v[i];
                     finite &= u[i].is_finite() & vdot[i].is_finite();
                 }
