@@ -72,23 +72,24 @@ fn fast_power(x: f64, g: f64) -> (f64, bool) {
         * ((LOG2[0] + LOG2[1] * u)
             + u2 * (LOG2[2] + LOG2[3] * u)
             + u4 * ((LOG2[4] + LOG2[5] * u) + u2 * (LOG2[6] + LOG2[7] * u)));
-    // g log2|x| = n + f with n an integer and |f| <= 0.506. g = high + low with
-    // `high` on 26 bits: `high * k` (|k| < 2^11) is exact, and so is `whole - n`,
-    // so f keeps full precision even for |log2 x| ~ 1000. n is rounded from the
-    // first term of log2 m only (off by at most g 0.0049 from the full sum), so
-    // that it is ready long before the polynomial.
-    let high = f64::from_bits(g.to_bits() & !((1u64 << 27) - 1));
-    let whole = high * k;
+    // g log2|x| = n + f with n an integer. g = g_high + g_low with `g_high` on 26
+    // bits: `g_high * k` (|k| < 2^11) is exact, and so is `whole - n`, so f keeps
+    // full precision even for |log2 x| ~ 1000. n is rounded from the first term
+    // of log2 m only (off by at most 0.0049 g from the full sum), so that it is
+    // ready long before the polynomial; |f| <= 0.506 for g <= 1 (the law's
+    // exponents are below 1; a larger g widens the range a little).
+    let g_high = f64::from_bits(g.to_bits() & !((1u64 << 27) - 1));
+    let whole = g_high * k;
     let n_shifted = (whole + (g * LOG2[0]) * t) + SHIFTER;
     let n = n_shifted - SHIFTER;
-    let rest = (g - high) * k + g * log2_m;
+    let rest = (g - g_high) * k + g * log2_m;
     let f = (whole - n) + rest;
     let f2 = f * f;
     let f4 = f2 * f2;
-    let low = (EXP2[0] + EXP2[1] * f) + f2 * (EXP2[2] + EXP2[3] * f);
-    let middle = (EXP2[4] + EXP2[5] * f) + f2 * (EXP2[6] + EXP2[7] * f);
-    let high_order = (EXP2[8] + EXP2[9] * f) + f2 * (EXP2[10] + EXP2[11] * f);
-    let exp2_f = low + f4 * (middle + f4 * high_order);
+    let terms_0_to_3 = (EXP2[0] + EXP2[1] * f) + f2 * (EXP2[2] + EXP2[3] * f);
+    let terms_4_to_7 = (EXP2[4] + EXP2[5] * f) + f2 * (EXP2[6] + EXP2[7] * f);
+    let terms_8_to_11 = (EXP2[8] + EXP2[9] * f) + f2 * (EXP2[10] + EXP2[11] * f);
+    let exp2_f = terms_0_to_3 + f4 * (terms_4_to_7 + f4 * terms_8_to_11);
     // 2^n from the low bits of n_shifted, which hold n.
     let scale = f64::from_bits((n_shifted.to_bits().wrapping_add(1023) & 0x7ff) << 52);
     let fast = (exp2_f * scale).copysign(x);
