@@ -80,6 +80,14 @@ impl Differentiator {
         self.z[channel * (self.order + 1) + derivative]
     }
 
+    /// The estimates of the `derivative`-th derivative of every channel now,
+    /// into `out` (one per channel).
+    pub fn estimates_into(&self, derivative: usize, out: &mut [f64]) {
+        for (channel, value) in out.iter_mut().enumerate() {
+            *value = self.estimate(channel, derivative);
+        }
+    }
+
     /// Reads the samples `f(t)` (one per channel) and moves the estimates to
     /// `t + h`. Call [`Differentiator::estimate`] before, for the estimates at `t`;
     /// the first sample sets `z_0 = f` and the derivatives to 0.

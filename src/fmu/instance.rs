@@ -1009,19 +1009,13 @@ impl Instance {
         let used = &mut self.used_candidate;
         let (used_acceleration, used_reference) = used.split_at_mut(n);
         match &self.acceleration_estimator {
-            Some(estimator) => {
-                for (i, value) in used_acceleration.iter_mut().enumerate() {
-                    *value = estimator.estimate(i, 1);
-                }
-            }
+            Some(estimator) => estimator.estimates_into(1, used_acceleration),
             None => used_acceleration.copy_from_slice(input(InputKind::Qddot)),
         }
         match &self.reference_estimator {
             Some(estimator) => {
                 for (derivative, block) in (1..=3).zip(used_reference.chunks_exact_mut(n)) {
-                    for (i, value) in block.iter_mut().enumerate() {
-                        *value = estimator.estimate(i, derivative);
-                    }
+                    estimator.estimates_into(derivative, block);
                 }
             }
             // q_d', q_d'', q_d''' follow each other in the input store: one copy.
