@@ -1,17 +1,16 @@
-//! The 2-DOF scenario of controller.md section 7, 6 s at 1 kHz, first-order
+//! The 2-DOF reference scenario (docs/law.md), 6 s at 1 kHz, first-order
 //! hold, timed side by side in one run: the Rust master driving the FMU with the
-//! Rust arm, fmpy driving the same FMU with a Python arm (same RK4 sub-steps),
-//! and the numpy prototype of the law (`../shared/design/prototype_law.py`,
-//! 10 sub-steps, as the Rust run it is set against).
+//! Rust arm (4 and 10 RK4 sub-steps), and fmpy driving the same FMU with a
+//! Python arm (4 sub-steps).
 //!
 //!     cargo bench --bench closed_loop
 
-use finite_time_controller::law::Parameters;
-use finite_time_controller::master::{Fmu, FmuController};
-use finite_time_controller::package;
-use finite_time_controller::sim::plant::PlanarArm;
-use finite_time_controller::sim::reference::Sinusoids;
-use finite_time_controller::sim::{simulate, Hold, SimConfig};
+use finite_time_controller::fmu_controller::FmuController;
+use ftc_law::Parameters;
+use ftc_master::Fmu;
+use ftc_sim::plant::PlanarArm;
+use ftc_sim::reference::Sinusoids;
+use ftc_sim::{simulate, Hold, SimConfig};
 use std::path::Path;
 use std::process::Command;
 use std::time::Instant;
@@ -67,14 +66,12 @@ fn python(arguments: &[&str], parse: impl Fn(&str) -> Option<f64>) -> Option<f64
 }
 
 fn main() {
-    let library = package::shared_library_beside_executable().unwrap();
     let folder = tempfile::tempdir().unwrap();
     let fmu_path = folder.path().join("FiniteTimeController.fmu");
-    package::write_fmu(2, &library, &fmu_path).unwrap();
+    ftc_packaging::write_fmu(2, &fmu_path).unwrap();
     let fmu = Fmu::load(&fmu_path).unwrap();
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let fmpy_script = root.join("tests/python/fmpy_cosim.py");
-    let prototype = root.join("../shared/design/prototype_law.py");
 
     let rust_4 = rust_master(&fmu, 4);
     let rust_10 = rust_master(&fmu, 10);
@@ -86,11 +83,6 @@ fn main() {
         ],
         |out| out.split_whitespace().nth(1)?.parse().ok(),
     );
-    let numpy = prototype
-        .exists()
-        .then(|| python(&[prototype.to_str().unwrap(), "--hold", "foh"], |_| None))
-        .flatten();
-
     println!("closed loop, 2-DOF arm, 6 s at h = 1 ms, first-order hold; median of {REPEATS}");
     println!("| run | seconds | Rust master is faster by |");
     println!("|---|---|---|");
@@ -103,14 +95,4 @@ fn main() {
         None => println!("| fmpy + Python arm | not run: python3 with fmpy not found | |"),
     }
     println!("| Rust master + Rust arm, 10 RK4 sub-steps | {rust_10:.4} | |");
-    match numpy {
-        Some(s) => println!(
-            "| prototype_law.py (numpy), 10 sub-steps (whole process) | {s:.4} | {:.0}x |",
-            s / rust_10
-        ),
-        None => println!(
-            "| prototype_law.py | not run: {} not found | |",
-            prototype.display()
-        ),
-    }
 }

@@ -3,11 +3,10 @@
 //! next to a trivial FMU-shaped floor that stores inputs and returns zeros.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use finite_time_controller::fmi2::*;
-use finite_time_controller::fmu::variables::InputKind;
-use finite_time_controller::law::{Controller, Discretization, Measurement, Parameters};
-use finite_time_controller::master::Fmu;
-use finite_time_controller::package;
+use ftc_fmi2::*;
+use ftc_fmu::variables::InputKind;
+use ftc_law::{Controller, Discretization, Measurement, Parameters};
+use ftc_master::Fmu;
 use std::hint::black_box;
 
 /// A mid-run measurement: errors of a few milliradians, nonzero rates.
@@ -113,12 +112,11 @@ mod floor {
 }
 
 fn fmi_step(c: &mut Criterion) {
-    let library = package::shared_library_beside_executable().unwrap();
     let folder = tempfile::tempdir().unwrap();
     let mut group = c.benchmark_group("FMI step (7n SetReal, DoStep, n GetReal)");
     for n in [2, 7] {
         let path = folder.path().join(format!("ftc{n}.fmu"));
-        package::write_fmu(n, &library, &path).unwrap();
+        ftc_packaging::write_fmu(n, &path).unwrap();
         let fmu = Fmu::load(&path).unwrap();
         let slave = fmu.instantiate("bench", false).unwrap();
         slave.setup_experiment(0.0, None).unwrap();
@@ -188,7 +186,7 @@ fn fmi_step(c: &mut Criterion) {
 
 /// The law's 3n fractional powers per step (n = 7): batched against `powf`.
 fn powers(c: &mut Criterion) {
-    use finite_time_controller::law::{signed_powers, Exponents};
+    use ftc_law::{signed_powers, Exponents};
     let x = Exponents::from_pair(7, 9);
     let exponents: Vec<f64> = (0..21)
         .map(|i| [x.alpha3, x.alpha2, x.alpha1][i / 7])

@@ -3,14 +3,13 @@
 
 use crate::compare::{self, Run, CONTROLLERS};
 use crate::demo;
-use crate::master::Fmu;
-use crate::package;
 use crate::report::{self, Quantity};
 use crate::scenario::Scenario;
-use crate::sim::bounds;
-use crate::sim::plant::{PlanarArm, Plant};
-use crate::sim::Trace;
 use clap::{Parser, Subcommand, ValueEnum};
+use ftc_master::Fmu;
+use ftc_sim::bounds;
+use ftc_sim::plant::{PlanarArm, Plant};
+use ftc_sim::Trace;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -21,7 +20,7 @@ use std::path::{Path, PathBuf};
     version,
     about = "Finite-time robust trajectory tracking for robot manipulators, as an FMI 2.0 co-simulation FMU",
     long_about = "Without a command: package the 2-joint FMU, co-simulate it with the built-in \
-                  2-DOF arm (controller.md section 7), print the table and write CSV and plots."
+                  2-DOF arm (docs/law.md section 7), print the table and write CSV and plots."
 )]
 pub struct Cli {
     /// Folder for the main job's time series and plots.
@@ -39,8 +38,18 @@ pub enum Command {
         #[arg(long, default_value_t = 2)]
         dof: usize,
         /// Where to write the .fmu.
-        #[arg(long, value_name = "PATH", default_value_os_t = package::default_fmu_path())]
+        #[arg(long, value_name = "PATH", default_value_os_t = ftc_packaging::default_fmu_path())]
         out: PathBuf,
+    },
+    /// Print the FMU's modelDescription.xml for N joints, or its variable table
+    /// in Markdown.
+    Describe {
+        /// Number of joints.
+        #[arg(long, default_value_t = 2)]
+        dof: usize,
+        /// The variable table instead of the description.
+        #[arg(long)]
+        variables: bool,
     },
     /// Run a scenario file through the FMU.
     Simulate {
@@ -89,7 +98,7 @@ pub enum Command {
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum BuiltInArm {
-    /// The 2-DOF vertical arm of controller.md section 7.
+    /// The 2-DOF vertical arm of docs/law.md section 7.
     TwoLink,
     /// Rods shrinking from the base: 3 kg, 0.45 m, ratios 0.8 and 0.9.
     Tapered,
@@ -100,10 +109,10 @@ pub fn run(cli: Cli) -> Result<String, String> {
     match cli.command {
         None => demo::run(&cli.out),
         Some(Command::Package { dof, out }) => {
-            let library = package::build_shared_library()?;
-            package::write_fmu(dof, &library, &out)?;
+            ftc_packaging::write_fmu(dof, &out)?;
             Ok(format!("wrote {} ({dof} joints)\n", out.display()))
         }
+        Some(Command::Describe { dof, variables }) => description_text(dof, variables),
         Some(Command::Simulate { scenario, fmu, out }) => simulate(&scenario, fmu.as_deref(), &out),
         Some(Command::Compare { scenario, fmu, out }) => compare(&scenario, fmu.as_deref(), &out),
         Some(Command::Bounds {
@@ -130,10 +139,10 @@ fn built_in_arm(arm: BuiltInArm, joints: usize) -> Result<(PlanarArm, String), S
     Ok(match arm {
         BuiltInArm::TwoLink => (PlanarArm::section7(), "the built-in 2-DOF arm".into()),
         BuiltInArm::Tapered => {
-            if joints == 0 || joints > crate::fmu::variables::MAX_DOF {
+            if joints == 0 || joints > ftc_fmu::variables::MAX_DOF {
                 return Err(format!(
                     "--joints {joints}: expected 1 to {}",
-                    crate::fmu::variables::MAX_DOF
+                    ftc_fmu::variables::MAX_DOF
                 ));
             }
             (
@@ -163,7 +172,7 @@ fn bounds_report(
     let sampled = bounds::estimate(arm, samples, 7);
     let widened = sampled.with_margin(margin);
     let parameters =
-        bounds::parameters_from_bounds(arm, &widened, horizon, &crate::law::Parameters::default());
+        bounds::parameters_from_bounds(arm, &widened, horizon, &ftc_law::Parameters::default());
     let mut text = String::new();
     let _ = writeln!(
         text,
@@ -214,6 +223,15 @@ fn bounds_report(
     Ok(text)
 }
 
+fn description_text(dof: usize, variables: bool) -> Result<String, String> {
+    ftc_fmu::variables::check_dof(dof)?;
+    Ok(if variables {
+        ftc_packaging::documentation::markdown_table()
+    } else {
+        ftc_fmu::description::model_description(dof).0
+    })
+}
+
 /// The FMU given, checked against the scenario's joints, or one packaged for
 /// them under `out`.
 fn fmu_for(
@@ -224,9 +242,8 @@ fn fmu_for(
     let path = match given {
         Some(path) => path.to_path_buf(),
         None => {
-            let library = package::build_shared_library()?;
             let path = out.join(format!("FiniteTimeController_{}dof.fmu", scenario.dof()));
-            package::write_fmu(scenario.dof(), &library, &path)?;
+            ftc_packaging::write_fmu(scenario.dof(), &path)?;
             path
         }
     };

@@ -1,13 +1,14 @@
 //! A scenario run through the FMU, and the same scenario with this law and
 //! every baseline controller side by side.
 
-use crate::law::{Discretization, Parameters};
-use crate::master::{Fmu, FmuController};
+use crate::fmu_controller::FmuController;
 use crate::scenario::Scenario;
-use crate::sim::baselines::{BoundaryLayerSlidingMode, PdComputedTorque};
-use crate::sim::bounds;
-use crate::sim::plant::Plant;
-use crate::sim::{simulate_observed, Trace, TrackingController};
+use ftc_law::{Discretization, Parameters};
+use ftc_master::Fmu;
+use ftc_sim::baselines::{BoundaryLayerSlidingMode, PdComputedTorque};
+use ftc_sim::bounds;
+use ftc_sim::plant::Plant;
+use ftc_sim::{simulate_observed, Trace, TrackingController};
 
 /// Called with the simulated time after every step.
 pub type Progress<'a> = &'a mut dyn FnMut(f64);

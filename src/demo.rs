@@ -1,15 +1,16 @@
 //! The main job: package the 2-joint FMU, load it through the master,
-//! co-simulate the arm of controller.md section 7, compare with the PD
+//! co-simulate the arm of docs/law.md section 7, compare with the PD
 //! baseline, and write the time series and plots.
 
-use crate::law::{Discretization, Parameters};
-use crate::master::{Fmu, FmuController};
-use crate::package;
+use crate::fmu_controller::FmuController;
 use crate::report::{self, Quantity};
-use crate::sim::baselines::PdComputedTorque;
-use crate::sim::plant::PlanarArm;
-use crate::sim::reference::Sinusoids;
-use crate::sim::{simulate, Hold, SimConfig, Trace};
+use ftc_fmu::description::MODEL_NAME;
+use ftc_law::{Discretization, Parameters};
+use ftc_master::Fmu;
+use ftc_sim::baselines::PdComputedTorque;
+use ftc_sim::plant::PlanarArm;
+use ftc_sim::reference::Sinusoids;
+use ftc_sim::{simulate, Hold, SimConfig, Trace};
 use std::path::Path;
 
 /// One co-simulation of the section-7 scenario through an instance of `fmu`.
@@ -33,9 +34,8 @@ pub fn cosimulate_section7(
 
 /// Runs the main job, writes under `out_dir`, and returns the text to print.
 pub fn run(out_dir: &Path) -> Result<String, String> {
-    let library = package::build_shared_library()?;
-    let fmu_path = package::default_fmu_path();
-    package::write_fmu(2, &library, &fmu_path)?;
+    let fmu_path = out_dir.join(format!("{MODEL_NAME}.fmu"));
+    ftc_packaging::write_fmu(2, &fmu_path)?;
     let fmu = Fmu::load(&fmu_path)?;
 
     let implicit = Parameters::default();
@@ -96,7 +96,7 @@ pub fn run(out_dir: &Path) -> Result<String, String> {
         .map(|(label, trace)| (*label, Ok(trace.summary())))
         .collect();
     Ok(format!(
-        "FMU: {}\n2-DOF vertical arm of controller.md section 7, h = 1 ms, 6 s, disturbance 0.5 (1 + t) (sin 2t, cos 3t)\n\n{}\nwrote to {}: time series (.csv); {plot_line}\n",
+        "FMU: {}\n2-DOF vertical arm of docs/law.md section 7, h = 1 ms, 6 s, disturbance 0.5 (1 + t) (sin 2t, cos 3t)\n\n{}\nwrote to {}: time series (.csv); {plot_line}\n",
         fmu_path.display(),
         report::summary_table(&rows),
         out_dir.display()

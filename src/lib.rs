@@ -1,23 +1,14 @@
-//! Finite-time robust trajectory tracking for robot manipulators (controller.md),
-//! shipped as an FMI 2.0 co-simulation FMU.
+//! The command-line tool around the controller FMU: package it, simulate a
+//! scenario through it, compare it with baselines, sample an arm's bounds.
 //!
-//! - [`law`]: the control law, plain safe Rust.
-//! - [`fmu`]: the FMU around it: variable table, description, instance, C ABI.
-//! - [`package`]: writes the `.fmu`.
-//! - [`master`]: loads and co-simulates FMI 2.0 FMUs.
-//! - [`sim`]: arm models, references, the closed loop and baselines.
-//! - [`report`], [`demo`]: the main job's tables, files and plots.
+//! - [`cli`]: the commands; [`scenario`]: scenario files.
+//! - [`fmu_controller`]: the packaged FMU behind the closed loop's controller interface.
+//! - [`compare`], [`demo`], [`report`]: runs, tables, files and plots.
 #![deny(unsafe_code)]
 
 pub mod cli;
 pub mod compare;
 pub mod demo;
-pub mod differentiator;
-pub mod fmi2;
-pub mod fmu;
-pub mod law;
-pub mod master;
-pub mod package;
+pub mod fmu_controller;
 pub mod report;
 pub mod scenario;
-pub mod sim;

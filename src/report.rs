@@ -1,7 +1,7 @@
 //! What a run leaves behind: a summary table, time series as CSV, plots as SVG
 //! and PNG.
 
-use crate::sim::{Summary, Trace};
+use ftc_sim::{Summary, Trace};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::fmt::Write as _;
@@ -139,7 +139,7 @@ impl Quantity {
     }
 
     /// The plotted value of `joint` at one sample, `None` where the run has none.
-    fn value(self, sample: &crate::sim::Sample, joint: usize) -> Option<f64> {
+    fn value(self, sample: &ftc_sim::Sample, joint: usize) -> Option<f64> {
         match self {
             Quantity::ErrorNorm => Some(sample.e_norm),
             Quantity::JointError => Some(sample.e()[joint].abs()),

@@ -2,13 +2,11 @@
 //! controller's parameters, the steps and the duration, in TOML or JSON.
 //! Every refusal names the file, the key and the reason.
 
-use crate::law::{Field, Parameters, Value};
-use crate::sim::bounds;
-use crate::sim::plant::{Disturbance, Link, PlanarArm, Plant};
-use crate::sim::reference::{
-    PointToPoint, Profile, Reference, ReferenceSample, Sampled, Sinusoids,
-};
-use crate::sim::{Hold, MeasurementNoise, SimConfig, StepSchedule};
+use ftc_law::{Field, Parameters, Value};
+use ftc_sim::bounds;
+use ftc_sim::plant::{Disturbance, Link, PlanarArm, Plant};
+use ftc_sim::reference::{PointToPoint, Profile, Reference, ReferenceSample, Sampled, Sinusoids};
+use ftc_sim::{Hold, MeasurementNoise, SimConfig, StepSchedule};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::fmt;
@@ -43,7 +41,7 @@ impl std::error::Error for ScenarioError {}
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 enum ArmKind {
-    /// The 2-DOF vertical arm of controller.md section 7, with its disturbance.
+    /// The 2-DOF vertical arm of docs/law.md section 7, with its disturbance.
     TwoLink,
     /// Links given one by one.
     Planar,
@@ -602,7 +600,7 @@ impl Context<'_> {
         if let Some(gravity) = spec.gravity {
             arm.gravity = self.finite(gravity, "arm.gravity")?;
         }
-        let max = crate::fmu::variables::MAX_DOF;
+        let max = ftc_fmu::variables::MAX_DOF;
         if arm.dof() > max {
             return self.fail(
                 "arm",

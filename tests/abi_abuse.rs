@@ -5,9 +5,9 @@
 
 mod common;
 
-use finite_time_controller::fmi2::*;
-use finite_time_controller::fmu::Status;
-use finite_time_controller::master::{Fmu, Slave};
+use ftc_fmi2::Status;
+use ftc_fmi2::*;
+use ftc_master::{Fmu, Slave};
 use std::ptr::{null, null_mut};
 
 const ERROR: fmi2Status = Status::Error as fmi2Status;
@@ -365,10 +365,10 @@ fn torque_saturation_holds_the_limit_and_reports_it() {
 
 #[test]
 fn library_saturation_in_closed_loop_keeps_the_torque_within_limits() {
-    use finite_time_controller::law::{Controller, Parameters};
-    use finite_time_controller::sim::plant::PlanarArm;
-    use finite_time_controller::sim::reference::Sinusoids;
-    use finite_time_controller::sim::{simulate, Hold, SimConfig};
+    use ftc_law::{Controller, Parameters};
+    use ftc_sim::plant::PlanarArm;
+    use ftc_sim::reference::Sinusoids;
+    use ftc_sim::{simulate, Hold, SimConfig};
     let mut controller = Controller::new(&Parameters::default(), &[0.0, 0.0]).unwrap();
     controller.set_torque_limits(&[30.0, 8.0]).unwrap();
     let trace = simulate(

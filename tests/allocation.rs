@@ -2,10 +2,10 @@
 //! nothing: counted by a global allocator around the C ABI functions, called
 //! in-process on an instance made by fmi2Instantiate.
 
-use finite_time_controller::fmi2::*;
-use finite_time_controller::fmu::abi;
-use finite_time_controller::fmu::variables::InputKind;
-use finite_time_controller::master::Fmu;
+use ftc_fmi2::*;
+use ftc_fmu::abi;
+use ftc_fmu::variables::InputKind;
+use ftc_master::Fmu;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 

@@ -152,7 +152,7 @@ fn bounds_prints_a_working_parameter_table() {
         stdout.contains("the built-in 2-DOF arm, 2 joints"),
         "{stdout}"
     );
-    // The sampled eigenvalue bounds of the 2-DOF arm (controller.md section 7).
+    // The sampled eigenvalue bounds of the 2-DOF arm (docs/law.md section 7).
     let sampled = row(&stdout, "lambda_max_invM");
     let lambda_max: f64 = sampled[1].parse().unwrap();
     assert!((lambda_max - 1.757).abs() < 0.01, "{stdout}");

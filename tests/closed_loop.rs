@@ -3,12 +3,12 @@
 mod common;
 
 use common::*;
-use finite_time_controller::law::{Controller, Discretization, InertiaEstimate, Parameters};
-use finite_time_controller::sim::baselines::{BoundaryLayerSlidingMode, PdComputedTorque};
-use finite_time_controller::sim::bounds;
-use finite_time_controller::sim::plant::{Disturbance, PlanarArm, Plant};
-use finite_time_controller::sim::reference::{PointToPoint, Profile, Reference, Sinusoids};
-use finite_time_controller::sim::{simulate, simulate_with_model, Hold, SimConfig, Trace};
+use ftc_law::{Controller, Discretization, InertiaEstimate, Parameters};
+use ftc_sim::baselines::{BoundaryLayerSlidingMode, PdComputedTorque};
+use ftc_sim::bounds;
+use ftc_sim::plant::{Disturbance, PlanarArm, Plant};
+use ftc_sim::reference::{PointToPoint, Profile, Reference, Sinusoids};
+use ftc_sim::{simulate, simulate_with_model, Hold, SimConfig, Trace};
 
 const ACCURACY: f64 = 1e-4;
 
@@ -87,7 +87,7 @@ fn arm_parameters_varied_by_30_percent_within_declared_bounds() {
             for &rotor in &scales {
                 let mut arm = PlanarArm::section7();
                 for link in &mut arm.links {
-                    *link = finite_time_controller::sim::plant::Link::rod(
+                    *link = ftc_sim::plant::Link::rod(
                         link.mass * mass,
                         link.length * length,
                         link.rotor_inertia * rotor,
@@ -211,7 +211,7 @@ fn from_zero_error_the_sliding_variable_and_the_error_stay_zero() {
     // worst-case uncertainty, ||s|| <= h kappa.
     let h = 1e-3;
     for sample in trace.samples.iter().filter(|s| s.s().is_some()) {
-        let s_norm = finite_time_controller::law::norm(sample.s().unwrap());
+        let s_norm = ftc_law::norm(sample.s().unwrap());
         let kappa = sample.kappa.unwrap();
         assert!(
             s_norm <= h * kappa,

@@ -3,7 +3,7 @@
 
 mod common;
 
-use finite_time_controller::master::{Fmu, Slave};
+use ftc_master::{Fmu, Slave};
 
 const STEPS: usize = 150;
 const SEQUENCES: usize = 5;

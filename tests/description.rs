@@ -1,10 +1,10 @@
 //! The model description: generated from the table, kept in the repository for
 //! n = 2, read by an independent parser (fmi-schema) for several n.
 
-use finite_time_controller::fmu::description::{model_description, path_from_file_uri};
-use finite_time_controller::fmu::documentation::markdown_table;
-use finite_time_controller::fmu::variables::variables;
 use fmi_schema::fmi2::{Causality, Fmi2ModelDescription, ScalarVariableElement, Variability};
+use ftc_fmu::description::{model_description, path_from_file_uri};
+use ftc_fmu::variables::variables;
+use ftc_packaging::documentation::markdown_table;
 use std::path::Path;
 
 #[test]
@@ -16,7 +16,7 @@ fn the_kept_description_is_the_generators_output() {
     assert!(
         kept == model_description(2).0,
         "modelDescription/modelDescription.xml differs from the generator's output for n = 2; \
-         regenerate it with `cargo run -p packaging -- --write-description`"
+         regenerate it with `cargo run -- describe > modelDescription/modelDescription.xml`"
     );
 }
 
@@ -122,6 +122,6 @@ fn the_readme_variable_table_is_the_generated_one() {
     assert!(
         readme.contains(&markdown_table()),
         "README.md's variable table differs from the table in the code; regenerate it with \
-         `cargo run -p packaging -- --print-variable-table`"
+         `cargo run -- describe --variables`"
     );
 }

@@ -1,6 +1,6 @@
 //! The robust exact differentiator against signals with known derivatives.
 
-use finite_time_controller::differentiator::Differentiator;
+use ftc_law::estimation::Differentiator;
 
 /// `f = a sin(w t)`: derivatives known; `|f^(K+1)| <= a w^(K+1)`.
 fn derivative(a: f64, w: f64, j: usize, t: f64) -> f64 {

@@ -1,14 +1,15 @@
 //! The FMU with joint acceleration and the reference's derivatives estimated
-//! by robust exact differentiators, in the closed loop of controller.md
+//! by robust exact differentiators, in the closed loop of docs/law.md
 //! section 7 (first-order hold, 6 s).
 
 mod common;
 
-use finite_time_controller::law::{Estimation, Parameters, Source};
-use finite_time_controller::master::{Fmu, FmuController};
-use finite_time_controller::sim::plant::PlanarArm;
-use finite_time_controller::sim::reference::{Reference, Sinusoids};
-use finite_time_controller::sim::{simulate, Hold, SimConfig, StepSchedule, Trace};
+use finite_time_controller::fmu_controller::FmuController;
+use ftc_law::{Estimation, Parameters, Source};
+use ftc_master::Fmu;
+use ftc_sim::plant::PlanarArm;
+use ftc_sim::reference::{Reference, Sinusoids};
+use ftc_sim::{simulate, Hold, SimConfig, StepSchedule, Trace};
 
 fn parameters(acceleration: Source, reference: Source) -> Parameters {
     Parameters {

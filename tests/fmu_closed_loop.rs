@@ -4,10 +4,11 @@ mod common;
 
 use common::*;
 use finite_time_controller::demo::cosimulate_section7;
-use finite_time_controller::law::{Controller, Discretization, Parameters};
-use finite_time_controller::master::{Fmu, FmuController};
-use finite_time_controller::sim::reference::Reference;
-use finite_time_controller::sim::{simulate, Hold, SimConfig, StepSchedule};
+use finite_time_controller::fmu_controller::FmuController;
+use ftc_law::{Controller, Discretization, Parameters};
+use ftc_master::Fmu;
+use ftc_sim::reference::Reference;
+use ftc_sim::{simulate, Hold, SimConfig, StepSchedule};
 
 #[test]
 fn two_joint_fmu_meets_the_library_bounds_and_reproduces_the_library() {
@@ -89,8 +90,8 @@ fn variable_communication_steps() {
     };
     let trace = simulate(
         &mut controller,
-        &finite_time_controller::sim::plant::PlanarArm::section7(),
-        &finite_time_controller::sim::reference::Sinusoids::section7(),
+        &ftc_sim::plant::PlanarArm::section7(),
+        &ftc_sim::reference::Sinusoids::section7(),
         &config,
     )
     .unwrap();

@@ -4,8 +4,8 @@
 
 mod common;
 
-use finite_time_controller::fmu::Status;
-use finite_time_controller::master::{CallError, Fmu, Slave};
+use ftc_fmi2::Status;
+use ftc_master::{CallError, Fmu, Slave};
 
 struct Fixture {
     _packaged: common::PackagedFmu,
@@ -278,7 +278,7 @@ fn instantiation_refuses_a_foreign_guid_model_exchange_and_a_tampered_descriptio
     let functions = fx.fmu.functions();
     let resources = std::ffi::CString::new(fx.fmu.resource_uri()).unwrap();
     let name = c"x";
-    let callbacks = finite_time_controller::fmi2::fmi2CallbackFunctions::default();
+    let callbacks = ftc_fmi2::fmi2CallbackFunctions::default();
     let guid = std::ffi::CString::new(fx.fmu.guid()).unwrap();
     let instantiate = |fmu_type, guid: &std::ffi::CStr, resources: &std::ffi::CStr| unsafe {
         (functions.instantiate)(

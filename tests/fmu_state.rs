@@ -4,8 +4,8 @@
 
 mod common;
 
-use finite_time_controller::fmi2::*;
-use finite_time_controller::master::{Fmu, Slave};
+use ftc_fmi2::*;
+use ftc_master::{Fmu, Slave};
 
 fn started(fmu: &Fmu) -> Slave<'_> {
     let slave = fmu.instantiate("state", false).unwrap();
@@ -109,7 +109,7 @@ fn truncated_corrupted_and_foreign_bytes_are_refused() {
             .deserialize_state(&bytes[..length])
             .err()
             .expect("a truncated state is refused");
-        assert_eq!(error.status, finite_time_controller::fmu::Status::Error);
+        assert_eq!(error.status, ftc_fmi2::Status::Error);
         refusals += 1;
     }
     for position in 0..bytes.len() {
@@ -217,7 +217,7 @@ fn a_state_of_another_format_version_is_refused_by_its_header() {
     // Version 1 with a valid checksum: refused for its version, not its checksum.
     bytes[4..6].copy_from_slice(&1u16.to_le_bytes());
     let body = bytes.len() - 8;
-    let sum = finite_time_controller::fmu::state::checksum_of(&bytes[..body]);
+    let sum = ftc_fmu::state::checksum_of(&bytes[..body]);
     bytes[body..].copy_from_slice(&sum);
     let error = slave
         .deserialize_state(&bytes)

@@ -5,9 +5,9 @@
 
 mod common;
 
-use finite_time_controller::fmu::instance::MachineState;
-use finite_time_controller::fmu::state;
-use finite_time_controller::master::{Fmu, FmuState, Slave};
+use ftc_fmu::instance::MachineState;
+use ftc_fmu::state;
+use ftc_master::{Fmu, FmuState, Slave};
 use proptest::prelude::*;
 use std::sync::OnceLock;
 
@@ -157,8 +157,7 @@ fn run(calls: &[Call]) -> Result<(), TestCaseError> {
             prop_assert!(
                 matches!(
                     error.status,
-                    finite_time_controller::fmu::Status::Error
-                        | finite_time_controller::fmu::Status::Discard
+                    ftc_fmi2::Status::Error | ftc_fmi2::Status::Discard
                 ),
                 "{error}"
             );

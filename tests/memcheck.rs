@@ -3,10 +3,10 @@
 //! serialized, restored and freed, reset, free. Calls the exported functions
 //! in-process, with the description written beside a resources folder.
 
-use finite_time_controller::fmi2::*;
-use finite_time_controller::fmu::abi::*;
-use finite_time_controller::fmu::description::model_description;
-use finite_time_controller::fmu::variables::variables;
+use ftc_fmi2::*;
+use ftc_fmu::abi::*;
+use ftc_fmu::description::model_description;
+use ftc_fmu::variables::variables;
 use std::ffi::CString;
 use std::ptr::{null, null_mut};
 

@@ -1,13 +1,11 @@
 //! The plant and reference models against independent formulas.
 
-use finite_time_controller::sim::bounds;
-use finite_time_controller::sim::plant::{Disturbance, PlanarArm, Plant};
-use finite_time_controller::sim::reference::{
-    PointToPoint, Profile, Reference, Sampled, Sinusoids,
-};
+use ftc_sim::bounds;
+use ftc_sim::plant::{Disturbance, PlanarArm, Plant};
+use ftc_sim::reference::{PointToPoint, Profile, Reference, Sampled, Sinusoids};
 use nalgebra::{DMatrix, DVector};
 
-/// The closed-form 2-DOF vertical arm of controller.md section 7.
+/// The closed-form 2-DOF vertical arm of docs/law.md section 7.
 fn closed_form(q: &[f64], dq: &[f64]) -> (DMatrix<f64>, DVector<f64>) {
     let (g, m1, m2, l1, l2, jm) = (9.81, 2.0, 1.0, 1.0, 0.8, 0.5);
     let (lc1, lc2, i1, i2) = (l1 / 2.0, l2 / 2.0, m1 * l1 * l1 / 12.0, m2 * l2 * l2 / 12.0);
@@ -52,7 +50,7 @@ fn section7_eigenvalue_bounds_match_the_design_figures() {
         (lmin - 0.301).abs() < 2e-3 && (lmax - 1.757).abs() < 2e-3,
         "({lmin}, {lmax})"
     );
-    let defaults = finite_time_controller::law::Parameters::default();
+    let defaults = ftc_law::Parameters::default();
     assert!(defaults.lambda_min_inv_m <= lmin && lmax <= defaults.lambda_max_inv_m);
 }
 
@@ -84,7 +82,7 @@ fn coriolis_terms_conserve_kinetic_energy() {
     };
     let start = energy(&q, &dq);
     for k in 0..200 {
-        finite_time_controller::sim::integrate(
+        ftc_sim::integrate(
             &arm,
             k as f64 * 1e-2,
             1e-2,
@@ -210,7 +208,7 @@ fn disturbance_derivative_bound_holds() {
         }
     }
     let (alpha1_0, alpha1_1) = Disturbance::section7().derivative_bound(6.0);
-    let defaults = finite_time_controller::law::Parameters::default();
+    let defaults = ftc_law::Parameters::default();
     assert!(
         (alpha1_0 - defaults.alpha1_0).abs() < 1e-12
             && (alpha1_1 - defaults.alpha1_1).abs() < 1e-12
@@ -221,7 +219,7 @@ fn disturbance_derivative_bound_holds() {
 /// `M`, `H`, `G` and `D`, on arms small enough for the stack and beyond.
 #[test]
 fn allocation_free_acceleration_matches_the_composed_one() {
-    use finite_time_controller::sim::plant::STACK_DOF;
+    use ftc_sim::plant::STACK_DOF;
     for n in [1, 2, 3, 7, STACK_DOF, STACK_DOF + 3] {
         let mut arm = PlanarArm::tapered(n, 3.0, 0.8, 0.45, 0.9, 0.5);
         arm.disturbance.position_coupling = 0.3;

@@ -1,7 +1,7 @@
 //! Every parameter rule refuses a violating value with a message naming the
 //! parameter, the value and the rule.
 
-use finite_time_controller::law::{Controller, Field, Parameters, Value};
+use ftc_law::{Controller, Field, Parameters, Value};
 
 fn refused(mut change: impl FnMut(&mut Parameters)) -> String {
     let mut parameters = Parameters::default();

@@ -1,6 +1,6 @@
 //! The law's fast `|x|^g sign(x)` against `powf`.
 
-use finite_time_controller::law::{signed_power, Exponents};
+use ftc_law::{signed_power, Exponents};
 use rand::{rngs::StdRng, Rng, SeedableRng};
 
 fn reference(x: f64, g: f64) -> f64 {
@@ -59,7 +59,7 @@ fn special_values() {
 
 #[test]
 fn a_batch_recomputes_only_the_values_outside_the_fast_path() {
-    use finite_time_controller::law::signed_powers;
+    use ftc_law::signed_powers;
     let inputs = [
         0.3,
         -2.5e-3,

@@ -1,11 +1,11 @@
 //! Scenario files: the example files load, and every kind of mistake is
 //! refused with the file, the key and the reason.
 
-use finite_time_controller::law::{Discretization, InertiaEstimate, Parameters};
 use finite_time_controller::scenario::{Scenario, ScenarioError};
-use finite_time_controller::sim::plant::Plant;
-use finite_time_controller::sim::reference::Reference;
-use finite_time_controller::sim::{Hold, StepSchedule};
+use ftc_law::{Discretization, InertiaEstimate, Parameters};
+use ftc_sim::plant::Plant;
+use ftc_sim::reference::Reference;
+use ftc_sim::{Hold, StepSchedule};
 use std::path::{Path, PathBuf};
 
 const MINIMAL: &str = r#"

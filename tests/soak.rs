@@ -4,7 +4,7 @@
 
 mod common;
 
-use finite_time_controller::master::Fmu;
+use ftc_master::Fmu;
 
 fn resident_kib() -> u64 {
     let statm = std::fs::read_to_string("/proc/self/statm").expect("Linux /proc");

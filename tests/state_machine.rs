@@ -5,10 +5,10 @@
 
 mod common;
 
-use finite_time_controller::fmi2::*;
-use finite_time_controller::fmu::instance::MachineState;
-use finite_time_controller::fmu::state;
-use finite_time_controller::master::{Fmu, Slave};
+use ftc_fmi2::*;
+use ftc_fmu::instance::MachineState;
+use ftc_fmu::state;
+use ftc_master::{Fmu, Slave};
 use MachineState::*;
 
 const STATES: [MachineState; 8] = MachineState::ALL;

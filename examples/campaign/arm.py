@@ -1,5 +1,5 @@
 """A 2-DOF vertical arm with configurable links, rotor inertia, a tip payload
-and a growing disturbance: M(q) q'' + H + G + D(t) = v (controller.md section 7
+and a growing disturbance: M(q) q'' + H + G + D(t) = v (docs/law.md section 7
 at its defaults)."""
 import math
 from dataclasses import dataclass, field

@@ -2,7 +2,7 @@
 arms, on a Dask cluster (a LocalCluster by default).
 
     python3 examples/campaign/runner.py examples/campaign/campaign.toml \\
-        --fmu target/fmu/FiniteTimeController.fmu --out target/campaign \\
+        --fmu out/FiniteTimeController.fmu --out target/campaign \\
         [--workers 2 | --scheduler tcp://host:8786] [--require-success]
 
 Each run is reproducible from its seed (campaign seed + run index). Results are
@@ -209,7 +209,7 @@ def plot(rows, path):
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("campaign")
-    parser.add_argument("--fmu", default="target/fmu/FiniteTimeController.fmu")
+    parser.add_argument("--fmu", default="out/FiniteTimeController.fmu")
     parser.add_argument("--out", default="target/campaign")
     parser.add_argument("--workers", type=int, default=2, help="LocalCluster workers (one thread each)")
     parser.add_argument("--scheduler", help="address of a running Dask scheduler, instead of a LocalCluster")

@@ -1,5 +1,5 @@
 within ;
-package TwoLinkArm "The 2-DOF vertical arm of controller.md section 7, and the reference it tracks"
+package TwoLinkArm "The 2-DOF vertical arm of docs/law.md section 7, and the reference it tracks"
 
   model Arm "M(q) q'' + H(q, q') + G(q) + D(t) = v; rods with rotor inertia"
     parameter Real m1 = 2 "mass of link 1 [kg]";

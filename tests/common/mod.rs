@@ -1,10 +1,10 @@
 //! Scenarios shared by the integration tests.
 #![allow(dead_code)]
 
-use finite_time_controller::law::{Controller, Discretization, Parameters};
-use finite_time_controller::sim::plant::PlanarArm;
-use finite_time_controller::sim::reference::Sinusoids;
-use finite_time_controller::sim::{simulate, Hold, SimConfig, Trace};
+use ftc_law::{Controller, Discretization, Parameters};
+use ftc_sim::plant::PlanarArm;
+use ftc_sim::reference::Sinusoids;
+use ftc_sim::{simulate, Hold, SimConfig, Trace};
 
 pub fn section7_parameters(discretization: Discretization) -> Parameters {
     Parameters {
@@ -13,7 +13,7 @@ pub fn section7_parameters(discretization: Discretization) -> Parameters {
     }
 }
 
-/// controller.md section 7 through the library.
+/// docs/law.md section 7 through the library.
 pub fn section7_run(discretization: Discretization, hold: Hold) -> Trace {
     let mut controller =
         Controller::new(&section7_parameters(discretization), &[0.0, 0.0]).unwrap();
@@ -26,8 +26,8 @@ pub fn section7_run(discretization: Discretization, hold: Hold) -> Trace {
     .unwrap()
 }
 
-use finite_time_controller::sim::bounds::{self, ArmBounds};
-use finite_time_controller::sim::plant::Plant;
+use ftc_sim::bounds::{self, ArmBounds};
+use ftc_sim::plant::Plant;
 
 /// Parameters for an arm from its sampled bounds (400 samples, a 1.2 margin)
 /// and its disturbance's derivative bound over `horizon`.
@@ -55,7 +55,7 @@ pub fn joint_sinusoids(n: usize, amplitude: f64, offset: f64) -> Sinusoids {
 /// `q = q_d(0)`, `q' = q_d'(0)` starts with `e = e' = e'' = 0`.
 pub fn exact_initial_torque(
     plant: &dyn Plant,
-    r0: &finite_time_controller::sim::reference::ReferenceSample,
+    r0: &ftc_sim::reference::ReferenceSample,
 ) -> Vec<f64> {
     plant
         .inverse_dynamics(0.0, &r0.q, &r0.qdot, &r0.qddot)
@@ -72,8 +72,7 @@ pub struct PackagedFmu {
 pub fn package(dof: usize) -> PackagedFmu {
     let folder = tempfile::tempdir().unwrap();
     let path = folder.path().join("FiniteTimeController.fmu");
-    let library = finite_time_controller::package::shared_library_beside_executable().unwrap();
-    finite_time_controller::package::write_fmu(dof, &library, &path).unwrap();
+    ftc_packaging::write_fmu(dof, &path).unwrap();
     PackagedFmu {
         _folder: folder,
         path,

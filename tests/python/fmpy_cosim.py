@@ -21,7 +21,7 @@ from fmpy.validation import validate_fmu
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "examples", "campaign"))
 from arm import Arm, reference  # noqa: E402
 
-ARM = Arm()  # controller.md section 7
+ARM = Arm()  # docs/law.md section 7
 
 
 def main(path):

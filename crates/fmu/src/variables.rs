@@ -1,0 +1,539 @@
+//! The one table of the FMU's variables. The model description, the getters and
+//! setters, the FMU documentation and the README table are all made from it.
+
+use ftc_law::Field;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ScalarType {
+    Real,
+    Integer,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Variability {
+    Fixed,
+    Discrete,
+    Continuous,
+}
+
+impl Causality {
+    /// The name the model description gives it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Causality::Parameter => "parameter",
+            Causality::CalculatedParameter => "calculatedParameter",
+            Causality::Input => "input",
+            Causality::Output => "output",
+        }
+    }
+}
+
+impl Variability {
+    /// The name the model description gives it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Variability::Fixed => "fixed",
+            Variability::Discrete => "discrete",
+            Variability::Continuous => "continuous",
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Initial {
+    Exact,
+    Calculated,
+}
+
+/// The inputs, in the order they are stored.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InputKind {
+    Q,
+    Qdot,
+    Qddot,
+    QD,
+    QDDot,
+    QDDdot,
+    QDDddot,
+    FHat,
+    MHat,
+}
+
+impl InputKind {
+    /// The variable name (without the index).
+    pub const fn name(self) -> &'static str {
+        match self {
+            InputKind::Q => "q",
+            InputKind::Qdot => "qdot",
+            InputKind::Qddot => "qddot",
+            InputKind::QD => "q_d",
+            InputKind::QDDot => "q_d_dot",
+            InputKind::QDDdot => "q_d_ddot",
+            InputKind::QDDddot => "q_d_dddot",
+            InputKind::FHat => "F_hat",
+            InputKind::MHat => "M_hat",
+        }
+    }
+
+    /// The measured and desired motion, in store order: what a master sets every step.
+    pub const MOTION: [InputKind; 7] = [
+        InputKind::Q,
+        InputKind::Qdot,
+        InputKind::Qddot,
+        InputKind::QD,
+        InputKind::QDDot,
+        InputKind::QDDdot,
+        InputKind::QDDddot,
+    ];
+
+    /// Where this input starts in the flat input store of an `n`-joint instance.
+    pub fn offset(self, n: usize) -> usize {
+        (self as usize) * n
+    }
+
+    pub fn len(self, n: usize) -> usize {
+        if self == InputKind::MHat {
+            n * n
+        } else {
+            n
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OutputKind {
+    V,
+    E,
+    S,
+    ENorm,
+    Kappa,
+    /// How many joints ended the last step at their torque limit.
+    Saturated,
+    /// What the law used at the start of the last step (input or estimate).
+    QddotUsed,
+    QDDotUsed,
+    QDDdotUsed,
+    QDDddotUsed,
+}
+
+impl OutputKind {
+    /// For the `*_used` outputs, their block in the instance's store of used values.
+    pub fn used_block(self) -> Option<usize> {
+        match self {
+            OutputKind::QddotUsed => Some(0),
+            OutputKind::QDDotUsed => Some(1),
+            OutputKind::QDDdotUsed => Some(2),
+            OutputKind::QDDddotUsed => Some(3),
+            _ => None,
+        }
+    }
+}
+
+/// Where a variable's value lives in an instance.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Slot {
+    Parameter(Field),
+    TorqueStart(usize),
+    TorqueLimit(usize),
+    /// Index into the flat input store.
+    Input(usize),
+    Output(OutputKind, usize),
+    Mu,
+    Rho,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variable {
+    pub name: String,
+    pub value_reference: u32,
+    pub scalar_type: ScalarType,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Option<Initial>,
+    pub unit: Option<&'static str>,
+    pub description: String,
+    pub slot: Slot,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Shape {
+    Scalar,
+    PerJoint,
+    Matrix,
+}
+
+/// What a group of variables is bound to; [`Group::slot`] places one element.
+#[derive(Debug, Clone, Copy)]
+enum Binding {
+    Parameter(Field),
+    TorqueStart,
+    TorqueLimit,
+    Input(InputKind),
+    Output(OutputKind),
+    Mu,
+    Rho,
+}
+
+/// One row of the table: a scalar, or a vector or matrix over the joints.
+struct Group {
+    name: &'static str,
+    shape: Shape,
+    scalar_type: ScalarType,
+    causality: Causality,
+    unit: Option<&'static str>,
+    description: &'static str,
+    binding: Binding,
+}
+
+impl Group {
+    /// The slot of element `flat` (row-major for a matrix) for `n` joints.
+    fn slot(&self, n: usize, flat: usize) -> Slot {
+        match self.binding {
+            Binding::Parameter(field) => Slot::Parameter(field),
+            Binding::TorqueStart => Slot::TorqueStart(flat),
+            Binding::TorqueLimit => Slot::TorqueLimit(flat),
+            Binding::Input(kind) => Slot::Input(kind.offset(n) + flat),
+            Binding::Output(kind) => Slot::Output(kind, flat),
+            Binding::Mu => Slot::Mu,
+            Binding::Rho => Slot::Rho,
+        }
+    }
+}
+
+const fn parameter(field: Field, unit: Option<&'static str>, description: &'static str) -> Group {
+    Group {
+        name: field.name(),
+        shape: Shape::Scalar,
+        scalar_type: if field.is_integer() {
+            ScalarType::Integer
+        } else {
+            ScalarType::Real
+        },
+        causality: Causality::Parameter,
+        unit,
+        description,
+        binding: Binding::Parameter(field),
+    }
+}
+
+const fn input(kind: InputKind, unit: &'static str, description: &'static str) -> Group {
+    Group {
+        name: kind.name(),
+        shape: if matches!(kind, InputKind::MHat) {
+            Shape::Matrix
+        } else {
+            Shape::PerJoint
+        },
+        scalar_type: ScalarType::Real,
+        causality: Causality::Input,
+        unit: Some(unit),
+        description,
+        binding: Binding::Input(kind),
+    }
+}
+
+const fn output(kind: OutputKind, unit: Option<&'static str>, description: &'static str) -> Group {
+    Group {
+        name: match kind {
+            OutputKind::V => "v",
+            OutputKind::E => "e",
+            OutputKind::S => "s",
+            OutputKind::ENorm => "e_norm",
+            OutputKind::Kappa => "kappa",
+            OutputKind::Saturated => "saturated",
+            OutputKind::QddotUsed => "qddot_used",
+            OutputKind::QDDotUsed => "q_d_dot_used",
+            OutputKind::QDDdotUsed => "q_d_ddot_used",
+            OutputKind::QDDddotUsed => "q_d_dddot_used",
+        },
+        shape: if matches!(
+            kind,
+            OutputKind::ENorm | OutputKind::Kappa | OutputKind::Saturated
+        ) {
+            Shape::Scalar
+        } else {
+            Shape::PerJoint
+        },
+        scalar_type: if matches!(kind, OutputKind::Saturated) {
+            ScalarType::Integer
+        } else {
+            ScalarType::Real
+        },
+        causality: Causality::Output,
+        unit,
+        description,
+        binding: Binding::Output(kind),
+    }
+}
+
+const GROUPS: &[Group] = &[
+    parameter(
+        Field::A,
+        None,
+        "numerator of the exponent a/b; odd, a < b < 2a",
+    ),
+    parameter(Field::B, None, "denominator of the exponent a/b; odd"),
+    parameter(Field::K1, None, "gain on e^[alpha1]; k2 k3 > k1"),
+    parameter(Field::K2, None, "gain on e'^[alpha2]"),
+    parameter(Field::K3, None, "gain on e''^[alpha3]"),
+    parameter(
+        Field::LambdaMinInvM,
+        Some("1/(kg.m2)"),
+        "lower bound of the eigenvalues of M(q)^-1 over the workspace",
+    ),
+    parameter(
+        Field::LambdaMaxInvM,
+        Some("1/(kg.m2)"),
+        "upper bound of the eigenvalues of M(q)^-1 over the workspace",
+    ),
+    parameter(Field::C3, None, "bound (5): coefficient of ||q'|| ||q''||"),
+    parameter(Field::C4, None, "bound (5): coefficient of ||q'||^3"),
+    parameter(Field::C5, None, "bound (5): coefficient of ||q'||"),
+    parameter(
+        Field::Alpha1_0,
+        Some("N.m/s"),
+        "bound on ||dD/dt||: alpha1(t) = alpha1_0 + alpha1_1 t",
+    ),
+    parameter(Field::Alpha1_1, Some("N.m/s2"), "growth rate of alpha1(t)"),
+    parameter(
+        Field::Eta,
+        Some("rad/s3"),
+        "reaching margin of the sliding variable",
+    ),
+    parameter(
+        Field::InertiaEstimate,
+        None,
+        "0: Mh = mu I from the eigenvalue bounds; 1: Mh = the M_hat input",
+    ),
+    parameter(
+        Field::RhoModel,
+        None,
+        "declared bound on ||M^-1 M_hat - I|| (< 1), used when inertia_estimate = 1",
+    ),
+    parameter(
+        Field::Discretization,
+        None,
+        "0: implicit unit vector (no chattering); 1: explicit sign (for comparison)",
+    ),
+    parameter(
+        Field::ReachingSteps,
+        None,
+        "implicit step: u1 = -min(kappa, ||s|| / (reaching_steps h)) s/||s||; 1 for measured qddot, about 10 when it is estimated",
+    ),
+    parameter(
+        Field::AccelerationSource,
+        None,
+        "0: q'' from the qddot input; 1: estimated from qdot (order-1 robust exact differentiator)",
+    ),
+    parameter(
+        Field::ReferenceDerivatives,
+        None,
+        "0: the q_d_dot, q_d_ddot, q_d_dddot inputs; 1: estimated from q_d (order-4 robust exact differentiator)",
+    ),
+    parameter(
+        Field::LipschitzAcceleration,
+        Some("rad/s3"),
+        "bound on the jerk |q'''|, for the differentiator of qdot",
+    ),
+    parameter(
+        Field::LipschitzReference,
+        Some("rad/s5"),
+        "bound on |d^5 q_d/dt^5|, for the differentiator of q_d",
+    ),
+    Group {
+        name: "mu",
+        shape: Shape::Scalar,
+        scalar_type: ScalarType::Real,
+        causality: Causality::CalculatedParameter,
+        unit: Some("kg.m2"),
+        description: "scalar inertia estimate 2 / (lambda_min_invM + lambda_max_invM)",
+        binding: Binding::Mu,
+    },
+    Group {
+        name: "rho",
+        shape: Shape::Scalar,
+        scalar_type: ScalarType::Real,
+        causality: Causality::CalculatedParameter,
+        unit: None,
+        description: "bound in force on ||M^-1 Mh - I||: from the eigenvalue bounds, or rho_model",
+        binding: Binding::Rho,
+    },
+    Group {
+        name: "torque_limit",
+        shape: Shape::PerJoint,
+        scalar_type: ScalarType::Real,
+        causality: Causality::Parameter,
+        unit: Some("N.m"),
+        description: "actuator limit |v[i]| <= torque_limit[i]; 0 for none",
+        binding: Binding::TorqueLimit,
+    },
+    Group {
+        name: "v_start",
+        shape: Shape::PerJoint,
+        scalar_type: ScalarType::Real,
+        causality: Causality::Parameter,
+        unit: Some("N.m"),
+        description: "torque at the start time",
+        binding: Binding::TorqueStart,
+    },
+    input(InputKind::Q, "rad", "measured joint position"),
+    input(InputKind::Qdot, "rad/s", "measured joint velocity"),
+    input(InputKind::Qddot, "rad/s2", "measured joint acceleration"),
+    input(InputKind::QD, "rad", "desired joint position"),
+    input(
+        InputKind::QDDot,
+        "rad/s",
+        "first derivative of the desired position",
+    ),
+    input(
+        InputKind::QDDdot,
+        "rad/s2",
+        "second derivative of the desired position",
+    ),
+    input(
+        InputKind::QDDddot,
+        "rad/s3",
+        "third derivative of the desired position",
+    ),
+    input(
+        InputKind::FHat,
+        "N.m/s",
+        "known estimate of F in M q''' + F = v' (0 when no model is known)",
+    ),
+    input(
+        InputKind::MHat,
+        "kg.m2",
+        "nominal inertia matrix M_hat(q), read when inertia_estimate = 1",
+    ),
+    output(
+        OutputKind::V,
+        Some("N.m"),
+        "joint torque command (no direct feedthrough; dv/dt via fmi2GetRealOutputDerivatives)",
+    ),
+    output(
+        OutputKind::E,
+        Some("rad"),
+        "tracking error q - q_d at the start of the last step",
+    ),
+    output(
+        OutputKind::S,
+        Some("rad/s2"),
+        "integral sliding variable at the start of the last step",
+    ),
+    output(
+        OutputKind::ENorm,
+        Some("rad"),
+        "||e|| at the start of the last step",
+    ),
+    output(
+        OutputKind::Kappa,
+        Some("rad/s3"),
+        "robust gain of the last step",
+    ),
+    output(
+        OutputKind::Saturated,
+        None,
+        "number of joints whose torque ended the last step at torque_limit (0: no saturation)",
+    ),
+    output(
+        OutputKind::QddotUsed,
+        Some("rad/s2"),
+        "q'' the law used at the start of the last step: the qddot input, or its estimate",
+    ),
+    output(
+        OutputKind::QDDotUsed,
+        Some("rad/s"),
+        "q_d' the law used: the input, or its estimate",
+    ),
+    output(
+        OutputKind::QDDdotUsed,
+        Some("rad/s2"),
+        "q_d'' the law used: the input, or its estimate",
+    ),
+    output(
+        OutputKind::QDDddotUsed,
+        Some("rad/s3"),
+        "q_d''' the law used: the input, or its estimate",
+    ),
+];
+
+/// The largest number of joints one FMU is packaged for.
+pub const MAX_DOF: usize = 64;
+
+/// `Ok` for a number of joints an FMU can be packaged for.
+pub fn check_dof(n: usize) -> Result<(), String> {
+    if n == 0 || n > MAX_DOF {
+        return Err(format!(
+            "--dof {n}: the number of joints must be 1 to {MAX_DOF}"
+        ));
+    }
+    Ok(())
+}
+
+/// All variables of the FMU for `n` joints, value reference = position in the list.
+pub fn variables(n: usize) -> Vec<Variable> {
+    let mut list = Vec::new();
+    for group in GROUPS {
+        let (variability, initial) = match group.causality {
+            Causality::Parameter => (Variability::Fixed, Some(Initial::Exact)),
+            Causality::CalculatedParameter => (Variability::Fixed, Some(Initial::Calculated)),
+            Causality::Input => (Variability::Continuous, None),
+            Causality::Output if group.scalar_type == ScalarType::Integer => {
+                (Variability::Discrete, Some(Initial::Calculated))
+            }
+            Causality::Output => (Variability::Continuous, Some(Initial::Calculated)),
+        };
+        let mut push = |name: String, flat: usize| {
+            list.push(Variable {
+                name,
+                value_reference: list.len() as u32,
+                scalar_type: group.scalar_type,
+                causality: group.causality,
+                variability,
+                initial,
+                unit: group.unit,
+                description: group.description.to_string(),
+                slot: group.slot(n, flat),
+            })
+        };
+        match group.shape {
+            Shape::Scalar => push(group.name.to_string(), 0),
+            Shape::PerJoint => {
+                for i in 0..n {
+                    push(format!("{}[{}]", group.name, i + 1), i);
+                }
+            }
+            Shape::Matrix => {
+                for i in 0..n {
+                    for j in 0..n {
+                        push(format!("{}[{},{}]", group.name, i + 1, j + 1), i * n + j);
+                    }
+                }
+            }
+        }
+    }
+    list
+}
+
+/// The units the table uses, with their SI base-unit exponents
+/// `(kg, m, s, rad)`, for the description's UnitDefinitions.
+pub const UNITS: &[(&str, [i32; 4])] = &[
+    ("rad", [0, 0, 0, 1]),
+    ("rad/s", [0, 0, -1, 1]),
+    ("rad/s2", [0, 0, -2, 1]),
+    ("rad/s3", [0, 0, -3, 1]),
+    ("rad/s5", [0, 0, -5, 1]),
+    ("N.m", [1, 2, -2, 0]),
+    ("N.m/s", [1, 2, -3, 0]),
+    ("N.m/s2", [1, 2, -4, 0]),
+    ("kg.m2", [1, 2, 0, 0]),
+    ("1/(kg.m2)", [-1, -2, 0, 0]),
+];

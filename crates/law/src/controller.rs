@@ -1,0 +1,478 @@
+//! The sampled law of docs/law.md section 6, one communication step at a time.
+
+use super::parameters::{Discretization, Exponents, InertiaEstimate, ParameterError, Parameters};
+use super::power::signed_powers;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// What the law reads at the start of a step `t -> t + h`. All slices have length
+/// `n`, except `m_hat`: row-major `n x n`, read only with [`InertiaEstimate::Model`].
+#[derive(Debug, Clone, Copy)]
+pub struct Measurement<'a> {
+    pub t: f64,
+    pub q: &'a [f64],
+    pub qdot: &'a [f64],
+    pub qddot: &'a [f64],
+    pub q_d: &'a [f64],
+    pub q_d_dot: &'a [f64],
+    pub q_d_ddot: &'a [f64],
+    pub q_d_dddot: &'a [f64],
+    pub f_hat: &'a [f64],
+    pub m_hat: Option<&'a [f64]>,
+}
+
+/// Why a step was refused. The controller's state is then left as it was.
+#[derive(Debug, Clone, PartialEq)]
+pub enum StepError {
+    /// `h` must be finite and > 0.
+    StepSize(f64),
+    /// A quantity of the law came out NaN or infinite (inputs too large).
+    NonFinite(&'static str),
+    /// [`InertiaEstimate::Model`] needs the `M_hat` input.
+    MissingNominalInertia,
+    /// `M_hat` is not symmetric positive definite.
+    NominalInertiaNotPositiveDefinite,
+}
+
+impl fmt::Display for StepError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StepError::StepSize(h) => write!(f, "step size h = {h}: must be finite and > 0"),
+            StepError::NonFinite(what) => write!(
+                f,
+                "{what} is not finite: the inputs of this step are too large for the law"
+            ),
+            StepError::MissingNominalInertia => {
+                write!(f, "inertia_estimate = 1 needs the nominal inertia M_hat")
+            }
+            StepError::NominalInertiaNotPositiveDefinite => write!(
+                f,
+                "M_hat is not symmetric positive definite (inertia_estimate = 1 needs a nominal inertia matrix)"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for StepError {}
+
+/// Everything that evolves from step to step: enough to continue a run
+/// bit for bit (the FMU state is built from it).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ControllerState {
+    /// The integral `z` of `psi`, with `z(t0) = 0`.
+    pub z: Vec<f64>,
+    /// `e''(t0)`, remembered at the first step so that `s(t0) = 0`.
+    pub e_ddot_0: Vec<f64>,
+    pub started: bool,
+    /// The torque `v`, integrated from `v' = Mh u + F_hat`.
+    pub v: Vec<f64>,
+}
+
+/// The law's quantities at the start of the last accepted step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StepReport {
+    pub e: Vec<f64>,
+    pub e_dot: Vec<f64>,
+    pub e_ddot: Vec<f64>,
+    pub psi: Vec<f64>,
+    /// The integral sliding variable `s = e'' - e''(t0) + z`.
+    pub s: Vec<f64>,
+    pub u0: Vec<f64>,
+    pub u: Vec<f64>,
+    /// `v' = Mh u + F_hat`, held over the step: `v(t + h) = v(t) + h v'`.
+    pub vdot: Vec<f64>,
+    /// The torque at the start of the step.
+    pub v_start: Vec<f64>,
+    pub e_norm: f64,
+    pub s_norm: f64,
+    /// Joints whose torque ended the step at its limit.
+    pub saturated: usize,
+    /// The bound `E` of (5).
+    pub bound_e: f64,
+    pub beta: f64,
+    pub kappa: f64,
+}
+
+impl StepReport {
+    fn zeros(n: usize) -> Self {
+        StepReport {
+            e: vec![0.0; n],
+            e_dot: vec![0.0; n],
+            e_ddot: vec![0.0; n],
+            psi: vec![0.0; n],
+            s: vec![0.0; n],
+            u0: vec![0.0; n],
+            u: vec![0.0; n],
+            vdot: vec![0.0; n],
+            v_start: vec![0.0; n],
+            e_norm: 0.0,
+            s_norm: 0.0,
+            saturated: 0,
+            bound_e: 0.0,
+            beta: 0.0,
+            kappa: 0.0,
+        }
+    }
+
+    /// Which quantity of a step found not finite to name in the error.
+    #[cold]
+    fn first_non_finite(&self) -> &'static str {
+        let vectors: [(&'static str, &[f64]); 4] = [
+            ("psi", &self.psi),
+            ("s", &self.s),
+            ("u", &self.u),
+            ("v'", &self.vdot),
+        ];
+        vectors
+            .iter()
+            .find(|(_, xs)| !all_finite(xs))
+            .map_or("kappa", |(name, _)| *name)
+    }
+}
+
+/// Whether every value is finite. In integer arithmetic without an early exit,
+/// so that the check runs in SIMD lanes: an exponent field of all ones
+/// (infinite or NaN) carries into the sign bit when 2^52 is added to it.
+pub fn all_finite(values: &[f64]) -> bool {
+    const EXPONENT: u64 = 0x7ff << 52;
+    let carries = values.iter().fold(0u64, |carries, x| {
+        carries | ((x.to_bits() & EXPONENT) + (1 << 52))
+    });
+    carries >> 63 == 0
+}
+
+pub fn norm(x: &[f64]) -> f64 {
+    x.iter().map(|xi| xi * xi).sum::<f64>().sqrt()
+}
+
+/// The finite-time controller for `n` joints. Allocates at construction only.
+#[derive(Debug, Clone)]
+pub struct Controller {
+    n: usize,
+    parameters: Parameters,
+    mu: f64,
+    rho: f64,
+    state: ControllerState,
+    /// The last accepted step's report, and the one the next step fills in:
+    /// accepting a step flips `current` instead of moving either.
+    reports: [StepReport; 2],
+    current: usize,
+    /// `(e'', e', e)` of every joint, and their signed powers.
+    power_bases: Vec<f64>,
+    powers: Vec<f64>,
+    /// `(alpha3, alpha2, alpha1)` for each block of `powers`.
+    power_exponents: Vec<f64>,
+    /// `|v_i| <= torque_limits[i]`; 0 for no limit.
+    torque_limits: Vec<f64>,
+    cholesky_scratch: Vec<f64>,
+    /// `1 / (1 - rho)`, the factor of the robust gain (10).
+    robust_scale: f64,
+}
+
+impl Controller {
+    /// Checks the parameters and starts with `v = v_start`, `z = 0`.
+    pub fn new(parameters: &Parameters, v_start: &[f64]) -> Result<Self, ParameterError> {
+        parameters.check()?;
+        let n = v_start.len();
+        assert!(n >= 1, "a controller needs at least one joint");
+        let exponents = Exponents::from_pair(parameters.a, parameters.b);
+        let mut controller = Controller {
+            n,
+            parameters: parameters.clone(),
+            mu: parameters.mu(),
+            rho: parameters.rho(),
+            robust_scale: 1.0 / (1.0 - parameters.rho()),
+            state: ControllerState {
+                z: vec![0.0; n],
+                e_ddot_0: vec![0.0; n],
+                started: false,
+                v: v_start.to_vec(),
+            },
+            reports: [StepReport::zeros(n), StepReport::zeros(n)],
+            current: 0,
+            power_bases: vec![0.0; 3 * n],
+            powers: vec![0.0; 3 * n],
+            power_exponents: [exponents.alpha3, exponents.alpha2, exponents.alpha1]
+                .iter()
+                .flat_map(|&g| std::iter::repeat_n(g, n))
+                .collect(),
+            cholesky_scratch: vec![0.0; n * n],
+            torque_limits: vec![0.0; n],
+        };
+        controller.reports[0].v_start.copy_from_slice(v_start);
+        Ok(controller)
+    }
+
+    pub fn dof(&self) -> usize {
+        self.n
+    }
+
+    /// Actuator limits `|v_i| <= limits[i]` (0: none). The torque state itself is
+    /// held at the limit (no wind-up) and `v'` of the step is the rate actually
+    /// applied, so a first-order hold ramps to the limited torque.
+    pub fn set_torque_limits(&mut self, limits: &[f64]) -> Result<(), ParameterError> {
+        assert_eq!(limits.len(), self.n, "one torque limit per joint");
+        for (i, &limit) in limits.iter().enumerate() {
+            if !(limit.is_finite() && limit >= 0.0) {
+                return Err(ParameterError {
+                    values: vec![("torque_limit", super::Value::Real(limit))],
+                    rule: "must be a finite number >= 0 (0: no limit)",
+                });
+            }
+            let start = self.state.v[i];
+            if limit > 0.0 && start.abs() > limit {
+                return Err(ParameterError {
+                    values: vec![
+                        ("v_start", super::Value::Real(start)),
+                        ("torque_limit", super::Value::Real(limit)),
+                    ],
+                    rule: "the torque at the start must lie within its limit",
+                });
+            }
+        }
+        self.torque_limits.copy_from_slice(limits);
+        Ok(())
+    }
+
+    pub fn parameters(&self) -> &Parameters {
+        &self.parameters
+    }
+
+    pub fn mu(&self) -> f64 {
+        self.mu
+    }
+
+    pub fn rho(&self) -> f64 {
+        self.rho
+    }
+
+    /// The torque now (after the last accepted step).
+    pub fn torque(&self) -> &[f64] {
+        &self.state.v
+    }
+
+    pub fn report(&self) -> &StepReport {
+        &self.reports[self.current]
+    }
+
+    pub fn state(&self) -> &ControllerState {
+        &self.state
+    }
+
+    /// Restores a state taken from a controller with the same parameters and `n`.
+    pub fn restore(&mut self, state: ControllerState, report: StepReport) {
+        assert_eq!(
+            state.v.len(),
+            self.n,
+            "state is for another number of joints"
+        );
+        self.state = state;
+        self.reports[self.current] = report;
+    }
+
+    /// One step `t -> t + h` from the inputs at `t`: on success `v` and `z` advance
+    /// and [`Controller::report`] describes the step; on error nothing changes.
+    pub fn step(&mut self, m: &Measurement, h: f64) -> Result<(), StepError> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(StepError::StepSize(h));
+        }
+        self.check_lengths(m);
+        self.evaluate(m, h)?;
+        self.current = 1 - self.current;
+        let state = &mut self.state;
+        let report = &mut self.reports[self.current];
+        if !state.started {
+            state.e_ddot_0.copy_from_slice(&report.e_ddot);
+            state.started = true;
+        }
+        let mut saturated = 0;
+        for (((v, z), (vdot, psi)), &limit) in state
+            .v
+            .iter_mut()
+            .zip(state.z.iter_mut())
+            .zip(report.vdot.iter_mut().zip(&report.psi))
+            .zip(&self.torque_limits)
+        {
+            let unlimited = *v + h * *vdot;
+            // Limits are >= 0 (checked when set), so max/min is a clamp.
+            let limited = if limit > 0.0 {
+                unlimited.max(-limit).min(limit)
+            } else {
+                unlimited
+            };
+            if limited != unlimited {
+                saturated += 1;
+                *vdot = (limited - *v) / h;
+            }
+            *v = limited;
+            *z += h * psi;
+        }
+        report.saturated = saturated;
+        Ok(())
+    }
+
+    fn check_lengths(&self, m: &Measurement) {
+        let n = self.n;
+        for (name, xs) in [
+            ("q", m.q),
+            ("qdot", m.qdot),
+            ("qddot", m.qddot),
+            ("q_d", m.q_d),
+            ("q_d_dot", m.q_d_dot),
+            ("q_d_ddot", m.q_d_ddot),
+            ("q_d_dddot", m.q_d_dddot),
+            ("F_hat", m.f_hat),
+        ] {
+            assert_eq!(xs.len(), n, "measurement {name} has the wrong length");
+        }
+        if let Some(m_hat) = m.m_hat {
+            assert_eq!(m_hat.len(), n * n, "M_hat must have n * n entries");
+        }
+    }
+
+    /// Sections 4-6 into the report after the current one, from the committed
+    /// state. Each loop over the joints does all the work of its stage (norms
+    /// and the finiteness check are accumulated in it, norms in the order
+    /// `norm` sums them), so that one step walks the inputs three times.
+    fn evaluate(&mut self, m: &Measurement, h: f64) -> Result<(), StepError> {
+        let p = &self.parameters;
+        let n = self.n;
+        let state = &self.state;
+        let r = &mut self.reports[1 - self.current];
+        // Slices bound once: the loops below then index nothing out of range and
+        // reload no vector pointer.
+        let (e, e_dot, e_ddot) = (&mut r.e[..n], &mut r.e_dot[..n], &mut r.e_ddot[..n]);
+        let (bases_ddot, rest) = self.power_bases.split_at_mut(n);
+        let (bases_dot, rest) = rest.split_at_mut(n);
+        let bases_e = &mut rest[..n];
+        let (q, qdot, qddot) = (&m.q[..n], &m.qdot[..n], &m.qddot[..n]);
+        let (q_d, q_d_dot, q_d_ddot) = (&m.q_d[..n], &m.q_d_dot[..n], &m.q_d_ddot[..n]);
+        let f_hat = &m.f_hat[..n];
+        let (mut speed_squared, mut acceleration_squared) = (0.0, 0.0);
+        let (mut f_hat_squared, mut e_squared) = (0.0, 0.0);
+        for i in 0..n {
+            e[i] = q[i] - q_d[i];
+            e_dot[i] = qdot[i] - q_d_dot[i];
+            e_ddot[i] = qddot[i] - q_d_ddot[i];
+            bases_e[i] = e[i];
+            bases_dot[i] = e_dot[i];
+            bases_ddot[i] = e_ddot[i];
+            speed_squared += qdot[i] * qdot[i];
+            acceleration_squared += qddot[i] * qddot[i];
+            f_hat_squared += f_hat[i] * f_hat[i];
+            e_squared += e[i] * e[i];
+        }
+        signed_powers(&self.power_bases, &self.power_exponents, &mut self.powers);
+        let (powers_ddot, rest) = self.powers.split_at(n);
+        let (powers_dot, rest) = rest.split_at(n);
+        let powers_e = &rest[..n];
+        let (psi, s, u0) = (&mut r.psi[..n], &mut r.s[..n], &mut r.u0[..n]);
+        let (z, e_ddot_0) = (&state.z[..n], &state.e_ddot_0[..n]);
+        let q_d_dddot = &m.q_d_dddot[..n];
+        let (mut s_squared, mut u0_squared) = (0.0, 0.0);
+        let mut finite = true;
+        // Scalars read into locals: the stores into the report's vectors could
+        // alias them for all the compiler knows, and it would reload them.
+        let (k1, k2, k3, started, mu) = (p.k1, p.k2, p.k3, state.started, self.mu);
+        for i in 0..n {
+            psi[i] = k3 * powers_ddot[i] + k2 * powers_dot[i] + k1 * powers_e[i];
+            let start = if started { e_ddot_0[i] } else { e_ddot[i] };
+            s[i] = e_ddot[i] - start + z[i];
+            u0[i] = q_d_dddot[i] - psi[i];
+            s_squared += s[i] * s[i];
+            u0_squared += u0[i] * u0[i];
+            finite &= psi[i].is_finite() & s[i].is_finite();
+        }
+        let speed = speed_squared.sqrt();
+        r.bound_e = p.c3 * speed * acceleration_squared.sqrt()
+            + p.c4 * speed * speed * speed
+            + p.c5 * speed
+            + p.alpha1_0
+            + p.alpha1_1 * m.t;
+        r.beta = p.lambda_max_inv_m * (f_hat_squared.sqrt() + r.bound_e);
+        r.kappa = (self.rho * u0_squared.sqrt() + r.beta + p.eta) * self.robust_scale;
+        r.e_norm = e_squared.sqrt();
+        r.s_norm = s_squared.sqrt();
+
+        // The gain on s: kappa / ||s||, capped by the implicit rule at
+        // 1 / (reaching_steps h) (that is, min(kappa, ||s|| / (reaching_steps h)) / ||s||;
+        // in this form the two divisions do not wait for each other).
+        let unit_gain = if r.s_norm == 0.0 {
+            0.0
+        } else {
+            let gain = r.kappa / r.s_norm;
+            match p.discretization {
+                Discretization::Implicit => gain.min(1.0 / (p.reaching_steps * h)),
+                Discretization::Explicit => gain,
+            }
+        };
+        let (u, vdot, v_start) = (&mut r.u[..n], &mut r.vdot[..n], &mut r.v_start[..n]);
+        let v = &state.v[..n];
+        match p.inertia_estimate {
+            InertiaEstimate::Scalar => {
+                for i in 0..n {
+                    u[i] = u0[i] - unit_gain * s[i];
+                    vdot[i] = mu * u[i] + f_hat[i];
+                    v_start[i] = v[i];
+                    finite &= u[i].is_finite() & vdot[i].is_finite();
+                }
+            }
+            InertiaEstimate::Model => {
+                let m_hat = m.m_hat.ok_or(StepError::MissingNominalInertia)?;
+                if !is_symmetric_positive_definite(m_hat, n, &mut self.cholesky_scratch) {
+                    return Err(StepError::NominalInertiaNotPositiveDefinite);
+                }
+                for i in 0..n {
+                    u[i] = u0[i] - unit_gain * s[i];
+                    v_start[i] = v[i];
+                }
+                for (i, row) in m_hat.chunks_exact(n).enumerate() {
+                    let mhat_u: f64 = row.iter().zip(&*u).map(|(mij, uj)| mij * uj).sum();
+                    vdot[i] = mhat_u + f_hat[i];
+                    finite &= u[i].is_finite() & vdot[i].is_finite();
+                }
+            }
+        }
+        if finite && r.kappa.is_finite() {
+            Ok(())
+        } else {
+            Err(StepError::NonFinite(r.first_non_finite()))
+        }
+    }
+}
+
+/// Symmetric (to a relative 1e-9) and positive definite (Cholesky succeeds).
+/// `scratch` holds `n * n` numbers; nothing is allocated.
+pub fn is_symmetric_positive_definite(m: &[f64], n: usize, scratch: &mut [f64]) -> bool {
+    let scale = m.iter().fold(0.0f64, |acc, x| acc.max(x.abs()));
+    if !scale.is_finite() || scale == 0.0 {
+        return false;
+    }
+    for i in 0..n {
+        for j in 0..i {
+            if (m[i * n + j] - m[j * n + i]).abs() > 1e-9 * scale {
+                return false;
+            }
+        }
+    }
+    let l = &mut scratch[..n * n];
+    for j in 0..n {
+        let mut diagonal = m[j * n + j];
+        for k in 0..j {
+            diagonal -= l[j * n + k] * l[j * n + k];
+        }
+        if diagonal.is_nan() || diagonal <= 0.0 {
+            return false;
+        }
+        let pivot = diagonal.sqrt();
+        l[j * n + j] = pivot;
+        for i in j + 1..n {
+            let mut entry = m[i * n + j];
+            for k in 0..j {
+                entry -= l[i * n + k] * l[j * n + k];
+            }
+            l[i * n + j] = entry / pivot;
+        }
+    }
+    true
+}

@@ -1,0 +1,17 @@
+//! The finite-time robust tracking law of docs/law.md: pure Rust, no FFI, no
+//! allocation in [`Controller::step`].
+
+mod controller;
+pub mod estimation;
+mod parameters;
+mod power;
+
+pub use controller::{
+    all_finite, is_symmetric_positive_definite, norm, Controller, ControllerState, Measurement,
+    StepError, StepReport,
+};
+pub use parameters::{
+    Discretization, Estimation, Exponents, Field, InertiaEstimate, ParameterError, Parameters,
+    Source, Value,
+};
+pub use power::{signed_power, signed_powers};

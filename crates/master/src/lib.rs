@@ -1,0 +1,149 @@
+//! A co-simulation master for FMI 2.0 FMUs: unpacks an `.fmu`, reads its
+//! description (fmi-schema), loads its binary and instantiates it.
+
+pub mod ffi;
+mod slave;
+
+pub use slave::{CallError, FmuState, LogRecord, Slave};
+
+use fmi_schema::fmi2::{Causality, Fmi2ModelDescription};
+use ftc_fmi2::{LIBRARY_EXTENSION, PLATFORM};
+use std::path::{Path, PathBuf};
+
+/// An unpacked, loaded FMU. Instances borrow it.
+pub struct Fmu {
+    // Dropped in this order: the library before the folder it was loaded from.
+    library: ffi::Library,
+    description: Fmi2ModelDescription,
+    root: tempfile::TempDir,
+}
+
+impl Fmu {
+    pub fn load(path: &Path) -> Result<Fmu, String> {
+        let root = tempfile::Builder::new()
+            .prefix("fmu-")
+            .tempdir()
+            .map_err(|e| format!("cannot make a folder to unpack into: {e}"))?;
+        unpack(path, root.path())?;
+        let description_path = root.path().join("modelDescription.xml");
+        let text = std::fs::read_to_string(&description_path)
+            .map_err(|e| format!("{}: no modelDescription.xml: {e}", path.display()))?;
+        let description: Fmi2ModelDescription = text.parse().map_err(|e| {
+            format!(
+                "{}: modelDescription.xml does not parse: {e:?}",
+                path.display()
+            )
+        })?;
+        let co_simulation = description
+            .co_simulation
+            .as_ref()
+            .ok_or_else(|| format!("{}: not a co-simulation FMU", path.display()))?;
+        let binary: PathBuf = root.path().join("binaries").join(PLATFORM).join(format!(
+            "{}.{LIBRARY_EXTENSION}",
+            co_simulation.model_identifier
+        ));
+        let library = ffi::Library::open(&binary)?;
+        Ok(Fmu {
+            library,
+            description,
+            root,
+        })
+    }
+
+    pub fn description(&self) -> &Fmi2ModelDescription {
+        &self.description
+    }
+
+    /// The raw FMI functions, for calls the safe [`Slave`] methods cannot make
+    /// (NULL pointers, mismatched counts) in tests of an FMU's robustness.
+    pub fn functions(&self) -> &ffi::Functions {
+        &self.library.functions
+    }
+
+    pub fn guid(&self) -> &str {
+        &self.description.guid
+    }
+
+    /// `file://` URI of the unpacked resources folder.
+    pub fn resource_uri(&self) -> String {
+        let path = self.root.path().join("resources");
+        let mut uri = String::from("file://");
+        for byte in path.to_string_lossy().bytes() {
+            match byte {
+                b'A'..=b'Z' | b'a'..=b'z' | b'0'..=b'9' | b'/' | b'-' | b'_' | b'.' | b'~' => {
+                    uri.push(byte as char)
+                }
+                _ => uri.push_str(&format!("%{byte:02X}")),
+            }
+        }
+        uri
+    }
+
+    pub fn value_reference(&self, name: &str) -> Result<u32, String> {
+        self.description
+            .model_variables
+            .variables
+            .iter()
+            .find(|v| v.name == name)
+            .map(|v| v.value_reference)
+            .ok_or_else(|| format!("the FMU has no variable {name}"))
+    }
+
+    pub fn value_references(&self, names: &[&str]) -> Result<Vec<u32>, String> {
+        names
+            .iter()
+            .map(|name| self.value_reference(name))
+            .collect()
+    }
+
+    /// The number of `q[i]` inputs: the joints this FMU was packaged for.
+    pub fn dof(&self) -> usize {
+        self.description
+            .model_variables
+            .variables
+            .iter()
+            .filter(|v| v.causality == Causality::Input && v.name.starts_with("q["))
+            .count()
+    }
+
+    pub fn instantiate(
+        &self,
+        instance_name: &str,
+        logging_on: bool,
+    ) -> Result<Slave<'_>, CallError> {
+        Slave::instantiate(self, instance_name, logging_on)
+    }
+}
+
+fn unpack(archive: &Path, into: &Path) -> Result<(), String> {
+    let file = std::fs::File::open(archive)
+        .map_err(|e| format!("cannot open {}: {e}", archive.display()))?;
+    let mut zip = zip::ZipArchive::new(file)
+        .map_err(|e| format!("{} is not a zip archive: {e}", archive.display()))?;
+    for index in 0..zip.len() {
+        let mut entry = zip
+            .by_index(index)
+            .map_err(|e| format!("{}: {e}", archive.display()))?;
+        let relative = entry.enclosed_name().ok_or_else(|| {
+            format!(
+                "{}: entry {} leaves the archive folder",
+                archive.display(),
+                entry.name()
+            )
+        })?;
+        let target = into.join(relative);
+        if entry.is_dir() {
+            std::fs::create_dir_all(&target).map_err(|e| format!("{}: {e}", target.display()))?;
+            continue;
+        }
+        if let Some(parent) = target.parent() {
+            std::fs::create_dir_all(parent).map_err(|e| format!("{}: {e}", parent.display()))?;
+        }
+        let mut out =
+            std::fs::File::create(&target).map_err(|e| format!("{}: {e}", target.display()))?;
+        std::io::copy(&mut entry, &mut out).map_err(|e| format!("{}: {e}", target.display()))?;
+    }
+    std::fs::create_dir_all(into.join("resources"))
+        .map_err(|e| format!("{}: {e}", into.display()))?;
+    Ok(())
+}

@@ -1,0 +1,66 @@
+//! Writes `FiniteTimeController.fmu`: the description and documentation for `n`
+//! joints and the one shared library that serves every `n`, embedded in this
+//! crate when it is compiled.
+
+pub mod documentation;
+
+use documentation::index_html;
+use ftc_fmi2::{LIBRARY_EXTENSION, PLATFORM};
+use ftc_fmu::description::{model_description, MODEL_NAME};
+use ftc_fmu::variables::check_dof;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use zip::write::SimpleFileOptions;
+
+/// The controller's shared library for this build's platform, built in release
+/// and stripped by the build script.
+pub const SHARED_LIBRARY: &[u8] = include_bytes!(env!("FTC_FMU_BINARY"));
+
+/// Where the tool writes the FMU unless told otherwise (relative to the
+/// working folder).
+pub fn default_fmu_path() -> PathBuf {
+    Path::new("out").join(format!("{MODEL_NAME}.fmu"))
+}
+
+/// Writes the FMU for `dof` joints around the embedded shared library to `out`.
+pub fn write_fmu(dof: usize, out: &Path) -> Result<(), String> {
+    check_dof(dof)?;
+    if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent)
+            .map_err(|e| format!("cannot create {}: {e}", parent.display()))?;
+    }
+    let file =
+        std::fs::File::create(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let mut zip = zip::ZipWriter::new(file);
+    let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    let binary_options = options.unix_permissions(0o755);
+    let (description, _) = model_description(dof);
+    let documentation = index_html(dof);
+    let entries: [(String, &[u8], SimpleFileOptions); 3] = [
+        (
+            "modelDescription.xml".into(),
+            description.as_bytes(),
+            options,
+        ),
+        (
+            format!("binaries/{PLATFORM}/{MODEL_NAME}.{LIBRARY_EXTENSION}"),
+            SHARED_LIBRARY,
+            binary_options,
+        ),
+        (
+            "documentation/index.html".into(),
+            documentation.as_bytes(),
+            options,
+        ),
+    ];
+    let fail = |e: &dyn std::fmt::Display| format!("writing {}: {e}", out.display());
+    for (name, bytes, options) in entries {
+        zip.start_file(name, options).map_err(|e| fail(&e))?;
+        zip.write_all(bytes).map_err(|e| fail(&e))?;
+    }
+    // The binary finds modelDescription.xml beside this folder.
+    zip.add_directory("resources/", options)
+        .map_err(|e| fail(&e))?;
+    zip.finish().map_err(|e| fail(&e))?;
+    Ok(())
+}
