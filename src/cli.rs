@@ -73,7 +73,7 @@ pub enum Command {
         out: PathBuf,
     },
     /// Estimate the bounds the law needs for a built-in arm (or a scenario's),
-    /// and print a [controller] table that uses them.
+    /// and print a `[controller]` table that uses them.
     Bounds {
         /// The built-in arm.
         #[arg(long, value_enum, default_value_t = BuiltInArm::TwoLink)]

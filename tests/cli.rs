@@ -235,3 +235,52 @@ fn mistakes_exit_with_a_message() {
         assert!(stdout.contains(command), "{stdout}");
     }
 }
+
+/// The binary copied out of the build tree, run from an empty folder with no
+/// cargo on the PATH and no CARGO_* variables: what `cargo install` gives a user.
+#[test]
+fn the_installed_binary_packages_and_simulates_outside_the_source_tree() {
+    let folder = tempfile::tempdir().unwrap();
+    let binary = folder.path().join("finite-time-controller");
+    std::fs::copy(env!("CARGO_BIN_EXE_finite-time-controller"), &binary).unwrap();
+    std::fs::write(folder.path().join("mine.toml"), THREE_JOINTS).unwrap();
+    let run_there = |args: &[&str]| {
+        let mut command = Command::new(&binary);
+        command.args(args).current_dir(folder.path()).env_clear();
+        if let Some(home) = std::env::var_os("HOME") {
+            command.env("HOME", home);
+        }
+        command.env("PATH", "/usr/bin:/bin").output().unwrap()
+    };
+
+    let packaged = run_there(&["package", "--dof", "3", "--out", "arm3.fmu"]);
+    assert!(packaged.status.success(), "{:?}", text(&packaged));
+    let archive = std::fs::File::open(folder.path().join("arm3.fmu")).unwrap();
+    let mut archive = zip::ZipArchive::new(archive).unwrap();
+    let shared_library = archive
+        .by_name("binaries/linux64/FiniteTimeController.so")
+        .unwrap();
+    assert!(
+        shared_library.size() <= 1 << 20,
+        "the FMU's binary is {} bytes; at most 1 MiB stripped",
+        shared_library.size()
+    );
+    drop(shared_library);
+
+    let simulated = run_there(&[
+        "simulate",
+        "--scenario",
+        "mine.toml",
+        "--fmu",
+        "arm3.fmu",
+        "--out",
+        "results",
+    ]);
+    let (stdout, stderr) = text(&simulated);
+    assert!(simulated.status.success(), "{stdout}\n{stderr}");
+    assert!(
+        final_error(&row(&stdout, "this law (FMU, implicit)")) < 1e-3,
+        "{stdout}"
+    );
+    assert!(folder.path().join("results/mine/trace.csv").exists());
+}

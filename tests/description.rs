@@ -116,12 +116,13 @@ fn file_uris_decode() {
 }
 
 #[test]
-fn the_readme_variable_table_is_the_generated_one() {
-    let readme =
-        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")).unwrap();
+fn the_manuals_variable_table_is_the_generated_one() {
+    let manual =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/manual.md"))
+            .unwrap();
     assert!(
-        readme.contains(&markdown_table()),
-        "README.md's variable table differs from the table in the code; regenerate it with \
+        manual.contains(&markdown_table()),
+        "docs/manual.md's variable table differs from the table in the code; regenerate it with \
          `cargo run -- describe --variables`"
     );
 }
