@@ -4,11 +4,10 @@
 #![allow(unsafe_code, non_snake_case)]
 
 use super::description::read_packaged_description;
-use super::instance::{FmiError, Function, Instance, Logger, Snapshot, StatusValue};
+use super::instance::{FmiError, FmuStates, Function, Instance, Logger, Snapshot, StatusValue};
 use super::state;
 use super::{Category, Status};
 use ftc_fmi2::*;
-use std::collections::HashSet;
 use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
@@ -16,8 +15,8 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 struct Component {
     instance: Instance,
     /// FMU states handed out and not yet freed: a pointer the master passes
-    /// back is used only if it is one of these.
-    snapshots: HashSet<usize>,
+    /// back is looked up here, never dereferenced.
+    states: FmuStates,
 }
 
 struct CallbackLogger {
@@ -62,7 +61,10 @@ unsafe fn with_component(
         return Status::Error as fmi2Status;
     };
     let outcome = catch_unwind(AssertUnwindSafe(|| {
-        let result = body(component);
+        let result = match component.instance.check_state(function) {
+            Ok(()) => body(component),
+            Err(refusal) => Err(refusal),
+        };
         component.instance.conclude(function, result)
     }));
     match outcome {
@@ -206,7 +208,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let instance = Instance::new(&name, packaged.dof, logger, loggingOn != FMI2_FALSE);
         Box::into_raw(Box::new(Component {
             instance,
-            snapshots: HashSet::new(),
+            states: FmuStates::default(),
         })) as fmi2Component
     };
     catch_unwind(AssertUnwindSafe(instantiate)).unwrap_or(std::ptr::null_mut())
@@ -220,10 +222,7 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
         return;
     }
     let _ = catch_unwind(AssertUnwindSafe(|| {
-        let component = unsafe { Box::from_raw(c as *mut Component) };
-        for snapshot in &component.snapshots {
-            drop(unsafe { Box::from_raw(*snapshot as *mut Snapshot) });
-        }
+        drop(unsafe { Box::from_raw(c as *mut Component) });
     }));
 }
 
@@ -438,33 +437,15 @@ pub unsafe extern "C" fn fmi2SetString(
     }
 }
 
-/// The snapshot behind `state`, if this instance handed it out.
-fn registered<'a>(
-    component: &Component,
-    state: fmi2FMUstate,
-) -> Result<&'a mut Snapshot, FmiError> {
-    if state.is_null() {
-        return Err(FmiError::error("FMUstate is NULL"));
-    }
-    if !component.snapshots.contains(&(state as usize)) {
-        return Err(FmiError::error(
-            "FMUstate was not made by this instance, or was freed",
-        ));
-    }
-    Ok(unsafe { &mut *(state as *mut Snapshot) })
+/// The handle a master holds for one of the instance's FMU states.
+fn handle(state: fmi2FMUstate) -> usize {
+    state as usize
 }
 
 /// Stores `snapshot` in `*state`: in place when it already holds one of this
-/// instance's states, in a new allocation otherwise.
+/// instance's states, as a new state otherwise.
 fn store(component: &mut Component, state: &mut fmi2FMUstate, snapshot: Snapshot) {
-    match registered(component, *state) {
-        Ok(existing) => *existing = snapshot,
-        Err(_) => {
-            let pointer = Box::into_raw(Box::new(snapshot));
-            component.snapshots.insert(pointer as usize);
-            *state = pointer as fmi2FMUstate;
-        }
-    }
+    *state = component.states.store(handle(*state), snapshot) as fmi2FMUstate;
 }
 
 /// # Safety
@@ -476,7 +457,6 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
 ) -> fmi2Status {
     unsafe {
         with_component(c, Function::GetFMUstate, |component| {
-            component.instance.check_state(Function::GetFMUstate)?;
             let state = out(FMUstate, "FMUstate")?;
             let snapshot = component.instance.snapshot();
             store(component, state, snapshot);
@@ -491,8 +471,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
 pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstate) -> fmi2Status {
     unsafe {
         with_component(c, Function::SetFMUstate, |component| {
-            component.instance.check_state(Function::SetFMUstate)?;
-            let snapshot = registered(component, FMUstate)?.clone();
+            let snapshot = component.states.get(handle(FMUstate))?.clone();
             component.instance.restore(&snapshot)?;
             Ok(Status::Ok)
         })
@@ -508,16 +487,13 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
 ) -> fmi2Status {
     unsafe {
         with_component(c, Function::FreeFMUstate, |component| {
-            component.instance.check_state(Function::FreeFMUstate)?;
             let Some(state) = FMUstate.as_mut() else {
                 return Ok(Status::Ok);
             };
             if state.is_null() {
                 return Ok(Status::Ok);
             }
-            registered(component, *state)?;
-            component.snapshots.remove(&(*state as usize));
-            drop(Box::from_raw(*state as *mut Snapshot));
+            component.states.free(handle(*state))?;
             *state = std::ptr::null_mut();
             Ok(Status::Ok)
         })
@@ -534,11 +510,8 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
 ) -> fmi2Status {
     unsafe {
         with_component(c, Function::SerializedFMUstateSize, |component| {
-            component
-                .instance
-                .check_state(Function::SerializedFMUstateSize)?;
             let size = out(size, "size")?;
-            *size = state::serialize(registered(component, FMUstate)?).len();
+            *size = state::serialize(component.states.get(handle(FMUstate))?).len();
             Ok(Status::Ok)
         })
     }
@@ -555,10 +528,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
 ) -> fmi2Status {
     unsafe {
         with_component(c, Function::SerializeFMUstate, |component| {
-            component
-                .instance
-                .check_state(Function::SerializeFMUstate)?;
-            let bytes = state::serialize(registered(component, FMUstate)?);
+            let bytes = state::serialize(component.states.get(handle(FMUstate))?);
             if size < bytes.len() {
                 return Err(FmiError::error(format!(
                     "size = {size}: the FMU state needs {} bytes (fmi2SerializedFMUstateSize)",
@@ -583,9 +553,6 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 ) -> fmi2Status {
     unsafe {
         with_component(c, Function::DeSerializeFMUstate, |component| {
-            component
-                .instance
-                .check_state(Function::DeSerializeFMUstate)?;
             let state = out(FMUstate, "FMUstate")?;
             let snapshot = state::deserialize(slice(
                 serializedState as *const u8,
@@ -612,8 +579,7 @@ pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     _dvUnknown: *mut fmi2Real,
 ) -> fmi2Status {
     unsafe {
-        with_instance(c, Function::GetDirectionalDerivative, |instance| {
-            instance.check_state(Function::GetDirectionalDerivative)?;
+        with_instance(c, Function::GetDirectionalDerivative, |_instance| {
             Err(FmiError::error(
                 "not provided (providesDirectionalDerivative = false)",
             ))
@@ -684,8 +650,7 @@ pub unsafe extern "C" fn fmi2DoStep(
 #[no_mangle]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
     unsafe {
-        with_instance(c, Function::CancelStep, |instance| {
-            instance.check_state(Function::CancelStep)?;
+        with_instance(c, Function::CancelStep, |_instance| {
             Err(FmiError::error(
                 "no step is in progress: fmi2DoStep completes synchronously",
             ))

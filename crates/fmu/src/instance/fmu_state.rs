@@ -1,0 +1,181 @@
+//! FMU states: the snapshot of everything a rollback restores, and the states
+//! an instance has handed out.
+
+use super::*;
+use std::collections::HashMap;
+
+/// The FMU states an instance has handed out, owned here until the master
+/// frees them or the instance is freed. The master holds each as the address
+/// of its snapshot: an opaque handle that is looked up, never dereferenced, so
+/// a foreign, stale or forged pointer is refused.
+#[derive(Debug, Default)]
+pub struct FmuStates {
+    by_handle: HashMap<usize, Box<Snapshot>>,
+}
+
+impl FmuStates {
+    pub fn get(&mut self, handle: usize) -> Result<&mut Snapshot, FmiError> {
+        if handle == 0 {
+            return Err(FmiError::error("FMUstate is NULL"));
+        }
+        self.by_handle
+            .get_mut(&handle)
+            .map(|snapshot| &mut **snapshot)
+            .ok_or_else(|| FmiError::error("FMUstate was not made by this instance, or was freed"))
+    }
+
+    /// Overwrites the state `handle` if it is one of these, else keeps
+    /// `snapshot` as a new state; gives the handle it is kept under.
+    pub fn store(&mut self, handle: usize, snapshot: Snapshot) -> usize {
+        if let Some(existing) = self.by_handle.get_mut(&handle) {
+            **existing = snapshot;
+            return handle;
+        }
+        let snapshot = Box::new(snapshot);
+        let handle = &*snapshot as *const Snapshot as usize;
+        self.by_handle.insert(handle, snapshot);
+        handle
+    }
+
+    pub fn free(&mut self, handle: usize) -> Result<(), FmiError> {
+        self.get(handle)?;
+        self.by_handle.remove(&handle);
+        Ok(())
+    }
+}
+
+/// Everything a rollback restores: the FMU state of `fmi2GetFMUstate`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Snapshot {
+    pub dof: usize,
+    pub machine: MachineState,
+    pub time: f64,
+    pub parameters: Parameters,
+    pub v_start: Vec<f64>,
+    pub torque_limits: Vec<f64>,
+    pub inputs: Vec<f64>,
+    pub law: Option<(ControllerState, StepReport)>,
+    pub acceleration_estimator: Option<Differentiator>,
+    pub reference_estimator: Option<Differentiator>,
+    pub used: Vec<f64>,
+}
+
+impl Instance {
+    pub fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            dof: self.n,
+            machine: self.machine,
+            time: self.time,
+            parameters: self.parameters.clone(),
+            v_start: self.v_start.clone(),
+            torque_limits: self.torque_limits.clone(),
+            inputs: self.inputs.clone(),
+            law: self
+                .controller
+                .as_ref()
+                .map(|c| (c.state().clone(), c.report().clone())),
+            acceleration_estimator: self.acceleration_estimator.clone(),
+            reference_estimator: self.reference_estimator.clone(),
+            used: self.used.clone(),
+        }
+    }
+
+    /// Checks a snapshot against this instance before anything is changed.
+    pub fn validate(&self, snapshot: &Snapshot) -> Result<(), FmiError> {
+        let n = self.n;
+        let refuse = |what: String| Err(FmiError::error(format!("FMU state refused: {what}")));
+        if snapshot.dof != n {
+            return refuse(format!(
+                "it is for {} joints, this instance has {n}",
+                snapshot.dof
+            ));
+        }
+        if snapshot.v_start.len() != n
+            || snapshot.torque_limits.len() != n
+            || snapshot.used.len() != 4 * n
+            || snapshot.inputs.len() != input_count(n)
+        {
+            return refuse("its vectors have the wrong lengths".into());
+        }
+        let stepping = matches!(
+            snapshot.machine,
+            MachineState::StepComplete
+                | MachineState::StepFailed
+                | MachineState::StepCanceled
+                | MachineState::Terminated
+        );
+        let before_initialization = matches!(
+            snapshot.machine,
+            MachineState::Instantiated | MachineState::InitializationMode
+        );
+        if (stepping && snapshot.law.is_none()) || (before_initialization && snapshot.law.is_some())
+        {
+            return refuse(format!(
+                "state {:?} does not fit its law state",
+                snapshot.machine
+            ));
+        }
+        if let Some((state, report)) = &snapshot.law {
+            let lengths_ok = [
+                &state.z,
+                &state.e_ddot_0,
+                &state.v,
+                &report.e,
+                &report.s,
+                &report.vdot,
+                &report.v_start,
+            ]
+            .iter()
+            .all(|v| v.len() == n);
+            if !lengths_ok {
+                return refuse("its law state has the wrong lengths".into());
+            }
+            if let Err(e) = snapshot.parameters.check() {
+                return refuse(format!("its parameters break a rule: {e}"));
+            }
+            let e = &snapshot.parameters.estimation;
+            for (estimator, source) in [
+                (&snapshot.acceleration_estimator, e.acceleration),
+                (&snapshot.reference_estimator, e.reference),
+            ] {
+                if estimator.is_some() != (source == Source::Estimated)
+                    || estimator.as_ref().is_some_and(|d| d.channels() != n)
+                {
+                    return refuse("its differentiators do not fit its parameters".into());
+                }
+            }
+        }
+        Ok(())
+    }
+
+    pub fn restore(&mut self, snapshot: &Snapshot) -> Result<(), FmiError> {
+        self.validate(snapshot)?;
+        let controller = match &snapshot.law {
+            None => None,
+            Some((state, report)) => {
+                let refuse =
+                    |e: ftc_law::ParameterError| FmiError::error(format!("FMU state refused: {e}"));
+                let mut controller =
+                    Controller::new(&snapshot.parameters, &snapshot.v_start).map_err(refuse)?;
+                controller.restore(state.clone(), report.clone());
+                controller
+                    .set_torque_limits(&snapshot.torque_limits)
+                    .map_err(refuse)?;
+                Some(controller)
+            }
+        };
+        self.machine = snapshot.machine;
+        self.time = snapshot.time;
+        self.parameters = snapshot.parameters.clone();
+        self.v_start.clone_from(&snapshot.v_start);
+        self.torque_limits.clone_from(&snapshot.torque_limits);
+        self.inputs.clone_from(&snapshot.inputs);
+        self.controller = controller;
+        self.acceleration_estimator
+            .clone_from(&snapshot.acceleration_estimator);
+        self.reference_estimator
+            .clone_from(&snapshot.reference_estimator);
+        self.used.clone_from(&snapshot.used);
+        Ok(())
+    }
+}

@@ -1,0 +1,184 @@
+//! The instance's life: experiment setup, initialization, the law's steps,
+//! termination, reset, and the status queries.
+
+use super::*;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StatusKind {
+    DoStepStatus,
+    PendingStatus,
+    LastSuccessfulTime,
+    Terminated,
+}
+
+impl StatusKind {
+    pub fn from_code(code: i32) -> Option<Self> {
+        match code {
+            0 => Some(StatusKind::DoStepStatus),
+            1 => Some(StatusKind::PendingStatus),
+            2 => Some(StatusKind::LastSuccessfulTime),
+            3 => Some(StatusKind::Terminated),
+            _ => None,
+        }
+    }
+}
+
+/// The value of an `fmi2GetXXXStatus` call.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum StatusValue {
+    Status(Status),
+    Real(f64),
+    Boolean(bool),
+}
+
+impl Instance {
+    pub fn setup_experiment(&mut self, start_time: f64) -> Result<(), FmiError> {
+        if !start_time.is_finite() {
+            return Err(FmiError::error(format!(
+                "startTime = {start_time}: must be a finite number"
+            )));
+        }
+        self.time = start_time;
+        Ok(())
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> Result<(), FmiError> {
+        self.machine = MachineState::InitializationMode;
+        Ok(())
+    }
+
+    /// Checks the parameters as a whole and starts the law at `v = v_start`.
+    pub fn exit_initialization_mode(&mut self) -> Result<(), FmiError> {
+        let again = |e: ftc_law::ParameterError| {
+            FmiError::error(format!(
+                "{e}; correct it and call fmi2ExitInitializationMode again"
+            ))
+        };
+        let mut controller = Controller::new(&self.parameters, &self.v_start).map_err(again)?;
+        controller
+            .set_torque_limits(&self.torque_limits)
+            .map_err(again)?;
+        let (acceleration_estimator, reference_estimator) = self.estimators()?;
+        self.acceleration_estimator = acceleration_estimator;
+        self.reference_estimator = reference_estimator;
+        self.controller = Some(controller);
+        self.machine = MachineState::StepComplete;
+        Ok(())
+    }
+
+    /// The differentiators the parameters ask for: order 1 on `q'` (its
+    /// derivative is `q''`; `q'''` jumps every step, so no higher order is exact),
+    /// order 4 on `q_d` (its derivatives 1 to 3).
+    fn estimators(&self) -> Result<(Option<Differentiator>, Option<Differentiator>), FmiError> {
+        let e = &self.parameters.estimation;
+        let build = |source: Source, order: usize, lipschitz: f64| match source {
+            Source::Input => Ok(None),
+            Source::Estimated => Differentiator::new(order, lipschitz, self.n)
+                .map(Some)
+                .map_err(FmiError::error),
+        };
+        Ok((
+            build(e.acceleration, 1, e.lipschitz_acceleration)?,
+            build(e.reference, 4, e.lipschitz_reference)?,
+        ))
+    }
+
+    pub fn terminate(&mut self) -> Result<(), FmiError> {
+        self.machine = MachineState::Terminated;
+        Ok(())
+    }
+
+    pub fn reset(&mut self) -> Result<(), FmiError> {
+        self.set_start_values();
+        Ok(())
+    }
+
+    pub fn do_step(
+        &mut self,
+        current_communication_point: f64,
+        communication_step_size: f64,
+    ) -> Result<(), FmiError> {
+        let (t, h) = (current_communication_point, communication_step_size);
+        if !(h.is_finite() && h > 0.0) {
+            return Err(FmiError::error(format!(
+                "communicationStepSize = {h}: must be a finite number > 0"
+            )));
+        }
+        let tolerance = 1e-9 * (1.0 + self.time.abs()) + 1e-6 * h;
+        if !t.is_finite() || (t - self.time).abs() > tolerance {
+            return Err(FmiError::error(format!(
+                "currentCommunicationPoint = {t}: the FMU is at t = {} (restore an FMU state to go back)",
+                self.time
+            )));
+        }
+        let n = self.n;
+        let inputs = &self.inputs;
+        let input = |kind: InputKind| &inputs[kind.offset(n)..kind.offset(n) + kind.len(n)];
+        // What the law uses: the inputs, or the differentiators' estimates at t.
+        let used = &mut self.used_candidate;
+        let (used_acceleration, used_reference) = used.split_at_mut(n);
+        match &self.acceleration_estimator {
+            Some(estimator) => estimator.estimates_into(1, used_acceleration),
+            None => used_acceleration.copy_from_slice(input(InputKind::Qddot)),
+        }
+        match &self.reference_estimator {
+            Some(estimator) => {
+                for (derivative, block) in (1..=3).zip(used_reference.chunks_exact_mut(n)) {
+                    estimator.estimates_into(derivative, block);
+                }
+            }
+            // q_d', q_d'', q_d''' follow each other in the input store: one copy.
+            None => {
+                let start = InputKind::QDDot.offset(n);
+                used_reference.copy_from_slice(&inputs[start..start + 3 * n]);
+            }
+        }
+        let measurement = Measurement {
+            t,
+            q: input(InputKind::Q),
+            qdot: input(InputKind::Qdot),
+            qddot: &used[..n],
+            q_d: input(InputKind::QD),
+            q_d_dot: &used[n..2 * n],
+            q_d_ddot: &used[2 * n..3 * n],
+            q_d_dddot: &used[3 * n..],
+            f_hat: input(InputKind::FHat),
+            m_hat: (self.parameters.inertia_estimate == InertiaEstimate::Model)
+                .then(|| input(InputKind::MHat)),
+        };
+        let controller = self.controller.as_mut().expect(
+            "StepComplete is reached only through fmi2ExitInitializationMode, which builds the law",
+        );
+        controller
+            .step(&measurement, h)
+            .map_err(|e| FmiError::error(format!("at t = {t}: {e}")))?;
+        if let Some(estimator) = &mut self.acceleration_estimator {
+            estimator.advance(input(InputKind::Qdot), h);
+        }
+        if let Some(estimator) = &mut self.reference_estimator {
+            estimator.advance(input(InputKind::QD), h);
+        }
+        std::mem::swap(&mut self.used, &mut self.used_candidate);
+        self.time = t + h;
+        Ok(())
+    }
+
+    pub fn get_status(&self, function: Function, kind: i32) -> Result<StatusValue, FmiError> {
+        let kind = StatusKind::from_code(kind).ok_or_else(|| {
+            FmiError::error(format!(
+                "status kind {kind} is not an fmi2StatusKind (0 to 3)"
+            ))
+        })?;
+        match (function, kind) {
+            (Function::GetStatus, StatusKind::DoStepStatus) => Ok(StatusValue::Status(Status::Ok)),
+            (Function::GetRealStatus, StatusKind::LastSuccessfulTime) => {
+                Ok(StatusValue::Real(self.time))
+            }
+            (Function::GetBooleanStatus, StatusKind::Terminated) => Ok(StatusValue::Boolean(false)),
+            (function, kind) => Err(FmiError::discard(format!(
+                "{kind:?} is not provided by {} (fmi2DoStep completes synchronously)",
+                function.name()
+            ))),
+        }
+    }
+}
