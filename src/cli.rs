@@ -248,11 +248,11 @@ fn fmu_for(
         }
     };
     let fmu = Fmu::load(&path)?;
-    if fmu.dof() != scenario.dof() {
+    if crate::fmu_controller::joints(&fmu) != scenario.dof() {
         return Err(format!(
             "--fmu {}: the FMU has {} joints, the scenario's arm {}",
             path.display(),
-            fmu.dof(),
+            crate::fmu_controller::joints(&fmu),
             scenario.dof()
         ));
     }

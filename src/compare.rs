@@ -44,10 +44,10 @@ pub fn through_fmu(
     parameters: &Parameters,
     progress: Progress,
 ) -> Result<Trace, String> {
-    if fmu.dof() != scenario.dof() {
+    if crate::fmu_controller::joints(&fmu) != scenario.dof() {
         return Err(format!(
             "the FMU has {} joints, the scenario's arm {}",
-            fmu.dof(),
+            crate::fmu_controller::joints(&fmu),
             scenario.dof()
         ));
     }

@@ -23,6 +23,11 @@ pub struct FmuController<'s, 'fmu> {
     rate: Vec<f64>,
 }
 
+/// The number of joints a controller FMU was packaged for: its `q[i]` inputs.
+pub fn joints(fmu: &Fmu) -> usize {
+    fmu.input_len(InputKind::Position.name())
+}
+
 fn references(fmu: &Fmu, base: &str, n: usize) -> Result<Vec<u32>, String> {
     (1..=n)
         .map(|i| fmu.value_reference(&format!("{base}[{i}]")))
@@ -37,7 +42,7 @@ impl<'s, 'fmu> FmuController<'s, 'fmu> {
         parameters: &Parameters,
         v_start: &[f64],
     ) -> Result<Self, String> {
-        let n = fmu.dof();
+        let n = joints(fmu);
         if v_start.len() != n {
             return Err(format!(
                 "v_start has {} entries, the FMU {n} joints",

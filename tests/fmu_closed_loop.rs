@@ -14,7 +14,7 @@ use ftc_sim::{simulate, Hold, SimConfig, StepSchedule};
 fn two_joint_fmu_meets_the_library_bounds_and_reproduces_the_library() {
     let packaged = package(2);
     let fmu = Fmu::load(&packaged.path).unwrap();
-    assert_eq!(fmu.dof(), 2);
+    assert_eq!(finite_time_controller::fmu_controller::joints(&fmu), 2);
     let implicit = cosimulate_section7(&fmu, &Parameters::default(), Hold::ZeroOrder).unwrap();
     let explicit = Parameters {
         discretization: Discretization::Explicit,
@@ -48,7 +48,7 @@ fn two_joint_fmu_meets_the_library_bounds_and_reproduces_the_library() {
 fn seven_joint_fmu_meets_the_bound() {
     let packaged = package(7);
     let fmu = Fmu::load(&packaged.path).unwrap();
-    assert_eq!(fmu.dof(), 7);
+    assert_eq!(finite_time_controller::fmu_controller::joints(&fmu), 7);
     let arm = seven_link_arm();
     let (parameters, _) = parameters_for(&arm, 6.0);
     let reference = joint_sinusoids(7, 0.3, 0.2);

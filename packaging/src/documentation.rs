@@ -2,7 +2,7 @@
 //! made from the variable table.
 
 use ftc_fmu::description::MODEL_NAME;
-use ftc_fmu::variables::{variables, Slot, Variable};
+use ftc_fmu::variables::{variables, Location, Variable};
 use ftc_law::{Parameters, Value};
 
 /// One row per group: `q[1..n]` stands for the vector, `M_hat[1..n,1..n]` for the matrix.
@@ -34,19 +34,19 @@ fn rows(n: usize) -> Vec<Row> {
             name: display_name(variable, n),
             causality: variable.causality.name(),
             unit: variable.unit.unwrap_or(""),
-            default: match variable.slot {
-                Slot::Parameter(field) => match defaults.get(field) {
+            default: match variable.location {
+                Location::Parameter(field) => match defaults.get(field) {
                     Value::Real(x) => format!("{:.6}", x)
                         .trim_end_matches('0')
                         .trim_end_matches('.')
                         .to_string(),
                     Value::Integer(i) => i.to_string(),
                 },
-                Slot::TorqueStart(_) => "0".into(),
-                Slot::TorqueLimit(_) => "0 (none)".into(),
-                Slot::Input(_) if base == "M_hat" => "identity".into(),
-                Slot::Input(_) => "0".into(),
-                Slot::Mu | Slot::Rho | Slot::Output(..) => "calculated".into(),
+                Location::TorqueStart(_) => "0".into(),
+                Location::TorqueLimit(_) => "0 (none)".into(),
+                Location::Input(_) if base == "M_hat" => "identity".into(),
+                Location::Input(_) => "0".into(),
+                Location::Mu | Location::Rho | Location::Output(..) => "calculated".into(),
             },
             description: variable.description.clone(),
         });

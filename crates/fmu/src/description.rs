@@ -2,8 +2,8 @@
 //! binary at instantiation to learn the number of joints it was packaged for.
 
 use super::variables::{
-    variables, Causality, Initial, OutputKind, ScalarType, Slot, Variability, Variable, MAX_DOF,
-    UNITS,
+    variables, Causality, Initial, Location, OutputKind, ScalarType, Variability, Variable,
+    MAX_DOF, UNITS,
 };
 use super::Category;
 use ftc_law::{Field, Parameters, Value};
@@ -45,11 +45,11 @@ pub fn model_description(n: usize) -> (String, String) {
 /// Start values come from the defaults of the law and of the instance, so the
 /// table never repeats them.
 fn start_value(variable: &Variable, n: usize, defaults: &Parameters) -> Option<Value> {
-    match variable.slot {
-        Slot::Parameter(field) => Some(defaults.get(field)),
-        Slot::TorqueStart(_) | Slot::TorqueLimit(_) => Some(Value::Real(0.0)),
-        Slot::Input(index) => Some(Value::Real(super::instance::default_input(n, index))),
-        Slot::Output(..) | Slot::Mu | Slot::Rho => None,
+    match variable.location {
+        Location::Parameter(field) => Some(defaults.get(field)),
+        Location::TorqueStart(_) | Location::TorqueLimit(_) => Some(Value::Real(0.0)),
+        Location::Input(index) => Some(Value::Real(super::instance::default_input(n, index))),
+        Location::Output(..) | Location::Mu | Location::Rho => None,
     }
 }
 
@@ -180,9 +180,9 @@ fn render(n: usize, guid: &str) -> String {
     write(&mut w, Event::End(BytesEnd::new("ModelVariables")));
 
     // Indices in the description are 1-based positions in ModelVariables.
-    let index_of = |slot: Slot| {
+    let index_of = |location: Location| {
         list.iter()
-            .position(|v| v.slot == slot)
+            .position(|v| v.location == location)
             .map(|p| (p + 1).to_string())
     };
     write(&mut w, Event::Start(BytesStart::new("ModelStructure")));
@@ -203,17 +203,17 @@ fn render(n: usize, guid: &str) -> String {
     write(&mut w, Event::Start(BytesStart::new("InitialUnknowns")));
     let eigenvalue_bounds = [Field::LambdaMinInvM, Field::LambdaMaxInvM];
     for (position, variable) in list.iter().enumerate() {
-        let depends_on: Vec<Slot> = match variable.slot {
-            Slot::Output(OutputKind::V, i) => vec![Slot::TorqueStart(i)],
-            Slot::Output(..) => vec![],
-            Slot::Mu => eigenvalue_bounds.map(Slot::Parameter).to_vec(),
-            Slot::Rho => [
+        let depends_on: Vec<Location> = match variable.location {
+            Location::Output(OutputKind::Torque, i) => vec![Location::TorqueStart(i)],
+            Location::Output(..) => vec![],
+            Location::Mu => eigenvalue_bounds.map(Location::Parameter).to_vec(),
+            Location::Rho => [
                 Field::LambdaMinInvM,
                 Field::LambdaMaxInvM,
                 Field::InertiaEstimate,
                 Field::RhoModel,
             ]
-            .map(Slot::Parameter)
+            .map(Location::Parameter)
             .to_vec(),
             _ => continue,
         };

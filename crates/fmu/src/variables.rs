@@ -56,13 +56,13 @@ pub enum Initial {
 /// The inputs, in the order they are stored.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum InputKind {
-    Q,
-    Qdot,
-    Qddot,
-    QD,
-    QDDot,
-    QDDdot,
-    QDDddot,
+    Position,
+    Velocity,
+    Acceleration,
+    DesiredPosition,
+    DesiredVelocity,
+    DesiredAcceleration,
+    DesiredJerk,
     FHat,
     MHat,
 }
@@ -71,13 +71,13 @@ impl InputKind {
     /// The variable name (without the index).
     pub const fn name(self) -> &'static str {
         match self {
-            InputKind::Q => "q",
-            InputKind::Qdot => "qdot",
-            InputKind::Qddot => "qddot",
-            InputKind::QD => "q_d",
-            InputKind::QDDot => "q_d_dot",
-            InputKind::QDDdot => "q_d_ddot",
-            InputKind::QDDddot => "q_d_dddot",
+            InputKind::Position => "q",
+            InputKind::Velocity => "qdot",
+            InputKind::Acceleration => "qddot",
+            InputKind::DesiredPosition => "q_d",
+            InputKind::DesiredVelocity => "q_d_dot",
+            InputKind::DesiredAcceleration => "q_d_ddot",
+            InputKind::DesiredJerk => "q_d_dddot",
             InputKind::FHat => "F_hat",
             InputKind::MHat => "M_hat",
         }
@@ -85,13 +85,13 @@ impl InputKind {
 
     /// The measured and desired motion, in store order: what a master sets every step.
     pub const MOTION: [InputKind; 7] = [
-        InputKind::Q,
-        InputKind::Qdot,
-        InputKind::Qddot,
-        InputKind::QD,
-        InputKind::QDDot,
-        InputKind::QDDdot,
-        InputKind::QDDddot,
+        InputKind::Position,
+        InputKind::Velocity,
+        InputKind::Acceleration,
+        InputKind::DesiredPosition,
+        InputKind::DesiredVelocity,
+        InputKind::DesiredAcceleration,
+        InputKind::DesiredJerk,
     ];
 
     /// Where this input starts in the flat input store of an `n`-joint instance.
@@ -110,28 +110,28 @@ impl InputKind {
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum OutputKind {
-    V,
-    E,
-    S,
-    ENorm,
+    Torque,
+    Error,
+    SlidingVariable,
+    ErrorNorm,
     Kappa,
     /// How many joints ended the last step at their torque limit.
     Saturated,
     /// What the law used at the start of the last step (input or estimate).
-    QddotUsed,
-    QDDotUsed,
-    QDDdotUsed,
-    QDDddotUsed,
+    AccelerationUsed,
+    DesiredVelocityUsed,
+    DesiredAccelerationUsed,
+    DesiredJerkUsed,
 }
 
 impl OutputKind {
     /// For the `*_used` outputs, their block in the instance's store of used values.
     pub fn used_block(self) -> Option<usize> {
         match self {
-            OutputKind::QddotUsed => Some(0),
-            OutputKind::QDDotUsed => Some(1),
-            OutputKind::QDDdotUsed => Some(2),
-            OutputKind::QDDddotUsed => Some(3),
+            OutputKind::AccelerationUsed => Some(0),
+            OutputKind::DesiredVelocityUsed => Some(1),
+            OutputKind::DesiredAccelerationUsed => Some(2),
+            OutputKind::DesiredJerkUsed => Some(3),
             _ => None,
         }
     }
@@ -139,7 +139,7 @@ impl OutputKind {
 
 /// Where a variable's value lives in an instance.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Slot {
+pub enum Location {
     Parameter(Field),
     TorqueStart(usize),
     TorqueLimit(usize),
@@ -160,7 +160,7 @@ pub struct Variable {
     pub initial: Option<Initial>,
     pub unit: Option<&'static str>,
     pub description: String,
-    pub slot: Slot,
+    pub location: Location,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -170,9 +170,9 @@ enum Shape {
     Matrix,
 }
 
-/// What a group of variables is bound to; [`Group::slot`] places one element.
+/// What a row of the table stands for; [`Row::location`] places one element of it.
 #[derive(Debug, Clone, Copy)]
-enum Binding {
+enum Quantity {
     Parameter(Field),
     TorqueStart,
     TorqueLimit,
@@ -183,33 +183,33 @@ enum Binding {
 }
 
 /// One row of the table: a scalar, or a vector or matrix over the joints.
-struct Group {
+struct Row {
     name: &'static str,
     shape: Shape,
     scalar_type: ScalarType,
     causality: Causality,
     unit: Option<&'static str>,
     description: &'static str,
-    binding: Binding,
+    quantity: Quantity,
 }
 
-impl Group {
-    /// The slot of element `flat` (row-major for a matrix) for `n` joints.
-    fn slot(&self, n: usize, flat: usize) -> Slot {
-        match self.binding {
-            Binding::Parameter(field) => Slot::Parameter(field),
-            Binding::TorqueStart => Slot::TorqueStart(flat),
-            Binding::TorqueLimit => Slot::TorqueLimit(flat),
-            Binding::Input(kind) => Slot::Input(kind.offset(n) + flat),
-            Binding::Output(kind) => Slot::Output(kind, flat),
-            Binding::Mu => Slot::Mu,
-            Binding::Rho => Slot::Rho,
+impl Row {
+    /// The location of element `flat` (row-major for a matrix) for `n` joints.
+    fn location(&self, n: usize, flat: usize) -> Location {
+        match self.quantity {
+            Quantity::Parameter(field) => Location::Parameter(field),
+            Quantity::TorqueStart => Location::TorqueStart(flat),
+            Quantity::TorqueLimit => Location::TorqueLimit(flat),
+            Quantity::Input(kind) => Location::Input(kind.offset(n) + flat),
+            Quantity::Output(kind) => Location::Output(kind, flat),
+            Quantity::Mu => Location::Mu,
+            Quantity::Rho => Location::Rho,
         }
     }
 }
 
-const fn parameter(field: Field, unit: Option<&'static str>, description: &'static str) -> Group {
-    Group {
+const fn parameter(field: Field, unit: Option<&'static str>, description: &'static str) -> Row {
+    Row {
         name: field.name(),
         shape: Shape::Scalar,
         scalar_type: if field.is_integer() {
@@ -220,12 +220,12 @@ const fn parameter(field: Field, unit: Option<&'static str>, description: &'stat
         causality: Causality::Parameter,
         unit,
         description,
-        binding: Binding::Parameter(field),
+        quantity: Quantity::Parameter(field),
     }
 }
 
-const fn input(kind: InputKind, unit: &'static str, description: &'static str) -> Group {
-    Group {
+const fn input(kind: InputKind, unit: &'static str, description: &'static str) -> Row {
+    Row {
         name: kind.name(),
         shape: if matches!(kind, InputKind::MHat) {
             Shape::Matrix
@@ -236,27 +236,27 @@ const fn input(kind: InputKind, unit: &'static str, description: &'static str) -
         causality: Causality::Input,
         unit: Some(unit),
         description,
-        binding: Binding::Input(kind),
+        quantity: Quantity::Input(kind),
     }
 }
 
-const fn output(kind: OutputKind, unit: Option<&'static str>, description: &'static str) -> Group {
-    Group {
+const fn output(kind: OutputKind, unit: Option<&'static str>, description: &'static str) -> Row {
+    Row {
         name: match kind {
-            OutputKind::V => "v",
-            OutputKind::E => "e",
-            OutputKind::S => "s",
-            OutputKind::ENorm => "e_norm",
+            OutputKind::Torque => "v",
+            OutputKind::Error => "e",
+            OutputKind::SlidingVariable => "s",
+            OutputKind::ErrorNorm => "e_norm",
             OutputKind::Kappa => "kappa",
             OutputKind::Saturated => "saturated",
-            OutputKind::QddotUsed => "qddot_used",
-            OutputKind::QDDotUsed => "q_d_dot_used",
-            OutputKind::QDDdotUsed => "q_d_ddot_used",
-            OutputKind::QDDddotUsed => "q_d_dddot_used",
+            OutputKind::AccelerationUsed => "qddot_used",
+            OutputKind::DesiredVelocityUsed => "q_d_dot_used",
+            OutputKind::DesiredAccelerationUsed => "q_d_ddot_used",
+            OutputKind::DesiredJerkUsed => "q_d_dddot_used",
         },
         shape: if matches!(
             kind,
-            OutputKind::ENorm | OutputKind::Kappa | OutputKind::Saturated
+            OutputKind::ErrorNorm | OutputKind::Kappa | OutputKind::Saturated
         ) {
             Shape::Scalar
         } else {
@@ -270,11 +270,11 @@ const fn output(kind: OutputKind, unit: Option<&'static str>, description: &'sta
         causality: Causality::Output,
         unit,
         description,
-        binding: Binding::Output(kind),
+        quantity: Quantity::Output(kind),
     }
 }
 
-const GROUPS: &[Group] = &[
+const ROWS: &[Row] = &[
     parameter(
         Field::A,
         None,
@@ -348,58 +348,58 @@ const GROUPS: &[Group] = &[
         Some("rad/s5"),
         "bound on |d^5 q_d/dt^5|, for the differentiator of q_d",
     ),
-    Group {
+    Row {
         name: "mu",
         shape: Shape::Scalar,
         scalar_type: ScalarType::Real,
         causality: Causality::CalculatedParameter,
         unit: Some("kg.m2"),
         description: "scalar inertia estimate 2 / (lambda_min_invM + lambda_max_invM)",
-        binding: Binding::Mu,
+        quantity: Quantity::Mu,
     },
-    Group {
+    Row {
         name: "rho",
         shape: Shape::Scalar,
         scalar_type: ScalarType::Real,
         causality: Causality::CalculatedParameter,
         unit: None,
         description: "bound in force on ||M^-1 Mh - I||: from the eigenvalue bounds, or rho_model",
-        binding: Binding::Rho,
+        quantity: Quantity::Rho,
     },
-    Group {
+    Row {
         name: "torque_limit",
         shape: Shape::PerJoint,
         scalar_type: ScalarType::Real,
         causality: Causality::Parameter,
         unit: Some("N.m"),
         description: "actuator limit |v[i]| <= torque_limit[i]; 0 for none",
-        binding: Binding::TorqueLimit,
+        quantity: Quantity::TorqueLimit,
     },
-    Group {
+    Row {
         name: "v_start",
         shape: Shape::PerJoint,
         scalar_type: ScalarType::Real,
         causality: Causality::Parameter,
         unit: Some("N.m"),
         description: "torque at the start time",
-        binding: Binding::TorqueStart,
+        quantity: Quantity::TorqueStart,
     },
-    input(InputKind::Q, "rad", "measured joint position"),
-    input(InputKind::Qdot, "rad/s", "measured joint velocity"),
-    input(InputKind::Qddot, "rad/s2", "measured joint acceleration"),
-    input(InputKind::QD, "rad", "desired joint position"),
+    input(InputKind::Position, "rad", "measured joint position"),
+    input(InputKind::Velocity, "rad/s", "measured joint velocity"),
+    input(InputKind::Acceleration, "rad/s2", "measured joint acceleration"),
+    input(InputKind::DesiredPosition, "rad", "desired joint position"),
     input(
-        InputKind::QDDot,
+        InputKind::DesiredVelocity,
         "rad/s",
         "first derivative of the desired position",
     ),
     input(
-        InputKind::QDDdot,
+        InputKind::DesiredAcceleration,
         "rad/s2",
         "second derivative of the desired position",
     ),
     input(
-        InputKind::QDDddot,
+        InputKind::DesiredJerk,
         "rad/s3",
         "third derivative of the desired position",
     ),
@@ -414,22 +414,22 @@ const GROUPS: &[Group] = &[
         "nominal inertia matrix M_hat(q), read when inertia_estimate = 1",
     ),
     output(
-        OutputKind::V,
+        OutputKind::Torque,
         Some("N.m"),
         "joint torque command (no direct feedthrough; dv/dt via fmi2GetRealOutputDerivatives)",
     ),
     output(
-        OutputKind::E,
+        OutputKind::Error,
         Some("rad"),
         "tracking error q - q_d at the start of the last step",
     ),
     output(
-        OutputKind::S,
+        OutputKind::SlidingVariable,
         Some("rad/s2"),
         "integral sliding variable at the start of the last step",
     ),
     output(
-        OutputKind::ENorm,
+        OutputKind::ErrorNorm,
         Some("rad"),
         "||e|| at the start of the last step",
     ),
@@ -444,22 +444,22 @@ const GROUPS: &[Group] = &[
         "number of joints whose torque ended the last step at torque_limit (0: no saturation)",
     ),
     output(
-        OutputKind::QddotUsed,
+        OutputKind::AccelerationUsed,
         Some("rad/s2"),
         "q'' the law used at the start of the last step: the qddot input, or its estimate",
     ),
     output(
-        OutputKind::QDDotUsed,
+        OutputKind::DesiredVelocityUsed,
         Some("rad/s"),
         "q_d' the law used: the input, or its estimate",
     ),
     output(
-        OutputKind::QDDdotUsed,
+        OutputKind::DesiredAccelerationUsed,
         Some("rad/s2"),
         "q_d'' the law used: the input, or its estimate",
     ),
     output(
-        OutputKind::QDDddotUsed,
+        OutputKind::DesiredJerkUsed,
         Some("rad/s3"),
         "q_d''' the law used: the input, or its estimate",
     ),
@@ -481,12 +481,12 @@ pub fn check_dof(n: usize) -> Result<(), String> {
 /// All variables of the FMU for `n` joints, value reference = position in the list.
 pub fn variables(n: usize) -> Vec<Variable> {
     let mut list = Vec::new();
-    for group in GROUPS {
-        let (variability, initial) = match group.causality {
+    for row in ROWS {
+        let (variability, initial) = match row.causality {
             Causality::Parameter => (Variability::Fixed, Some(Initial::Exact)),
             Causality::CalculatedParameter => (Variability::Fixed, Some(Initial::Calculated)),
             Causality::Input => (Variability::Continuous, None),
-            Causality::Output if group.scalar_type == ScalarType::Integer => {
+            Causality::Output if row.scalar_type == ScalarType::Integer => {
                 (Variability::Discrete, Some(Initial::Calculated))
             }
             Causality::Output => (Variability::Continuous, Some(Initial::Calculated)),
@@ -495,26 +495,26 @@ pub fn variables(n: usize) -> Vec<Variable> {
             list.push(Variable {
                 name,
                 value_reference: list.len() as u32,
-                scalar_type: group.scalar_type,
-                causality: group.causality,
+                scalar_type: row.scalar_type,
+                causality: row.causality,
                 variability,
                 initial,
-                unit: group.unit,
-                description: group.description.to_string(),
-                slot: group.slot(n, flat),
+                unit: row.unit,
+                description: row.description.to_string(),
+                location: row.location(n, flat),
             })
         };
-        match group.shape {
-            Shape::Scalar => push(group.name.to_string(), 0),
+        match row.shape {
+            Shape::Scalar => push(row.name.to_string(), 0),
             Shape::PerJoint => {
                 for i in 0..n {
-                    push(format!("{}[{}]", group.name, i + 1), i);
+                    push(format!("{}[{}]", row.name, i + 1), i);
                 }
             }
             Shape::Matrix => {
                 for i in 0..n {
                     for j in 0..n {
-                        push(format!("{}[{},{}]", group.name, i + 1, j + 1), i * n + j);
+                        push(format!("{}[{},{}]", row.name, i + 1, j + 1), i * n + j);
                     }
                 }
             }

@@ -96,13 +96,15 @@ impl Fmu {
             .collect()
     }
 
-    /// The number of `q[i]` inputs: the joints this FMU was packaged for.
-    pub fn dof(&self) -> usize {
+    /// How many input variables are elements of the array-style variable `base`
+    /// (`base[1]`, `base[2]`, ...): the length of a vector input.
+    pub fn input_len(&self, base: &str) -> usize {
+        let prefix = format!("{base}[");
         self.description
             .model_variables
             .variables
             .iter()
-            .filter(|v| v.causality == Causality::Input && v.name.starts_with("q["))
+            .filter(|v| v.causality == Causality::Input && v.name.starts_with(&prefix))
             .count()
     }
 

@@ -119,7 +119,7 @@ impl Instance {
         let (used_acceleration, used_reference) = used.split_at_mut(n);
         match &self.acceleration_estimator {
             Some(estimator) => estimator.estimates_into(1, used_acceleration),
-            None => used_acceleration.copy_from_slice(input(InputKind::Qddot)),
+            None => used_acceleration.copy_from_slice(input(InputKind::Acceleration)),
         }
         match &self.reference_estimator {
             Some(estimator) => {
@@ -129,16 +129,16 @@ impl Instance {
             }
             // q_d', q_d'', q_d''' follow each other in the input store: one copy.
             None => {
-                let start = InputKind::QDDot.offset(n);
+                let start = InputKind::DesiredVelocity.offset(n);
                 used_reference.copy_from_slice(&inputs[start..start + 3 * n]);
             }
         }
         let measurement = Measurement {
             t,
-            q: input(InputKind::Q),
-            qdot: input(InputKind::Qdot),
+            q: input(InputKind::Position),
+            qdot: input(InputKind::Velocity),
             qddot: &used[..n],
-            q_d: input(InputKind::QD),
+            q_d: input(InputKind::DesiredPosition),
             q_d_dot: &used[n..2 * n],
             q_d_ddot: &used[2 * n..3 * n],
             q_d_dddot: &used[3 * n..],
@@ -153,10 +153,10 @@ impl Instance {
             .step(&measurement, h)
             .map_err(|e| FmiError::error(format!("at t = {t}: {e}")))?;
         if let Some(estimator) = &mut self.acceleration_estimator {
-            estimator.advance(input(InputKind::Qdot), h);
+            estimator.advance(input(InputKind::Velocity), h);
         }
         if let Some(estimator) = &mut self.reference_estimator {
-            estimator.advance(input(InputKind::QD), h);
+            estimator.advance(input(InputKind::DesiredPosition), h);
         }
         std::mem::swap(&mut self.used, &mut self.used_candidate);
         self.time = t + h;

@@ -11,9 +11,11 @@ pub use fmu_state::{FmuStates, Snapshot};
 pub use lifecycle::{StatusKind, StatusValue};
 pub use machine::{Function, MachineState};
 pub use values::default_input;
-use values::{consecutive_torques, contiguous_inputs, input_count, Access, NOT_AN_INPUT};
+use values::{consecutive_torques, contiguous_inputs, input_count, PackedVariable, NOT_AN_INPUT};
 
-use super::variables::{variables, Causality, InputKind, OutputKind, ScalarType, Slot, Variable};
+use super::variables::{
+    variables, Causality, InputKind, Location, OutputKind, ScalarType, Variable,
+};
 use super::{Category, Status};
 use ftc_law::estimation::Differentiator;
 use ftc_law::{
@@ -61,7 +63,7 @@ pub struct Instance {
     name: String,
     n: usize,
     variables: Vec<Variable>,
-    access: Vec<Access>,
+    access: Vec<PackedVariable>,
     /// For each value reference, its index in the input store, or `NOT_AN_INPUT`.
     input_index: Vec<u32>,
     /// The value reference of input store entry 0 when the inputs' references
@@ -92,16 +94,16 @@ impl Instance {
         let variables = variables(n);
         let access = variables
             .iter()
-            .map(|v| Access {
+            .map(|v| PackedVariable {
                 scalar_type: v.scalar_type,
                 causality: v.causality,
-                slot: v.slot,
+                location: v.location,
             })
             .collect();
         let input_index: Vec<u32> = variables
             .iter()
-            .map(|v| match v.slot {
-                Slot::Input(index) => index as u32,
+            .map(|v| match v.location {
+                Location::Input(index) => index as u32,
                 _ => NOT_AN_INPUT,
             })
             .collect();

@@ -56,12 +56,12 @@ fn consecutive_run(
 pub(super) fn consecutive_torques(variables: &[Variable], n: usize) -> Option<u32> {
     let first = variables
         .iter()
-        .position(|v| v.slot == Slot::Output(OutputKind::V, 0))?;
+        .position(|v| v.location == Location::Output(OutputKind::Torque, 0))?;
     (0..n)
         .all(|i| {
             variables
                 .get(first + i)
-                .is_some_and(|v| v.slot == Slot::Output(OutputKind::V, i))
+                .is_some_and(|v| v.location == Location::Output(OutputKind::Torque, i))
         })
         .then_some(first as u32)
 }
@@ -73,10 +73,10 @@ pub(super) fn input_count(n: usize) -> usize {
 /// What the hot paths need of a variable, packed (the full [`Variable`] is read
 /// only to word error messages).
 #[derive(Debug, Clone, Copy)]
-pub(super) struct Access {
+pub(super) struct PackedVariable {
     pub(super) scalar_type: ScalarType,
     pub(super) causality: Causality,
-    pub(super) slot: Slot,
+    pub(super) location: Location,
 }
 
 impl Instance {
@@ -94,7 +94,11 @@ impl Instance {
     }
 
     #[inline]
-    fn typed_access(&self, value_reference: u32, expected: ScalarType) -> Result<Access, FmiError> {
+    fn typed_access(
+        &self,
+        value_reference: u32,
+        expected: ScalarType,
+    ) -> Result<PackedVariable, FmiError> {
         match self.access.get(value_reference as usize) {
             Some(access) if access.scalar_type == expected => Ok(*access),
             _ => Err(self.type_refusal(value_reference, expected)),
@@ -122,34 +126,34 @@ impl Instance {
     // Inlined into the getters' loops: returned by value from a call, the
     // `Value` makes a round trip through memory for every reference.
     #[inline(always)]
-    fn read(&self, slot: Slot) -> Value {
-        match slot {
-            Slot::Parameter(field) => self.parameters.get(field),
-            Slot::TorqueStart(i) => Value::Real(self.v_start[i]),
-            Slot::TorqueLimit(i) => Value::Real(self.torque_limits[i]),
-            Slot::Output(OutputKind::Saturated, _) => Value::Integer(
+    fn read(&self, location: Location) -> Value {
+        match location {
+            Location::Parameter(field) => self.parameters.get(field),
+            Location::TorqueStart(i) => Value::Real(self.v_start[i]),
+            Location::TorqueLimit(i) => Value::Real(self.torque_limits[i]),
+            Location::Output(OutputKind::Saturated, _) => Value::Integer(
                 self.controller
                     .as_ref()
                     .map_or(0, |c| c.report().saturated as i32),
             ),
-            Slot::Input(index) => Value::Real(self.inputs[index]),
-            Slot::Mu => Value::Real(self.parameters.mu()),
-            Slot::Rho => Value::Real(self.parameters.rho()),
-            Slot::Output(OutputKind::V, i) => Value::Real(self.torque()[i]),
-            Slot::Output(kind, i) => Value::Real(match &self.controller {
+            Location::Input(index) => Value::Real(self.inputs[index]),
+            Location::Mu => Value::Real(self.parameters.mu()),
+            Location::Rho => Value::Real(self.parameters.rho()),
+            Location::Output(OutputKind::Torque, i) => Value::Real(self.torque()[i]),
+            Location::Output(kind, i) => Value::Real(match &self.controller {
                 None => 0.0,
                 Some(controller) => {
                     let report = controller.report();
                     match kind {
-                        OutputKind::E => report.e[i],
-                        OutputKind::S => report.s[i],
-                        OutputKind::ENorm => report.e_norm,
+                        OutputKind::Error => report.e[i],
+                        OutputKind::SlidingVariable => report.s[i],
+                        OutputKind::ErrorNorm => report.e_norm,
                         OutputKind::Kappa => report.kappa,
-                        OutputKind::V | OutputKind::Saturated => unreachable!("read above"),
-                        OutputKind::QddotUsed
-                        | OutputKind::QDDotUsed
-                        | OutputKind::QDDdotUsed
-                        | OutputKind::QDDddotUsed => {
+                        OutputKind::Torque | OutputKind::Saturated => unreachable!("read above"),
+                        OutputKind::AccelerationUsed
+                        | OutputKind::DesiredVelocityUsed
+                        | OutputKind::DesiredAccelerationUsed
+                        | OutputKind::DesiredJerkUsed => {
                             let block = kind.used_block().expect("a *_used output");
                             self.used[block * self.n + i]
                         }
@@ -170,7 +174,7 @@ impl Instance {
     ) -> Result<(), FmiError> {
         for (&vr, value) in value_references.iter().zip(values.iter_mut()) {
             let access = self.typed_access(vr, expected)?;
-            if let Some(x) = typed(self.read(access.slot)) {
+            if let Some(x) = typed(self.read(access.location)) {
                 *value = x;
             }
         }
@@ -226,7 +230,7 @@ impl Instance {
         }
     }
 
-    fn check_settable(&self, value_reference: u32, access: Access) -> Result<(), FmiError> {
+    fn check_settable(&self, value_reference: u32, access: PackedVariable) -> Result<(), FmiError> {
         let name = || &self.variables[value_reference as usize].name;
         match access.causality {
             Causality::Output => Err(FmiError::error(format!("{} is an output: it cannot be set", name()))),
@@ -258,9 +262,9 @@ impl Instance {
         for (k, &vr) in value_references.iter().enumerate() {
             let access = self.typed_access(vr, expected)?;
             self.check_settable(vr, access)?;
-            match (access.slot, value_at(k)) {
-                (Slot::Parameter(_), _) => sets_parameters = true,
-                (Slot::TorqueLimit(_), Value::Real(x)) if x < 0.0 => {
+            match (access.location, value_at(k)) {
+                (Location::Parameter(_), _) => sets_parameters = true,
+                (Location::TorqueLimit(_), Value::Real(x)) if x < 0.0 => {
                     return Err(FmiError::error(format!(
                         "{} = {x}: must be >= 0 (0: no limit)",
                         self.variables[vr as usize].name
@@ -278,7 +282,7 @@ impl Instance {
         if sets_parameters {
             let mut parameters = self.parameters.clone();
             for (k, &vr) in value_references.iter().enumerate() {
-                if let Slot::Parameter(field) = self.access[vr as usize].slot {
+                if let Location::Parameter(field) = self.access[vr as usize].location {
                     parameters
                         .set(field, value_at(k))
                         .map_err(|e| FmiError::error(e.to_string()))?;
@@ -287,10 +291,10 @@ impl Instance {
             self.parameters = parameters;
         }
         for (k, &vr) in value_references.iter().enumerate() {
-            match (self.access[vr as usize].slot, value_at(k)) {
-                (Slot::TorqueStart(i), Value::Real(x)) => self.v_start[i] = x,
-                (Slot::TorqueLimit(i), Value::Real(x)) => self.torque_limits[i] = x,
-                (Slot::Input(index), Value::Real(x)) => self.inputs[index] = x,
+            match (self.access[vr as usize].location, value_at(k)) {
+                (Location::TorqueStart(i), Value::Real(x)) => self.v_start[i] = x,
+                (Location::TorqueLimit(i), Value::Real(x)) => self.torque_limits[i] = x,
+                (Location::Input(index), Value::Real(x)) => self.inputs[index] = x,
                 _ => {}
             }
         }
@@ -404,7 +408,7 @@ impl Instance {
         for (&vr, &order) in value_references.iter().zip(orders) {
             self.typed_access(vr, ScalarType::Real)?;
             let variable = &self.variables[vr as usize];
-            if !matches!(variable.slot, Slot::Output(OutputKind::V, _)) {
+            if !matches!(variable.location, Location::Output(OutputKind::Torque, _)) {
                 return Err(FmiError::error(format!(
                     "{} has no output derivative; only v[i] has (maxOutputDerivativeOrder = 1)",
                     variable.name
@@ -418,7 +422,7 @@ impl Instance {
             }
         }
         for (&vr, value) in value_references.iter().zip(values.iter_mut()) {
-            if let Slot::Output(OutputKind::V, i) = self.access[vr as usize].slot {
+            if let Location::Output(OutputKind::Torque, i) = self.access[vr as usize].location {
                 *value = self.controller.as_ref().map_or(0.0, |c| c.report().vdot[i]);
             }
         }
