@@ -44,10 +44,10 @@ pub fn through_fmu(
     parameters: &Parameters,
     progress: Progress,
 ) -> Result<Trace, String> {
-    if crate::fmu_controller::joints(&fmu) != scenario.dof() {
+    if crate::fmu_controller::joints(fmu) != scenario.dof() {
         return Err(format!(
             "the FMU has {} joints, the scenario's arm {}",
-            crate::fmu_controller::joints(&fmu),
+            crate::fmu_controller::joints(fmu),
             scenario.dof()
         ));
     }
