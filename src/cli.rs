@@ -5,7 +5,7 @@ use crate::compare::{self, Run, CONTROLLERS};
 use crate::demo;
 use crate::report::{self, Quantity};
 use crate::scenario::Scenario;
-use clap::{Parser, Subcommand, ValueEnum};
+use clap::{Args, Parser, Subcommand, ValueEnum};
 use ftc_master::Fmu;
 use ftc_sim::bounds;
 use ftc_sim::plant::{PlanarArm, Plant};
@@ -52,26 +52,9 @@ pub enum Command {
         variables: bool,
     },
     /// Run a scenario file through the FMU.
-    Simulate {
-        /// The scenario (.toml or .json).
-        #[arg(long)]
-        scenario: PathBuf,
-        /// An FMU to use instead of packaging one for the scenario's arm.
-        #[arg(long)]
-        fmu: Option<PathBuf>,
-        /// Folder for the results (a subfolder named after the scenario file).
-        #[arg(long, default_value = "out")]
-        out: PathBuf,
-    },
+    Simulate(ScenarioRun),
     /// Run a scenario with this law and every baseline controller.
-    Compare {
-        #[arg(long)]
-        scenario: PathBuf,
-        #[arg(long)]
-        fmu: Option<PathBuf>,
-        #[arg(long, default_value = "out")]
-        out: PathBuf,
-    },
+    Compare(ScenarioRun),
     /// Estimate the bounds the law needs for a built-in arm (or a scenario's),
     /// and print a `[controller]` table that uses them.
     Bounds {
@@ -96,6 +79,20 @@ pub enum Command {
     },
 }
 
+/// What `simulate` and `compare` run, and where they write.
+#[derive(Debug, Args)]
+pub struct ScenarioRun {
+    /// The scenario (.toml or .json).
+    #[arg(long)]
+    pub scenario: PathBuf,
+    /// An FMU to use instead of packaging one for the scenario's arm.
+    #[arg(long)]
+    pub fmu: Option<PathBuf>,
+    /// Folder for the results (a subfolder named after the scenario file).
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum BuiltInArm {
     /// The 2-DOF vertical arm of docs/law.md section 7.
@@ -113,8 +110,8 @@ pub fn run(cli: Cli) -> Result<String, String> {
             Ok(format!("wrote {} ({dof} joints)\n", out.display()))
         }
         Some(Command::Describe { dof, variables }) => description_text(dof, variables),
-        Some(Command::Simulate { scenario, fmu, out }) => simulate(&scenario, fmu.as_deref(), &out),
-        Some(Command::Compare { scenario, fmu, out }) => compare(&scenario, fmu.as_deref(), &out),
+        Some(Command::Simulate(run)) => simulate(&run.scenario, run.fmu.as_deref(), &run.out),
+        Some(Command::Compare(run)) => compare(&run.scenario, run.fmu.as_deref(), &run.out),
         Some(Command::Bounds {
             arm,
             joints,
