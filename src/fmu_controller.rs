@@ -2,8 +2,9 @@
 //! [`ftc_sim`] runs through the FMI calls a master makes: set the inputs,
 //! `fmi2DoStep`, read `v` and its derivative.
 
+use ftc_fmu::parameters::{self, Field, Value};
 use ftc_fmu::variables::InputKind;
-use ftc_law::{Field, Measurement, Parameters, Value};
+use ftc_law::{Measurement, Parameters};
 use ftc_master::{Fmu, Slave};
 use ftc_sim::{ControllerError, TorqueSegment, TrackingController};
 
@@ -61,9 +62,9 @@ impl<'s, 'fmu> FmuController<'s, 'fmu> {
         let text = |e: ftc_master::CallError| e.to_string();
         slave.setup_experiment(0.0, None).map_err(text)?;
         slave.enter_initialization_mode().map_err(text)?;
-        for field in Field::ALL {
+        for field in Field::all() {
             let reference = fmu.value_reference(field.name())?;
-            match parameters.get(field) {
+            match parameters::get(parameters, field) {
                 Value::Real(x) => slave.set_real(&[reference], &[x]),
                 Value::Integer(i) => slave.set_integer(&[reference], &[i]),
             }

@@ -2,7 +2,8 @@
 //! controller's parameters, the steps and the duration, in TOML or JSON.
 //! Every refusal names the file, the key and the reason.
 
-use ftc_law::{Field, Parameters, Value};
+use ftc_fmu::parameters::{self, Field, Value};
+use ftc_law::Parameters;
 use ftc_sim::bounds;
 use ftc_sim::plant::{Disturbance, Link, PlanarArm, Plant};
 use ftc_sim::reference::{PointToPoint, Profile, Reference, ReferenceSample, Sampled, Sinusoids};
@@ -808,8 +809,8 @@ impl Context<'_> {
         text: &ParameterText,
     ) -> Checked<()> {
         let key = format!("controller.{name}");
-        let Some(field) = Field::ALL.into_iter().find(|f| f.name() == name) else {
-            let names: Vec<&str> = Field::ALL.iter().map(|f| f.name()).collect();
+        let Some(field) = Field::all().find(|f| f.name() == name) else {
+            let names: Vec<&str> = Field::all().map(|f| f.name()).collect();
             return self.fail(
                 &key,
                 format!("unknown parameter; expected one of {}", names.join(", ")),
@@ -844,8 +845,7 @@ impl Context<'_> {
                 return self.fail(&key, format!("is {word:?}; expected a number"))
             }
         };
-        parameters
-            .set(field, value)
+        parameters::set(parameters, field, value)
             .or_else(|error| self.fail(&key, error.to_string()))
     }
 }

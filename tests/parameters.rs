@@ -1,7 +1,8 @@
 //! Every parameter rule refuses a violating value with a message naming the
 //! parameter, the value and the rule.
 
-use ftc_law::{Controller, Field, Parameters, Value};
+use ftc_fmu::parameters::{self, Field, Value};
+use ftc_law::{Controller, Parameter, Parameters};
 
 fn refused(mut change: impl FnMut(&mut Parameters)) -> String {
     let mut parameters = Parameters::default();
@@ -18,8 +19,7 @@ fn refused(mut change: impl FnMut(&mut Parameters)) -> String {
 fn set_refused(field: Field, value: Value) -> String {
     let mut parameters = Parameters::default();
     let before = parameters.clone();
-    let message = parameters
-        .set(field, value)
+    let message = parameters::set(&mut parameters, field, value)
         .expect_err("the value should be refused")
         .to_string();
     assert_eq!(
@@ -39,14 +39,19 @@ fn defaults_are_valid() {
 
 #[test]
 fn exponents_must_be_odd_and_positive() {
-    for (field, value) in [(Field::A, 8), (Field::A, -7), (Field::B, 0), (Field::B, 10)] {
+    for (field, value) in [
+        (Field::Law(Parameter::A), 8),
+        (Field::Law(Parameter::A), -7),
+        (Field::Law(Parameter::B), 0),
+        (Field::Law(Parameter::B), 10),
+    ] {
         let message = set_refused(field, Value::Integer(value));
         assert_eq!(
             message,
             format!("{} = {value}: must be a positive odd integer", field.name())
         );
         let message = refused(|p| {
-            if field == Field::A {
+            if field == Field::Law(Parameter::A) {
                 p.a = value
             } else {
                 p.b = value
@@ -75,7 +80,12 @@ fn exponents_must_satisfy_a_less_than_b_less_than_2a() {
 
 #[test]
 fn gains_must_be_positive_and_hurwitz() {
-    for field in [Field::K1, Field::K2, Field::K3, Field::Eta] {
+    for field in [
+        Field::Law(Parameter::K1),
+        Field::Law(Parameter::K2),
+        Field::Law(Parameter::K3),
+        Field::Law(Parameter::Eta),
+    ] {
         for value in [0.0, -1.0] {
             let message = set_refused(field, Value::Real(value));
             assert_eq!(message, format!("{} = {value}: must be > 0", field.name()));
@@ -90,7 +100,10 @@ fn gains_must_be_positive_and_hurwitz() {
 
 #[test]
 fn eigenvalue_bounds_must_be_positive_and_ordered() {
-    for field in [Field::LambdaMinInvM, Field::LambdaMaxInvM] {
+    for field in [
+        Field::Law(Parameter::LambdaMinInvM),
+        Field::Law(Parameter::LambdaMaxInvM),
+    ] {
         let message = set_refused(field, Value::Real(0.0));
         assert_eq!(
             message,
@@ -110,11 +123,11 @@ fn eigenvalue_bounds_must_be_positive_and_ordered() {
 #[test]
 fn bound_coefficients_must_be_non_negative() {
     for field in [
-        Field::C3,
-        Field::C4,
-        Field::C5,
-        Field::Alpha1_0,
-        Field::Alpha1_1,
+        Field::Law(Parameter::C3),
+        Field::Law(Parameter::C4),
+        Field::Law(Parameter::C5),
+        Field::Law(Parameter::Alpha1_0),
+        Field::Law(Parameter::Alpha1_1),
     ] {
         let message = set_refused(field, Value::Real(-0.5));
         assert_eq!(message, format!("{} = -0.5: must be >= 0", field.name()));
@@ -124,14 +137,14 @@ fn bound_coefficients_must_be_non_negative() {
 
 fn set_refusal_free(field: Field, value: Value) {
     let mut parameters = Parameters::default();
-    parameters.set(field, value).unwrap();
-    assert_eq!(parameters.get(field), value);
+    parameters::set(&mut parameters, field, value).unwrap();
+    assert_eq!(parameters::get(&parameters, field), value);
 }
 
 #[test]
 fn rho_model_must_be_below_one() {
     for value in [1.0, -0.1, 1.5] {
-        let message = set_refused(Field::RhoModel, Value::Real(value));
+        let message = set_refused(Field::Law(Parameter::RhoModel), Value::Real(value));
         assert_eq!(
             message,
             format!("rho_model = {value}: must satisfy 0 <= rho_model < 1")
@@ -155,7 +168,7 @@ fn choices_accept_only_their_codes() {
 
 #[test]
 fn only_finite_numbers_and_the_right_type() {
-    for field in Field::ALL.into_iter().filter(|f| !f.is_integer()) {
+    for field in Field::all().filter(|f| !f.is_integer()) {
         for value in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
             let message = set_refused(field, Value::Real(value));
             assert_eq!(
@@ -168,7 +181,7 @@ fn only_finite_numbers_and_the_right_type() {
             format!("{} = 1: is a Real parameter", field.name())
         );
     }
-    for field in Field::ALL.into_iter().filter(|f| f.is_integer()) {
+    for field in Field::all().filter(|f| f.is_integer()) {
         assert_eq!(
             set_refused(field, Value::Real(1.0)),
             format!("{} = 1: is an Integer parameter", field.name())
@@ -181,10 +194,13 @@ fn only_finite_numbers_and_the_right_type() {
 #[test]
 fn estimation_parameters_have_their_rules() {
     assert_eq!(
-        set_refused(Field::ReachingSteps, Value::Real(0.5)),
+        set_refused(Field::Law(Parameter::ReachingSteps), Value::Real(0.5)),
         "reaching_steps = 0.5: must be >= 1"
     );
-    for field in [Field::LipschitzAcceleration, Field::LipschitzReference] {
+    for field in [
+        Field::Law(Parameter::LipschitzAcceleration),
+        Field::Law(Parameter::LipschitzReference),
+    ] {
         assert_eq!(
             set_refused(field, Value::Real(0.0)),
             format!("{} = 0: must be > 0", field.name())

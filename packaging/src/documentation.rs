@@ -2,8 +2,9 @@
 //! made from the variable table.
 
 use ftc_fmu::description::MODEL_NAME;
+use ftc_fmu::parameters::{self, Value};
 use ftc_fmu::variables::{variables, Location, Variable};
-use ftc_law::{Parameters, Value};
+use ftc_law::Parameters;
 
 /// One row per group: `q[1..n]` stands for the vector, `M_hat[1..n,1..n]` for the matrix.
 struct Row {
@@ -35,7 +36,7 @@ fn rows(n: usize) -> Vec<Row> {
             causality: variable.causality.name(),
             unit: variable.unit.unwrap_or(""),
             default: match variable.location {
-                Location::Parameter(field) => match defaults.get(field) {
+                Location::Parameter(field) => match parameters::get(&defaults, field) {
                     Value::Real(x) => format!("{:.6}", x)
                         .trim_end_matches('0')
                         .trim_end_matches('.')

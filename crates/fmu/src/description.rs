@@ -6,7 +6,8 @@ use super::variables::{
     MAX_DOF, UNITS,
 };
 use super::Category;
-use ftc_law::{Field, Parameters, Value};
+use crate::parameters::{self, Field, Value};
+use ftc_law::{Parameter, Parameters};
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use quick_xml::{Reader, Writer};
 use std::path::PathBuf;
@@ -46,7 +47,7 @@ pub fn model_description(n: usize) -> (String, String) {
 /// table never repeats them.
 fn start_value(variable: &Variable, n: usize, defaults: &Parameters) -> Option<Value> {
     match variable.location {
-        Location::Parameter(field) => Some(defaults.get(field)),
+        Location::Parameter(field) => Some(parameters::get(defaults, field)),
         Location::TorqueStart(_) | Location::TorqueLimit(_) => Some(Value::Real(0.0)),
         Location::Input(index) => Some(Value::Real(super::instance::default_input(n, index))),
         Location::Output(..) | Location::Mu | Location::Rho => None,
@@ -201,17 +202,20 @@ fn render(n: usize, guid: &str) -> String {
     }
     write(&mut w, Event::End(BytesEnd::new("Outputs")));
     write(&mut w, Event::Start(BytesStart::new("InitialUnknowns")));
-    let eigenvalue_bounds = [Field::LambdaMinInvM, Field::LambdaMaxInvM];
+    let eigenvalue_bounds = [
+        Field::Law(Parameter::LambdaMinInvM),
+        Field::Law(Parameter::LambdaMaxInvM),
+    ];
     for (position, variable) in list.iter().enumerate() {
         let depends_on: Vec<Location> = match variable.location {
             Location::Output(OutputKind::Torque, i) => vec![Location::TorqueStart(i)],
             Location::Output(..) => vec![],
             Location::Mu => eigenvalue_bounds.map(Location::Parameter).to_vec(),
             Location::Rho => [
-                Field::LambdaMinInvM,
-                Field::LambdaMaxInvM,
+                Field::Law(Parameter::LambdaMinInvM),
+                Field::Law(Parameter::LambdaMaxInvM),
                 Field::InertiaEstimate,
-                Field::RhoModel,
+                Field::Law(Parameter::RhoModel),
             ]
             .map(Location::Parameter)
             .to_vec(),

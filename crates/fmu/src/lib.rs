@@ -6,6 +6,7 @@
 pub mod abi;
 pub mod description;
 pub mod instance;
+pub mod parameters;
 pub mod state;
 pub mod variables;
 

@@ -1,7 +1,8 @@
 //! The one table of the FMU's variables. The model description, the getters and
 //! setters, the FMU documentation and the README table are all made from it.
 
-use ftc_law::Field;
+use crate::parameters::Field;
+use ftc_law::Parameter;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ScalarType {
@@ -276,35 +277,35 @@ const fn output(kind: OutputKind, unit: Option<&'static str>, description: &'sta
 
 const ROWS: &[Row] = &[
     parameter(
-        Field::A,
+        Field::Law(Parameter::A),
         None,
         "numerator of the exponent a/b; odd, a < b < 2a",
     ),
-    parameter(Field::B, None, "denominator of the exponent a/b; odd"),
-    parameter(Field::K1, None, "gain on e^[alpha1]; k2 k3 > k1"),
-    parameter(Field::K2, None, "gain on e'^[alpha2]"),
-    parameter(Field::K3, None, "gain on e''^[alpha3]"),
+    parameter(Field::Law(Parameter::B), None, "denominator of the exponent a/b; odd"),
+    parameter(Field::Law(Parameter::K1), None, "gain on e^[alpha1]; k2 k3 > k1"),
+    parameter(Field::Law(Parameter::K2), None, "gain on e'^[alpha2]"),
+    parameter(Field::Law(Parameter::K3), None, "gain on e''^[alpha3]"),
     parameter(
-        Field::LambdaMinInvM,
+        Field::Law(Parameter::LambdaMinInvM),
         Some("1/(kg.m2)"),
         "lower bound of the eigenvalues of M(q)^-1 over the workspace",
     ),
     parameter(
-        Field::LambdaMaxInvM,
+        Field::Law(Parameter::LambdaMaxInvM),
         Some("1/(kg.m2)"),
         "upper bound of the eigenvalues of M(q)^-1 over the workspace",
     ),
-    parameter(Field::C3, None, "bound (5): coefficient of ||q'|| ||q''||"),
-    parameter(Field::C4, None, "bound (5): coefficient of ||q'||^3"),
-    parameter(Field::C5, None, "bound (5): coefficient of ||q'||"),
+    parameter(Field::Law(Parameter::C3), None, "bound (5): coefficient of ||q'|| ||q''||"),
+    parameter(Field::Law(Parameter::C4), None, "bound (5): coefficient of ||q'||^3"),
+    parameter(Field::Law(Parameter::C5), None, "bound (5): coefficient of ||q'||"),
     parameter(
-        Field::Alpha1_0,
+        Field::Law(Parameter::Alpha1_0),
         Some("N.m/s"),
         "bound on ||dD/dt||: alpha1(t) = alpha1_0 + alpha1_1 t",
     ),
-    parameter(Field::Alpha1_1, Some("N.m/s2"), "growth rate of alpha1(t)"),
+    parameter(Field::Law(Parameter::Alpha1_1), Some("N.m/s2"), "growth rate of alpha1(t)"),
     parameter(
-        Field::Eta,
+        Field::Law(Parameter::Eta),
         Some("rad/s3"),
         "reaching margin of the sliding variable",
     ),
@@ -314,7 +315,7 @@ const ROWS: &[Row] = &[
         "0: Mh = mu I from the eigenvalue bounds; 1: Mh = the M_hat input",
     ),
     parameter(
-        Field::RhoModel,
+        Field::Law(Parameter::RhoModel),
         None,
         "declared bound on ||M^-1 M_hat - I|| (< 1), used when inertia_estimate = 1",
     ),
@@ -324,7 +325,7 @@ const ROWS: &[Row] = &[
         "0: implicit unit vector (no chattering); 1: explicit sign (for comparison)",
     ),
     parameter(
-        Field::ReachingSteps,
+        Field::Law(Parameter::ReachingSteps),
         None,
         "implicit step: u1 = -min(kappa, ||s|| / (reaching_steps h)) s/||s||; 1 for measured qddot, about 10 when it is estimated",
     ),
@@ -339,12 +340,12 @@ const ROWS: &[Row] = &[
         "0: the q_d_dot, q_d_ddot, q_d_dddot inputs; 1: estimated from q_d (order-4 robust exact differentiator)",
     ),
     parameter(
-        Field::LipschitzAcceleration,
+        Field::Law(Parameter::LipschitzAcceleration),
         Some("rad/s3"),
         "bound on the jerk |q'''|, for the differentiator of qdot",
     ),
     parameter(
-        Field::LipschitzReference,
+        Field::Law(Parameter::LipschitzReference),
         Some("rad/s5"),
         "bound on |d^5 q_d/dt^5|, for the differentiator of q_d",
     ),

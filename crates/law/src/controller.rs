@@ -215,17 +215,14 @@ impl Controller {
         for (i, &limit) in limits.iter().enumerate() {
             if !(limit.is_finite() && limit >= 0.0) {
                 return Err(ParameterError {
-                    values: vec![("torque_limit", super::Value::Real(limit))],
+                    values: vec![("torque_limit", limit)],
                     rule: "must be a finite number >= 0 (0: no limit)",
                 });
             }
             let start = self.state.v[i];
             if limit > 0.0 && start.abs() > limit {
                 return Err(ParameterError {
-                    values: vec![
-                        ("v_start", super::Value::Real(start)),
-                        ("torque_limit", super::Value::Real(limit)),
-                    ],
+                    values: vec![("v_start", start), ("torque_limit", limit)],
                     rule: "the torque at the start must lie within its limit",
                 });
             }

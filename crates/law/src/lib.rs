@@ -11,7 +11,7 @@ pub use controller::{
     StepError, StepReport,
 };
 pub use parameters::{
-    Discretization, Estimation, Exponents, Field, InertiaEstimate, ParameterError, Parameters,
-    Source, Value,
+    Discretization, Estimation, Exponents, InertiaEstimate, Parameter, ParameterError, Parameters,
+    Source,
 };
 pub use power::{signed_power, signed_powers};

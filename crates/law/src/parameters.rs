@@ -1,7 +1,8 @@
 //! The law's parameters (docs/law.md sections 2-6) and the rules they obey.
 //!
-//! Names are the FMU variable names, so a refusal reads the same in the library
-//! and in a master's log.
+//! Each numeric parameter has the name of its symbol in docs/law.md (the FMU
+//! gives its variables the same names, so a refusal reads the same in the
+//! library and in a master's log); the choices are enums.
 
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -9,7 +10,7 @@ use std::fmt;
 /// How the inertia estimate `Mh` of the dynamic computed torque (6) is formed.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum InertiaEstimate {
-    /// `Mh = mu I` from the eigenvalue bounds of `M^-1` (seed, eq. 9).
+    /// `Mh = mu I` from the eigenvalue bounds of `M^-1` (docs/law.md, eq. 9).
     Scalar,
     /// `Mh = M_hat(q)`, a nominal inertia supplied every step, with the declared
     /// bound `||M^-1 M_hat - I|| <= rho_model < 1`.
@@ -23,24 +24,6 @@ pub enum Discretization {
     Implicit,
     /// `u1 = -kappa s/||s||`: kept for comparison; it chatters.
     Explicit,
-}
-
-impl InertiaEstimate {
-    pub fn code(self) -> i32 {
-        match self {
-            InertiaEstimate::Scalar => 0,
-            InertiaEstimate::Model => 1,
-        }
-    }
-}
-
-impl Discretization {
-    pub fn code(self) -> i32 {
-        match self {
-            Discretization::Implicit => 0,
-            Discretization::Explicit => 1,
-        }
-    }
 }
 
 /// Every parameter of the law. Build one, change fields, then [`Parameters::check`]
@@ -78,15 +61,6 @@ pub struct Parameters {
 pub enum Source {
     Input,
     Estimated,
-}
-
-impl Source {
-    pub fn code(self) -> i32 {
-        match self {
-            Source::Input => 0,
-            Source::Estimated => 1,
-        }
-    }
 }
 
 /// The sources of `q''` and of `q_d', q_d'', q_d'''`, and the Lipschitz
@@ -145,9 +119,9 @@ impl Default for Parameters {
     }
 }
 
-/// One parameter, by the name the FMU gives it.
+/// One numeric parameter of the law.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum Field {
+pub enum Parameter {
     A,
     B,
     K1,
@@ -161,93 +135,80 @@ pub enum Field {
     Alpha1_0,
     Alpha1_1,
     Eta,
-    InertiaEstimate,
     RhoModel,
-    Discretization,
     ReachingSteps,
-    AccelerationSource,
-    ReferenceDerivatives,
     LipschitzAcceleration,
     LipschitzReference,
 }
 
-impl Field {
-    pub const ALL: [Field; 21] = [
-        Field::A,
-        Field::B,
-        Field::K1,
-        Field::K2,
-        Field::K3,
-        Field::LambdaMinInvM,
-        Field::LambdaMaxInvM,
-        Field::C3,
-        Field::C4,
-        Field::C5,
-        Field::Alpha1_0,
-        Field::Alpha1_1,
-        Field::Eta,
-        Field::InertiaEstimate,
-        Field::RhoModel,
-        Field::Discretization,
-        Field::ReachingSteps,
-        Field::AccelerationSource,
-        Field::ReferenceDerivatives,
-        Field::LipschitzAcceleration,
-        Field::LipschitzReference,
+impl Parameter {
+    pub const ALL: [Parameter; 17] = [
+        Parameter::A,
+        Parameter::B,
+        Parameter::K1,
+        Parameter::K2,
+        Parameter::K3,
+        Parameter::LambdaMinInvM,
+        Parameter::LambdaMaxInvM,
+        Parameter::C3,
+        Parameter::C4,
+        Parameter::C5,
+        Parameter::Alpha1_0,
+        Parameter::Alpha1_1,
+        Parameter::Eta,
+        Parameter::RhoModel,
+        Parameter::ReachingSteps,
+        Parameter::LipschitzAcceleration,
+        Parameter::LipschitzReference,
     ];
 
     pub const fn name(self) -> &'static str {
         match self {
-            Field::A => "a",
-            Field::B => "b",
-            Field::K1 => "k1",
-            Field::K2 => "k2",
-            Field::K3 => "k3",
-            Field::LambdaMinInvM => "lambda_min_invM",
-            Field::LambdaMaxInvM => "lambda_max_invM",
-            Field::C3 => "c3",
-            Field::C4 => "c4",
-            Field::C5 => "c5",
-            Field::Alpha1_0 => "alpha1_0",
-            Field::Alpha1_1 => "alpha1_1",
-            Field::Eta => "eta",
-            Field::InertiaEstimate => "inertia_estimate",
-            Field::RhoModel => "rho_model",
-            Field::Discretization => "discretization",
-            Field::ReachingSteps => "reaching_steps",
-            Field::AccelerationSource => "acceleration_source",
-            Field::ReferenceDerivatives => "reference_derivatives",
-            Field::LipschitzAcceleration => "lipschitz_acceleration",
-            Field::LipschitzReference => "lipschitz_reference",
+            Parameter::A => "a",
+            Parameter::B => "b",
+            Parameter::K1 => "k1",
+            Parameter::K2 => "k2",
+            Parameter::K3 => "k3",
+            Parameter::LambdaMinInvM => "lambda_min_invM",
+            Parameter::LambdaMaxInvM => "lambda_max_invM",
+            Parameter::C3 => "c3",
+            Parameter::C4 => "c4",
+            Parameter::C5 => "c5",
+            Parameter::Alpha1_0 => "alpha1_0",
+            Parameter::Alpha1_1 => "alpha1_1",
+            Parameter::Eta => "eta",
+            Parameter::RhoModel => "rho_model",
+            Parameter::ReachingSteps => "reaching_steps",
+            Parameter::LipschitzAcceleration => "lipschitz_acceleration",
+            Parameter::LipschitzReference => "lipschitz_reference",
         }
     }
 
-    /// Integer-valued parameters (FMI Integer); the others are Real.
-    pub const fn is_integer(self) -> bool {
-        matches!(
-            self,
-            Field::A
-                | Field::B
-                | Field::InertiaEstimate
-                | Field::Discretization
-                | Field::AccelerationSource
-                | Field::ReferenceDerivatives
-        )
+    /// The odd pair `(a, b)` is integral; every other parameter is a real number.
+    pub const fn is_integral(self) -> bool {
+        matches!(self, Parameter::A | Parameter::B)
     }
-}
 
-/// A value of a parameter, as the FMU exchanges it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Value {
-    Real(f64),
-    Integer(i32),
-}
-
-impl fmt::Display for Value {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+    /// The rule this parameter obeys by itself, or `Ok` if `value` keeps it.
+    pub fn rule(self, value: f64) -> Result<(), &'static str> {
+        use Parameter::*;
+        if !value.is_finite() {
+            return Err("must be a finite number");
+        }
         match self {
-            Value::Real(x) => write!(f, "{x}"),
-            Value::Integer(i) => write!(f, "{i}"),
+            A | B if value <= 0.0 || value.fract() != 0.0 || value % 2.0 == 0.0 => {
+                Err("must be a positive odd integer")
+            }
+            K1 | K2 | K3 | Eta | LipschitzAcceleration | LipschitzReference if value <= 0.0 => {
+                Err("must be > 0")
+            }
+            LambdaMinInvM | LambdaMaxInvM if value <= 0.0 => {
+                Err("must be > 0 (M^-1 is positive definite)")
+            }
+            C3 | C4 | C5 | Alpha1_0 | Alpha1_1 if value < 0.0 => Err("must be >= 0"),
+            RhoModel if !(0.0..1.0).contains(&value) => Err("must satisfy 0 <= rho_model < 1"),
+            ReachingSteps if value < 1.0 => Err("must be >= 1"),
+            _ => Ok(()),
         }
     }
 }
@@ -256,7 +217,7 @@ impl fmt::Display for Value {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParameterError {
     /// `name = value` for each parameter the rule involves.
-    pub values: Vec<(&'static str, Value)>,
+    pub values: Vec<(&'static str, f64)>,
     pub rule: &'static str,
 }
 
@@ -281,137 +242,98 @@ impl fmt::Display for ParameterError {
 impl std::error::Error for ParameterError {}
 
 impl Parameters {
-    pub fn get(&self, field: Field) -> Value {
-        use Value::{Integer, Real};
-        match field {
-            Field::A => Integer(self.a),
-            Field::B => Integer(self.b),
-            Field::K1 => Real(self.k1),
-            Field::K2 => Real(self.k2),
-            Field::K3 => Real(self.k3),
-            Field::LambdaMinInvM => Real(self.lambda_min_inv_m),
-            Field::LambdaMaxInvM => Real(self.lambda_max_inv_m),
-            Field::C3 => Real(self.c3),
-            Field::C4 => Real(self.c4),
-            Field::C5 => Real(self.c5),
-            Field::Alpha1_0 => Real(self.alpha1_0),
-            Field::Alpha1_1 => Real(self.alpha1_1),
-            Field::Eta => Real(self.eta),
-            Field::InertiaEstimate => Integer(self.inertia_estimate.code()),
-            Field::RhoModel => Real(self.rho_model),
-            Field::Discretization => Integer(self.discretization.code()),
-            Field::ReachingSteps => Real(self.reaching_steps),
-            Field::AccelerationSource => Integer(self.estimation.acceleration.code()),
-            Field::ReferenceDerivatives => Integer(self.estimation.reference.code()),
-            Field::LipschitzAcceleration => Real(self.estimation.lipschitz_acceleration),
-            Field::LipschitzReference => Real(self.estimation.lipschitz_reference),
+    pub fn value(&self, parameter: Parameter) -> f64 {
+        match parameter {
+            Parameter::A => f64::from(self.a),
+            Parameter::B => f64::from(self.b),
+            Parameter::K1 => self.k1,
+            Parameter::K2 => self.k2,
+            Parameter::K3 => self.k3,
+            Parameter::LambdaMinInvM => self.lambda_min_inv_m,
+            Parameter::LambdaMaxInvM => self.lambda_max_inv_m,
+            Parameter::C3 => self.c3,
+            Parameter::C4 => self.c4,
+            Parameter::C5 => self.c5,
+            Parameter::Alpha1_0 => self.alpha1_0,
+            Parameter::Alpha1_1 => self.alpha1_1,
+            Parameter::Eta => self.eta,
+            Parameter::RhoModel => self.rho_model,
+            Parameter::ReachingSteps => self.reaching_steps,
+            Parameter::LipschitzAcceleration => self.estimation.lipschitz_acceleration,
+            Parameter::LipschitzReference => self.estimation.lipschitz_reference,
         }
     }
 
-    /// Sets one parameter after checking the rules that concern it alone; rules
+    /// Sets one parameter after checking the rule that concerns it alone; rules
     /// that tie several parameters together are left to [`Parameters::check`],
-    /// so that a master may set them one at a time in any order.
-    pub fn set(&mut self, field: Field, value: Value) -> Result<(), ParameterError> {
-        let refuse = |rule| ParameterError {
-            values: vec![(field.name(), value)],
+    /// so that they may be set one at a time in any order.
+    pub fn set(&mut self, parameter: Parameter, value: f64) -> Result<(), ParameterError> {
+        parameter.rule(value).map_err(|rule| ParameterError {
+            values: vec![(parameter.name(), value)],
             rule,
-        };
-        match (field.is_integer(), value) {
-            (true, Value::Real(_)) => return Err(refuse("is an Integer parameter")),
-            (false, Value::Integer(_)) => return Err(refuse("is a Real parameter")),
-            _ => {}
-        }
-        single_field_rule(field, value).map_err(refuse)?;
-        match (field, value) {
-            (Field::A, Value::Integer(i)) => self.a = i,
-            (Field::B, Value::Integer(i)) => self.b = i,
-            (Field::InertiaEstimate, Value::Integer(i)) => {
-                self.inertia_estimate = if i == 0 {
-                    InertiaEstimate::Scalar
-                } else {
-                    InertiaEstimate::Model
-                }
-            }
-            (Field::Discretization, Value::Integer(i)) => {
-                self.discretization = if i == 0 {
-                    Discretization::Implicit
-                } else {
-                    Discretization::Explicit
-                }
-            }
-            (Field::AccelerationSource, Value::Integer(i)) => {
-                self.estimation.acceleration = source(i)
-            }
-            (Field::ReferenceDerivatives, Value::Integer(i)) => {
-                self.estimation.reference = source(i)
-            }
-            (_, Value::Real(x)) => *self.real_mut(field) = x,
-            (_, Value::Integer(_)) => unreachable!("integer fields are matched above"),
+        })?;
+        let integral = value as i32;
+        match parameter {
+            Parameter::A => self.a = integral,
+            Parameter::B => self.b = integral,
+            Parameter::K1 => self.k1 = value,
+            Parameter::K2 => self.k2 = value,
+            Parameter::K3 => self.k3 = value,
+            Parameter::LambdaMinInvM => self.lambda_min_inv_m = value,
+            Parameter::LambdaMaxInvM => self.lambda_max_inv_m = value,
+            Parameter::C3 => self.c3 = value,
+            Parameter::C4 => self.c4 = value,
+            Parameter::C5 => self.c5 = value,
+            Parameter::Alpha1_0 => self.alpha1_0 = value,
+            Parameter::Alpha1_1 => self.alpha1_1 = value,
+            Parameter::Eta => self.eta = value,
+            Parameter::RhoModel => self.rho_model = value,
+            Parameter::ReachingSteps => self.reaching_steps = value,
+            Parameter::LipschitzAcceleration => self.estimation.lipschitz_acceleration = value,
+            Parameter::LipschitzReference => self.estimation.lipschitz_reference = value,
         }
         Ok(())
     }
 
-    fn real_mut(&mut self, field: Field) -> &mut f64 {
-        match field {
-            Field::K1 => &mut self.k1,
-            Field::K2 => &mut self.k2,
-            Field::K3 => &mut self.k3,
-            Field::LambdaMinInvM => &mut self.lambda_min_inv_m,
-            Field::LambdaMaxInvM => &mut self.lambda_max_inv_m,
-            Field::C3 => &mut self.c3,
-            Field::C4 => &mut self.c4,
-            Field::C5 => &mut self.c5,
-            Field::Alpha1_0 => &mut self.alpha1_0,
-            Field::Alpha1_1 => &mut self.alpha1_1,
-            Field::Eta => &mut self.eta,
-            Field::RhoModel => &mut self.rho_model,
-            Field::ReachingSteps => &mut self.reaching_steps,
-            Field::LipschitzAcceleration => &mut self.estimation.lipschitz_acceleration,
-            Field::LipschitzReference => &mut self.estimation.lipschitz_reference,
-            Field::A
-            | Field::B
-            | Field::InertiaEstimate
-            | Field::Discretization
-            | Field::AccelerationSource
-            | Field::ReferenceDerivatives => {
-                unreachable!("{} is an Integer parameter", field.name())
-            }
-        }
-    }
-
     /// All rules: each parameter's own, then those that tie parameters together.
     pub fn check(&self) -> Result<(), ParameterError> {
-        for field in Field::ALL {
-            let value = self.get(field);
-            single_field_rule(field, value).map_err(|rule| ParameterError {
-                values: vec![(field.name(), value)],
+        for parameter in Parameter::ALL {
+            let value = self.value(parameter);
+            parameter.rule(value).map_err(|rule| ParameterError {
+                values: vec![(parameter.name(), value)],
                 rule,
             })?;
         }
-        let joint = |fields: &[Field], rule| ParameterError {
-            values: fields.iter().map(|&f| (f.name(), self.get(f))).collect(),
+        let joint = |parameters: &[Parameter], rule| ParameterError {
+            values: parameters
+                .iter()
+                .map(|&p| (p.name(), self.value(p)))
+                .collect(),
             rule,
         };
         let (a, b) = (i64::from(self.a), i64::from(self.b));
         if !(a < b && b < 2 * a) {
-            return Err(joint(&[Field::A, Field::B], "must satisfy a < b < 2a"));
+            return Err(joint(
+                &[Parameter::A, Parameter::B],
+                "must satisfy a < b < 2a",
+            ));
         }
         if self.k2 * self.k3 <= self.k1 {
             return Err(joint(
-                &[Field::K1, Field::K2, Field::K3],
+                &[Parameter::K1, Parameter::K2, Parameter::K3],
                 "must satisfy k2 * k3 > k1 (s^3 + k3 s^2 + k2 s + k1 Hurwitz)",
             ));
         }
         if self.lambda_min_inv_m > self.lambda_max_inv_m {
             return Err(joint(
-                &[Field::LambdaMinInvM, Field::LambdaMaxInvM],
+                &[Parameter::LambdaMinInvM, Parameter::LambdaMaxInvM],
                 "must satisfy lambda_min_invM <= lambda_max_invM",
             ));
         }
         Ok(())
     }
 
-    /// `mu = 2 / (lmin + lmax)`, the scalar inertia estimate (seed, eq. 9).
+    /// `mu = 2 / (lmin + lmax)`, the scalar inertia estimate (docs/law.md, eq. 9).
     pub fn mu(&self) -> f64 {
         2.0 / (self.lambda_min_inv_m + self.lambda_max_inv_m)
     }
@@ -426,51 +348,6 @@ impl Parameters {
             }
             InertiaEstimate::Model => self.rho_model,
         }
-    }
-}
-
-fn source(code: i32) -> Source {
-    if code == 0 {
-        Source::Input
-    } else {
-        Source::Estimated
-    }
-}
-
-/// The rule one parameter obeys by itself, or `Ok` if `value` keeps it.
-fn single_field_rule(field: Field, value: Value) -> Result<(), &'static str> {
-    match value {
-        Value::Integer(i) => match field {
-            Field::A | Field::B if i <= 0 || i % 2 == 0 => Err("must be a positive odd integer"),
-            Field::InertiaEstimate if !(0..=1).contains(&i) => {
-                Err("must be 0 (scalar mu I from the eigenvalue bounds) or 1 (the M_hat input)")
-            }
-            Field::Discretization if !(0..=1).contains(&i) => {
-                Err("must be 0 (implicit) or 1 (explicit)")
-            }
-            Field::AccelerationSource if !(0..=1).contains(&i) => {
-                Err("must be 0 (the qddot input) or 1 (estimated from qdot)")
-            }
-            Field::ReferenceDerivatives if !(0..=1).contains(&i) => {
-                Err("must be 0 (the q_d_dot, q_d_ddot, q_d_dddot inputs) or 1 (estimated from q_d)")
-            }
-            _ => Ok(()),
-        },
-        Value::Real(x) if !x.is_finite() => Err("must be a finite number"),
-        Value::Real(x) => match field {
-            Field::K1 | Field::K2 | Field::K3 | Field::Eta if x <= 0.0 => Err("must be > 0"),
-            Field::LipschitzAcceleration | Field::LipschitzReference if x <= 0.0 => {
-                Err("must be > 0")
-            }
-            Field::LambdaMinInvM if x <= 0.0 => Err("must be > 0 (M^-1 is positive definite)"),
-            Field::LambdaMaxInvM if x <= 0.0 => Err("must be > 0 (M^-1 is positive definite)"),
-            Field::C3 | Field::C4 | Field::C5 | Field::Alpha1_0 | Field::Alpha1_1 if x < 0.0 => {
-                Err("must be >= 0")
-            }
-            Field::RhoModel if !(0.0..1.0).contains(&x) => Err("must satisfy 0 <= rho_model < 1"),
-            Field::ReachingSteps if x < 1.0 => Err("must be >= 1"),
-            _ => Ok(()),
-        },
     }
 }
 

@@ -1,5 +1,5 @@
 //! The bounds the law needs, estimated for a known arm by sampling its workspace:
-//! the eigenvalue bounds of `M^-1` (seed, eq. 3), the coefficients `c3, c4, c5`
+//! the eigenvalue bounds of `M^-1` (docs/law.md section 2), the coefficients `c3, c4, c5`
 //! of (5), and the `rho` that a nominal model of the arm achieves.
 
 use super::plant::{PlanarArm, Plant};

@@ -13,6 +13,7 @@ pub use machine::{Function, MachineState};
 pub use values::default_input;
 use values::{consecutive_torques, contiguous_inputs, input_count, PackedVariable, NOT_AN_INPUT};
 
+use super::parameters::Value;
 use super::variables::{
     variables, Causality, InputKind, Location, OutputKind, ScalarType, Variable,
 };
@@ -20,7 +21,7 @@ use super::{Category, Status};
 use ftc_law::estimation::Differentiator;
 use ftc_law::{
     all_finite, Controller, ControllerState, InertiaEstimate, Measurement, Parameters, Source,
-    StepReport, Value,
+    StepReport,
 };
 use serde::{Deserialize, Serialize};
 use std::fmt;

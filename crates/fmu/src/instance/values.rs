@@ -128,7 +128,7 @@ impl Instance {
     #[inline(always)]
     fn read(&self, location: Location) -> Value {
         match location {
-            Location::Parameter(field) => self.parameters.get(field),
+            Location::Parameter(field) => crate::parameters::get(&self.parameters, field),
             Location::TorqueStart(i) => Value::Real(self.v_start[i]),
             Location::TorqueLimit(i) => Value::Real(self.torque_limits[i]),
             Location::Output(OutputKind::Saturated, _) => Value::Integer(
@@ -283,8 +283,7 @@ impl Instance {
             let mut parameters = self.parameters.clone();
             for (k, &vr) in value_references.iter().enumerate() {
                 if let Location::Parameter(field) = self.access[vr as usize].location {
-                    parameters
-                        .set(field, value_at(k))
+                    crate::parameters::set(&mut parameters, field, value_at(k))
                         .map_err(|e| FmiError::error(e.to_string()))?;
                 }
             }

@@ -1,0 +1,161 @@
+//! The law's parameters as FMU variables: the numeric ones under the law's own
+//! names, Real or Integer (the odd exponent pair), and the choices as Integer
+//! codes, 0 the default.
+
+use ftc_law::{Discretization, InertiaEstimate, Parameter, ParameterError, Parameters, Source};
+use std::fmt;
+
+/// One parameter variable of the FMU.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Field {
+    Law(Parameter),
+    InertiaEstimate,
+    Discretization,
+    AccelerationSource,
+    ReferenceDerivatives,
+}
+
+/// The coded choices, in the order the variable table lists them.
+const CHOICES: [Field; 4] = [
+    Field::InertiaEstimate,
+    Field::Discretization,
+    Field::AccelerationSource,
+    Field::ReferenceDerivatives,
+];
+
+impl Field {
+    /// Every parameter variable: the law's numbers, then the choices.
+    pub fn all() -> impl Iterator<Item = Field> {
+        Parameter::ALL.into_iter().map(Field::Law).chain(CHOICES)
+    }
+
+    pub const fn name(self) -> &'static str {
+        match self {
+            Field::Law(parameter) => parameter.name(),
+            Field::InertiaEstimate => "inertia_estimate",
+            Field::Discretization => "discretization",
+            Field::AccelerationSource => "acceleration_source",
+            Field::ReferenceDerivatives => "reference_derivatives",
+        }
+    }
+
+    /// Integer-valued parameters (FMI Integer); the others are Real.
+    pub const fn is_integer(self) -> bool {
+        match self {
+            Field::Law(parameter) => parameter.is_integral(),
+            _ => true,
+        }
+    }
+
+    /// What each code of a choice means, for its refusal message.
+    fn codes(self) -> &'static str {
+        match self {
+            Field::InertiaEstimate => {
+                "must be 0 (scalar mu I from the eigenvalue bounds) or 1 (the M_hat input)"
+            }
+            Field::Discretization => "must be 0 (implicit) or 1 (explicit)",
+            Field::AccelerationSource => "must be 0 (the qddot input) or 1 (estimated from qdot)",
+            Field::ReferenceDerivatives => {
+                "must be 0 (the q_d_dot, q_d_ddot, q_d_dddot inputs) or 1 (estimated from q_d)"
+            }
+            Field::Law(_) => "",
+        }
+    }
+}
+
+/// A value of a parameter, as the FMU exchanges it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Value {
+    Real(f64),
+    Integer(i32),
+}
+
+impl Value {
+    fn number(self) -> f64 {
+        match self {
+            Value::Real(x) => x,
+            Value::Integer(i) => f64::from(i),
+        }
+    }
+}
+
+impl fmt::Display for Value {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Value::Real(x) => write!(f, "{x}"),
+            Value::Integer(i) => write!(f, "{i}"),
+        }
+    }
+}
+
+fn source_code(source: Source) -> i32 {
+    match source {
+        Source::Input => 0,
+        Source::Estimated => 1,
+    }
+}
+
+/// The value of `field` in `parameters`, typed as the FMU declares it.
+pub fn get(parameters: &Parameters, field: Field) -> Value {
+    let code = match field {
+        Field::Law(parameter) if parameter.is_integral() => parameters.value(parameter) as i32,
+        Field::Law(parameter) => return Value::Real(parameters.value(parameter)),
+        Field::InertiaEstimate => match parameters.inertia_estimate {
+            InertiaEstimate::Scalar => 0,
+            InertiaEstimate::Model => 1,
+        },
+        Field::Discretization => match parameters.discretization {
+            Discretization::Implicit => 0,
+            Discretization::Explicit => 1,
+        },
+        Field::AccelerationSource => source_code(parameters.estimation.acceleration),
+        Field::ReferenceDerivatives => source_code(parameters.estimation.reference),
+    };
+    Value::Integer(code)
+}
+
+/// Sets `field` after checking the value's type and the rule of that
+/// parameter alone (see [`Parameters::set`]).
+pub fn set(parameters: &mut Parameters, field: Field, value: Value) -> Result<(), ParameterError> {
+    let refuse = |rule| ParameterError {
+        values: vec![(field.name(), value.number())],
+        rule,
+    };
+    let code = match (field.is_integer(), value) {
+        (true, Value::Real(_)) => return Err(refuse("is an Integer parameter")),
+        (false, Value::Integer(_)) => return Err(refuse("is a Real parameter")),
+        (_, Value::Integer(code)) => code,
+        (_, Value::Real(_)) => 0,
+    };
+    if let Field::Law(parameter) = field {
+        return parameters.set(parameter, value.number());
+    }
+    if !(0..=1).contains(&code) {
+        return Err(refuse(field.codes()));
+    }
+    let source = if code == 0 {
+        Source::Input
+    } else {
+        Source::Estimated
+    };
+    match field {
+        Field::InertiaEstimate => {
+            parameters.inertia_estimate = if code == 0 {
+                InertiaEstimate::Scalar
+            } else {
+                InertiaEstimate::Model
+            }
+        }
+        Field::Discretization => {
+            parameters.discretization = if code == 0 {
+                Discretization::Implicit
+            } else {
+                Discretization::Explicit
+            }
+        }
+        Field::AccelerationSource => parameters.estimation.acceleration = source,
+        Field::ReferenceDerivatives => parameters.estimation.reference = source,
+        Field::Law(_) => {}
+    }
+    Ok(())
+}
