@@ -206,16 +206,14 @@ fn bounds_report(
         "# paste into a scenario file (disturbance bound over [0, {horizon}] s)"
     );
     let _ = writeln!(text, "[controller]");
-    for (key, value) in [
-        ("lambda_min_invM", parameters.lambda_min_inv_m),
-        ("lambda_max_invM", parameters.lambda_max_inv_m),
-        ("c3", parameters.c3),
-        ("c4", parameters.c4),
-        ("c5", parameters.c5),
-        ("alpha1_0", parameters.alpha1_0),
-        ("alpha1_1", parameters.alpha1_1),
-    ] {
-        let _ = writeln!(text, "{key} = {value:.6}");
+    use ftc_law::Parameter::{Alpha1_0, Alpha1_1, LambdaMaxInvM, LambdaMinInvM, C3, C4, C5};
+    for parameter in [LambdaMinInvM, LambdaMaxInvM, C3, C4, C5, Alpha1_0, Alpha1_1] {
+        let _ = writeln!(
+            text,
+            "{} = {:.6}",
+            parameter.name(),
+            parameters.value(parameter)
+        );
     }
     Ok(text)
 }

@@ -139,6 +139,19 @@ impl Quantity {
     }
 
     /// The plotted value of `joint` at one sample, `None` where the run has none.
+    /// `(t, value)` of every sample that has the quantity, raised to `floor`
+    /// where one is given (a log axis).
+    fn points(self, trace: &Trace, joint: usize, floor: Option<f64>) -> Vec<(f64, f64)> {
+        trace
+            .samples
+            .iter()
+            .filter_map(|s| {
+                let value = self.value(s, joint)?;
+                Some((s.t, floor.map_or(value, |floor| value.max(floor))))
+            })
+            .collect()
+    }
+
     fn value(self, sample: &ftc_sim::Sample, joint: usize) -> Option<f64> {
         match self {
             Quantity::ErrorNorm => Some(sample.e_norm),
@@ -261,11 +274,7 @@ fn draw<DB: DrawingBackend>(
                 .draw()
                 .map_err(draw_error)?;
             for (k, (name, trace)) in runs.iter().enumerate() {
-                let points: Vec<(f64, f64)> = trace
-                    .samples
-                    .iter()
-                    .filter_map(|s| quantity.value(s, joint).map(|v| (s.t, v.max(LOG_FLOOR))))
-                    .collect();
+                let points = quantity.points(trace, joint, Some(LOG_FLOOR));
                 series(&mut chart, points, k, name)?;
             }
             legend(&mut chart)?;
@@ -281,11 +290,7 @@ fn draw<DB: DrawingBackend>(
                 .draw()
                 .map_err(draw_error)?;
             for (k, (name, trace)) in runs.iter().enumerate() {
-                let points: Vec<(f64, f64)> = trace
-                    .samples
-                    .iter()
-                    .filter_map(|s| quantity.value(s, joint).map(|v| (s.t, v)))
-                    .collect();
+                let points = quantity.points(trace, joint, None);
                 series(&mut chart, points, k, name)?;
             }
             legend(&mut chart)?;

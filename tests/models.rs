@@ -91,6 +91,7 @@ fn coriolis_terms_conserve_kinetic_energy() {
             &mut dq,
             &[0.0; 4],
             &[0.0; 4],
+            None,
         );
     }
     let drift = (energy(&q, &dq) - start).abs() / start;

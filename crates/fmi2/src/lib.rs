@@ -80,54 +80,30 @@ pub type fmi2SetupExperimentTYPE = unsafe extern "C" fn(
     fmi2Real,
 ) -> fmi2Status;
 pub type fmi2ComponentTYPE = unsafe extern "C" fn(fmi2Component) -> fmi2Status;
-pub type fmi2GetRealTYPE = unsafe extern "C" fn(
-    fmi2Component,
-    *const fmi2ValueReference,
-    usize,
-    *mut fmi2Real,
-) -> fmi2Status;
-pub type fmi2GetIntegerTYPE = unsafe extern "C" fn(
-    fmi2Component,
-    *const fmi2ValueReference,
-    usize,
-    *mut fmi2Integer,
-) -> fmi2Status;
-pub type fmi2GetBooleanTYPE = unsafe extern "C" fn(
-    fmi2Component,
-    *const fmi2ValueReference,
-    usize,
-    *mut fmi2Boolean,
-) -> fmi2Status;
-pub type fmi2GetStringTYPE = unsafe extern "C" fn(
-    fmi2Component,
-    *const fmi2ValueReference,
-    usize,
-    *mut fmi2String,
-) -> fmi2Status;
-pub type fmi2SetRealTYPE = unsafe extern "C" fn(
-    fmi2Component,
-    *const fmi2ValueReference,
-    usize,
-    *const fmi2Real,
-) -> fmi2Status;
-pub type fmi2SetIntegerTYPE = unsafe extern "C" fn(
-    fmi2Component,
-    *const fmi2ValueReference,
-    usize,
-    *const fmi2Integer,
-) -> fmi2Status;
-pub type fmi2SetBooleanTYPE = unsafe extern "C" fn(
-    fmi2Component,
-    *const fmi2ValueReference,
-    usize,
-    *const fmi2Boolean,
-) -> fmi2Status;
-pub type fmi2SetStringTYPE = unsafe extern "C" fn(
-    fmi2Component,
-    *const fmi2ValueReference,
-    usize,
-    *const fmi2String,
-) -> fmi2Status;
+/// `fmi2Get<Type>` and `fmi2Set<Type>`: component, value references, their
+/// count, the values.
+macro_rules! value_access_types {
+    ($($name:ident: $values:ty,)*) => {
+        $(pub type $name = unsafe extern "C" fn(
+            fmi2Component,
+            *const fmi2ValueReference,
+            usize,
+            $values,
+        ) -> fmi2Status;)*
+    };
+}
+
+value_access_types! {
+    fmi2GetRealTYPE: *mut fmi2Real,
+    fmi2GetIntegerTYPE: *mut fmi2Integer,
+    fmi2GetBooleanTYPE: *mut fmi2Boolean,
+    fmi2GetStringTYPE: *mut fmi2String,
+    fmi2SetRealTYPE: *const fmi2Real,
+    fmi2SetIntegerTYPE: *const fmi2Integer,
+    fmi2SetBooleanTYPE: *const fmi2Boolean,
+    fmi2SetStringTYPE: *const fmi2String,
+}
+
 pub type fmi2GetFMUstateTYPE = unsafe extern "C" fn(fmi2Component, *mut fmi2FMUstate) -> fmi2Status;
 pub type fmi2SetFMUstateTYPE = unsafe extern "C" fn(fmi2Component, fmi2FMUstate) -> fmi2Status;
 pub type fmi2FreeFMUstateTYPE =

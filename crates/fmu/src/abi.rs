@@ -305,136 +305,44 @@ pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
     unsafe { with_instance(c, Function::Reset, Instance::reset) }
 }
 
-/// # Safety
-/// The arguments follow the FMI 2.0 standard.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetReal(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2Real,
-) -> fmi2Status {
-    unsafe {
-        with_instance(c, Function::GetReal, |instance| {
-            instance.get_real(slice(vr, nvr, "vr[]")?, slice_mut(value, nvr, "value[]")?)
-        })
-    }
+/// The eight `fmi2Get<Type>` and `fmi2Set<Type>` exports: the references and
+/// the values as slices, then the instance's access.
+macro_rules! value_access {
+    ($($export:ident: $function:ident, $values:ty, $as_slice:ident, $access:expr;)*) => {$(
+        /// # Safety
+        /// The arguments follow the FMI 2.0 standard.
+        #[no_mangle]
+        pub unsafe extern "C" fn $export(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: $values,
+        ) -> fmi2Status {
+            unsafe {
+                with_instance(c, Function::$function, |instance| {
+                    let value_references = slice(vr, nvr, "vr[]")?;
+                    let values = $as_slice(value, nvr, "value[]")?;
+                    $access(instance, value_references, values)
+                })
+            }
+        }
+    )*};
 }
 
-/// # Safety
-/// The arguments follow the FMI 2.0 standard.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetInteger(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2Integer,
-) -> fmi2Status {
-    unsafe {
-        with_instance(c, Function::GetInteger, |instance| {
-            instance.get_integer(slice(vr, nvr, "vr[]")?, slice_mut(value, nvr, "value[]")?)
-        })
-    }
+/// This FMU has no Boolean or String variables: every reference is refused.
+fn refuse<T>(function: Function) -> impl Fn(&mut Instance, &[u32], T) -> Result<(), FmiError> {
+    move |instance, value_references, _| instance.refuse_untyped(function, value_references)
 }
 
-/// # Safety
-/// The arguments follow the FMI 2.0 standard.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetBoolean(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2Boolean,
-) -> fmi2Status {
-    unsafe {
-        with_instance(c, Function::GetBoolean, |instance| {
-            slice_mut(value, nvr, "value[]")?;
-            instance.refuse_untyped(Function::GetBoolean, slice(vr, nvr, "vr[]")?)
-        })
-    }
-}
-
-/// # Safety
-/// The arguments follow the FMI 2.0 standard.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2GetString(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *mut fmi2String,
-) -> fmi2Status {
-    unsafe {
-        with_instance(c, Function::GetString, |instance| {
-            slice_mut(value, nvr, "value[]")?;
-            instance.refuse_untyped(Function::GetString, slice(vr, nvr, "vr[]")?)
-        })
-    }
-}
-
-/// # Safety
-/// The arguments follow the FMI 2.0 standard.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetReal(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2Real,
-) -> fmi2Status {
-    unsafe {
-        with_instance(c, Function::SetReal, |instance| {
-            instance.set_real(slice(vr, nvr, "vr[]")?, slice(value, nvr, "value[]")?)
-        })
-    }
-}
-
-/// # Safety
-/// The arguments follow the FMI 2.0 standard.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetInteger(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2Integer,
-) -> fmi2Status {
-    unsafe {
-        with_instance(c, Function::SetInteger, |instance| {
-            instance.set_integer(slice(vr, nvr, "vr[]")?, slice(value, nvr, "value[]")?)
-        })
-    }
-}
-
-/// # Safety
-/// The arguments follow the FMI 2.0 standard.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetBoolean(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2Boolean,
-) -> fmi2Status {
-    unsafe {
-        with_instance(c, Function::SetBoolean, |instance| {
-            slice(value, nvr, "value[]")?;
-            instance.refuse_untyped(Function::SetBoolean, slice(vr, nvr, "vr[]")?)
-        })
-    }
-}
-
-/// # Safety
-/// The arguments follow the FMI 2.0 standard.
-#[no_mangle]
-pub unsafe extern "C" fn fmi2SetString(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2String,
-) -> fmi2Status {
-    unsafe {
-        with_instance(c, Function::SetString, |instance| {
-            slice(value, nvr, "value[]")?;
-            instance.refuse_untyped(Function::SetString, slice(vr, nvr, "vr[]")?)
-        })
-    }
+value_access! {
+    fmi2GetReal: GetReal, *mut fmi2Real, slice_mut, Instance::get_real;
+    fmi2GetInteger: GetInteger, *mut fmi2Integer, slice_mut, Instance::get_integer;
+    fmi2GetBoolean: GetBoolean, *mut fmi2Boolean, slice_mut, refuse(Function::GetBoolean);
+    fmi2GetString: GetString, *mut fmi2String, slice_mut, refuse(Function::GetString);
+    fmi2SetReal: SetReal, *const fmi2Real, slice, Instance::set_real;
+    fmi2SetInteger: SetInteger, *const fmi2Integer, slice, Instance::set_integer;
+    fmi2SetBoolean: SetBoolean, *const fmi2Boolean, slice, refuse(Function::SetBoolean);
+    fmi2SetString: SetString, *const fmi2String, slice, refuse(Function::SetString);
 }
 
 /// The handle a master holds for one of the instance's FMU states.

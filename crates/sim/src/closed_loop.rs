@@ -378,7 +378,7 @@ pub fn simulate_observed(
         // The measured q'' is the first stage's slope when the plant sees the
         // same torque it did at t.
         let known = (start == v_now).then_some(&qddot[..]);
-        integrate_from(
+        integrate(
             plant,
             t,
             h,
@@ -415,24 +415,10 @@ pub fn simulate_observed(
 
 /// RK4 of `(q, q')` over `[t, t + h]` with `substeps` steps, the torque
 /// `start + tau * rate` at `t + tau`. Allocation-free up to [`STACK_DOF`] joints.
+/// `initial_acceleration` is `q''` at `(t, q, q')` under `start` when the
+/// caller has it already (the first stage then reuses it).
 #[allow(clippy::too_many_arguments)]
 pub fn integrate(
-    plant: &dyn Plant,
-    t: f64,
-    h: f64,
-    substeps: usize,
-    q: &mut [f64],
-    qdot: &mut [f64],
-    start: &[f64],
-    rate: &[f64],
-) {
-    integrate_from(plant, t, h, substeps, q, qdot, start, rate, None);
-}
-
-/// As [`integrate`], given `q''` at `(t, q, q')` under `start` when the caller
-/// has it already (the first stage then reuses it).
-#[allow(clippy::too_many_arguments)]
-fn integrate_from(
     plant: &dyn Plant,
     t: f64,
     h: f64,

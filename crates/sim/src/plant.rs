@@ -262,6 +262,14 @@ fn sub(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
     [a[0] - b[0], a[1] - b[1]]
 }
 
+fn add(a: [f64; 2], b: [f64; 2]) -> [f64; 2] {
+    [a[0] + b[0], a[1] + b[1]]
+}
+
+fn scale(k: f64, a: [f64; 2]) -> [f64; 2] {
+    [k * a[0], k * a[1]]
+}
+
 fn dot(a: [f64; 2], b: [f64; 2]) -> f64 {
     a[0] * b[0] + a[1] * b[1]
 }
@@ -365,21 +373,13 @@ impl PlanarArm {
         let (mut force_on_next, mut torque_on_next) = ([0.0, 0.0], 0.0);
         for i in (0..n).rev() {
             let link = &self.links[i];
-            let net_force = [
-                link.mass * center_acceleration[i][0],
-                link.mass * center_acceleration[i][1],
-            ];
-            let to_center = sub(k.centers[i], k.joints[i]);
-            let to_next = [link.length * k.along[i][0], link.length * k.along[i][1]];
+            let net_force = scale(link.mass, center_acceleration[i]);
             let torque = torque_on_next
                 + link.inertia * angular_acceleration[i]
-                + cross(to_center, net_force)
-                + cross(to_next, force_on_next);
+                + cross(sub(k.centers[i], k.joints[i]), net_force)
+                + cross(scale(link.length, k.along[i]), force_on_next);
             torques[i] = torque;
-            force_on_next = [
-                force_on_next[0] + net_force[0],
-                force_on_next[1] + net_force[1],
-            ];
+            force_on_next = add(force_on_next, net_force);
             torque_on_next = torque;
         }
         torques
@@ -393,28 +393,8 @@ pub const STACK_DOF: usize = 16;
 impl PlanarArm {
     /// `q''` with no allocation: the same composite-inertia `M` and Newton-Euler
     /// `H + G` (one pass: zero `q''`, gravity as a base acceleration) as the
-    /// methods of [`Plant`], solved by an in-place `L D L^T` factorization.
-    /// `false` (and `out` untouched) if `n > STACK_DOF`.
-    fn acceleration_on_stack(
-        &self,
-        t: f64,
-        q: &[f64],
-        qdot: &[f64],
-        v: &[f64],
-        out: &mut [f64],
-    ) -> bool {
-        // Arrays sized to the arm, not to STACK_DOF, so that small arms do not
-        // pay for clearing large ones.
-        match self.links.len() {
-            0..=2 => self.acceleration_in::<2>(t, q, qdot, v, out),
-            3..=4 => self.acceleration_in::<4>(t, q, qdot, v, out),
-            5..=8 => self.acceleration_in::<8>(t, q, qdot, v, out),
-            9..=STACK_DOF => self.acceleration_in::<STACK_DOF>(t, q, qdot, v, out),
-            _ => return false,
-        }
-        true
-    }
-
+    /// methods of [`Plant`], solved by an in-place `L D L^T` factorization, on
+    /// arrays of `N >= n` entries.
     fn acceleration_in<const N: usize>(
         &self,
         t: f64,
@@ -475,19 +455,12 @@ impl PlanarArm {
         let (mut force_on_next, mut torque_on_next) = ([0.0, 0.0], 0.0);
         for i in (0..n).rev() {
             let link = &self.links[i];
-            let net_force = [
-                link.mass * center_acceleration[i][0],
-                link.mass * center_acceleration[i][1],
-            ];
-            let to_next = [link.length * along[i][0], link.length * along[i][1]];
+            let net_force = scale(link.mass, center_acceleration[i]);
             let torque = torque_on_next
                 + cross(sub(centers[i], joints[i]), net_force)
-                + cross(to_next, force_on_next);
+                + cross(scale(link.length, along[i]), force_on_next);
             out[i] = v[i] - torque - out[i];
-            force_on_next = [
-                force_on_next[0] + net_force[0],
-                force_on_next[1] + net_force[1],
-            ];
+            force_on_next = add(force_on_next, net_force);
             torque_on_next = torque;
         }
 
@@ -535,9 +508,15 @@ impl Plant for PlanarArm {
         self.links.len()
     }
 
+    /// On the stack up to [`STACK_DOF`] joints, with arrays sized to the arm
+    /// (small arms do not pay for clearing large ones); allocating beyond.
     fn acceleration_into(&self, t: f64, q: &[f64], qdot: &[f64], v: &[f64], out: &mut [f64]) {
-        if !self.acceleration_on_stack(t, q, qdot, v, out) {
-            out.copy_from_slice(self.acceleration(t, q, qdot, v).as_slice());
+        match self.links.len() {
+            0..=2 => self.acceleration_in::<2>(t, q, qdot, v, out),
+            3..=4 => self.acceleration_in::<4>(t, q, qdot, v, out),
+            5..=8 => self.acceleration_in::<8>(t, q, qdot, v, out),
+            9..=STACK_DOF => self.acceleration_in::<STACK_DOF>(t, q, qdot, v, out),
+            _ => out.copy_from_slice(self.acceleration(t, q, qdot, v).as_slice()),
         }
     }
 
