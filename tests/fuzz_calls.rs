@@ -5,8 +5,8 @@
 
 mod common;
 
-use ftc_fmu::instance::MachineState;
 use ftc_fmu::state;
+use ftc_fmu::MachineState;
 use ftc_master::{Fmu, FmuState, Slave};
 use proptest::prelude::*;
 use std::sync::OnceLock;

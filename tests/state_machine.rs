@@ -6,8 +6,8 @@
 mod common;
 
 use ftc_fmi2::*;
-use ftc_fmu::instance::MachineState;
 use ftc_fmu::state;
+use ftc_fmu::MachineState;
 use ftc_master::{Fmu, Slave};
 use MachineState::*;
 

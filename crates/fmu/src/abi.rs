@@ -205,7 +205,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
             ));
         }
         let logger = logger.map(|l| Box::new(l) as Box<dyn Logger>);
-        let instance = Instance::new(&name, packaged.dof, logger, loggingOn != FMI2_FALSE);
+        let instance = Instance::new(packaged.dof, logger, loggingOn != FMI2_FALSE);
         Box::into_raw(Box::new(Component {
             instance,
             states: FmuStates::default(),

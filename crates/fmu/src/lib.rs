@@ -3,14 +3,20 @@
 //! and the C ABI (the crate's only unsafe code). Built as the FMU's shared
 //! library; the packaging crate reads the variable table and the description.
 
+//! Public for its users: the variable table, the description and the
+//! parameters (the packaging and the tool read them), the exported C functions,
+//! and the FMU state format and state names (conformance tests put an instance
+//! in any state by restoring a relabelled serialized state).
+
 pub mod abi;
 pub mod description;
-pub mod instance;
+mod instance;
 pub mod parameters;
 pub mod state;
 pub mod variables;
 
 pub use ftc_fmi2::Status;
+pub use instance::MachineState;
 
 /// The log categories the description declares.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

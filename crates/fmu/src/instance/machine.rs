@@ -66,39 +66,6 @@ pub enum Function {
 }
 
 impl Function {
-    pub const ALL: [Function; 30] = [
-        Function::SetDebugLogging,
-        Function::SetupExperiment,
-        Function::EnterInitializationMode,
-        Function::ExitInitializationMode,
-        Function::Terminate,
-        Function::Reset,
-        Function::GetReal,
-        Function::GetInteger,
-        Function::GetBoolean,
-        Function::GetString,
-        Function::SetReal,
-        Function::SetInteger,
-        Function::SetBoolean,
-        Function::SetString,
-        Function::GetFMUstate,
-        Function::SetFMUstate,
-        Function::FreeFMUstate,
-        Function::SerializedFMUstateSize,
-        Function::SerializeFMUstate,
-        Function::DeSerializeFMUstate,
-        Function::GetDirectionalDerivative,
-        Function::SetRealInputDerivatives,
-        Function::GetRealOutputDerivatives,
-        Function::DoStep,
-        Function::CancelStep,
-        Function::GetStatus,
-        Function::GetRealStatus,
-        Function::GetIntegerStatus,
-        Function::GetBooleanStatus,
-        Function::GetStringStatus,
-    ];
-
     pub fn name(self) -> &'static str {
         match self {
             Function::SetDebugLogging => "fmi2SetDebugLogging",

@@ -8,7 +8,7 @@ mod machine;
 mod values;
 
 pub use fmu_state::{FmuStates, Snapshot};
-pub use lifecycle::{StatusKind, StatusValue};
+pub use lifecycle::StatusValue;
 pub use machine::{Function, MachineState};
 pub use values::default_input;
 use values::{consecutive_torques, contiguous_inputs, input_count, PackedVariable, NOT_AN_INPUT};
@@ -61,7 +61,6 @@ impl fmt::Display for FmiError {
 }
 
 pub struct Instance {
-    name: String,
     n: usize,
     variables: Vec<Variable>,
     access: Vec<PackedVariable>,
@@ -91,7 +90,7 @@ pub struct Instance {
 
 impl Instance {
     /// A fresh instance for `n` joints (the FMU learns `n` from its package).
-    pub fn new(name: &str, n: usize, logger: Option<Box<dyn Logger>>, logging_on: bool) -> Self {
+    pub fn new(n: usize, logger: Option<Box<dyn Logger>>, logging_on: bool) -> Self {
         let variables = variables(n);
         let access = variables
             .iter()
@@ -111,7 +110,6 @@ impl Instance {
         let first_input_reference = contiguous_inputs(&input_index);
         let first_torque_reference = consecutive_torques(&variables, n);
         let mut instance = Instance {
-            name: name.to_string(),
             n,
             variables,
             access,
@@ -149,26 +147,6 @@ impl Instance {
         self.reference_estimator = None;
         self.used = vec![0.0; 4 * n];
         self.used_candidate = vec![0.0; 4 * n];
-    }
-
-    pub fn name(&self) -> &str {
-        &self.name
-    }
-
-    pub fn dof(&self) -> usize {
-        self.n
-    }
-
-    pub fn machine_state(&self) -> MachineState {
-        self.machine
-    }
-
-    pub fn variables(&self) -> &[Variable] {
-        &self.variables
-    }
-
-    pub fn time(&self) -> f64 {
-        self.time
     }
 
     pub fn log(&self, status: Status, category: Category, message: &str) {
