@@ -532,6 +532,8 @@ impl Context<'_> {
                 qdot0,
                 v0,
                 noise,
+                // The loop hands the law the acceleration its parameter says it reads.
+                acceleration_timing: parameters.acceleration_timing,
             },
             parameters,
             baselines,
@@ -856,6 +858,7 @@ fn choices(field: Field) -> &'static [&'static str] {
         Field::InertiaEstimate => &["scalar", "model"],
         Field::Discretization => &["implicit", "explicit"],
         Field::AccelerationSource | Field::ReferenceDerivatives => &["input", "estimated"],
+        Field::AccelerationTiming => &["current", "previous-torque"],
         _ => &[],
     }
 }

@@ -2,7 +2,10 @@
 //! names, Real or Integer (the odd exponent pair), and the choices as Integer
 //! codes, 0 the default.
 
-use ftc_law::{Discretization, InertiaEstimate, Parameter, ParameterError, Parameters, Source};
+use ftc_law::{
+    AccelerationTiming, Discretization, InertiaEstimate, Parameter, ParameterError, Parameters,
+    Source,
+};
 use std::fmt;
 
 /// One parameter variable of the FMU.
@@ -13,14 +16,16 @@ pub enum Field {
     Discretization,
     AccelerationSource,
     ReferenceDerivatives,
+    AccelerationTiming,
 }
 
 /// The coded choices, in the order the variable table lists them.
-const CHOICES: [Field; 4] = [
+const CHOICES: [Field; 5] = [
     Field::InertiaEstimate,
     Field::Discretization,
     Field::AccelerationSource,
     Field::ReferenceDerivatives,
+    Field::AccelerationTiming,
 ];
 
 impl Field {
@@ -36,6 +41,7 @@ impl Field {
             Field::Discretization => "discretization",
             Field::AccelerationSource => "acceleration_source",
             Field::ReferenceDerivatives => "reference_derivatives",
+            Field::AccelerationTiming => "acceleration_timing",
         }
     }
 
@@ -57,6 +63,9 @@ impl Field {
             Field::AccelerationSource => "must be 0 (the qddot input) or 1 (estimated from qdot)",
             Field::ReferenceDerivatives => {
                 "must be 0 (the q_d_dot, q_d_ddot, q_d_dddot inputs) or 1 (estimated from q_d)"
+            }
+            Field::AccelerationTiming => {
+                "must be 0 (qddot under the torque acting from this instant on) or 1 (under the torque of the step that just ended)"
             }
             Field::Law(_) => "",
         }
@@ -110,6 +119,10 @@ pub fn get(parameters: &Parameters, field: Field) -> Value {
         },
         Field::AccelerationSource => source_code(parameters.estimation.acceleration),
         Field::ReferenceDerivatives => source_code(parameters.estimation.reference),
+        Field::AccelerationTiming => match parameters.acceleration_timing {
+            AccelerationTiming::Current => 0,
+            AccelerationTiming::PreviousTorque => 1,
+        },
     };
     Value::Integer(code)
 }
@@ -155,6 +168,13 @@ pub fn set(parameters: &mut Parameters, field: Field, value: Value) -> Result<()
         }
         Field::AccelerationSource => parameters.estimation.acceleration = source,
         Field::ReferenceDerivatives => parameters.estimation.reference = source,
+        Field::AccelerationTiming => {
+            parameters.acceleration_timing = if code == 0 {
+                AccelerationTiming::Current
+            } else {
+                AccelerationTiming::PreviousTorque
+            }
+        }
         Field::Law(_) => {}
     }
     Ok(())

@@ -6,7 +6,7 @@ use super::description::fnv1a_128;
 use super::instance::{FmiError, Snapshot};
 
 const TAG: &[u8; 4] = b"FTCS";
-const FORMAT_VERSION: u16 = 2;
+const FORMAT_VERSION: u16 = 3;
 const HEADER: usize = 4 + 2 + 2 + 4;
 const CHECKSUM: usize = 8;
 

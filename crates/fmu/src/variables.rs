@@ -340,6 +340,11 @@ const ROWS: &[Row] = &[
         "0: the q_d_dot, q_d_ddot, q_d_dddot inputs; 1: estimated from q_d (order-4 robust exact differentiator)",
     ),
     parameter(
+        Field::AccelerationTiming,
+        None,
+        "0: qddot is the acceleration under the torque acting from this instant on; 1: under the torque of the step that just ended (an arm FMU's output in a Jacobi master), to which the law adds Mh^-1 (v_k - v_(k-1))",
+    ),
+    parameter(
         Field::Law(Parameter::LipschitzAcceleration),
         Some("rad/s3"),
         "bound on the jerk |q'''|, for the differentiator of qdot",

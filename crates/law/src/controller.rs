@@ -1,6 +1,8 @@
 //! The sampled law of docs/law.md section 6, one communication step at a time.
 
-use super::parameters::{Discretization, Exponents, InertiaEstimate, ParameterError, Parameters};
+use super::parameters::{
+    AccelerationTiming, Discretization, Exponents, InertiaEstimate, ParameterError, Parameters,
+};
 use super::power::signed_powers;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -71,6 +73,10 @@ pub struct ControllerState {
 /// The law's quantities at the start of the last accepted step.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StepReport {
+    /// The `q''` the law used: the measured one, or for
+    /// [`AccelerationTiming::PreviousTorque`] the measured one plus
+    /// `Mh^-1 (v_k - v_(k-1))`.
+    pub qddot: Vec<f64>,
     pub e: Vec<f64>,
     pub e_dot: Vec<f64>,
     pub e_ddot: Vec<f64>,
@@ -96,6 +102,7 @@ pub struct StepReport {
 impl StepReport {
     fn zeros(n: usize) -> Self {
         StepReport {
+            qddot: vec![0.0; n],
             e: vec![0.0; n],
             e_dot: vec![0.0; n],
             e_ddot: vec![0.0; n],
@@ -335,14 +342,46 @@ impl Controller {
         let p = &self.parameters;
         let n = self.n;
         let state = &self.state;
-        let r = &mut self.reports[1 - self.current];
+        let (first, second) = self.reports.split_at_mut(1);
+        let (last, r) = if self.current == 0 {
+            (&first[0], &mut second[0])
+        } else {
+            (&second[0], &mut first[0])
+        };
+        let m_hat = match p.inertia_estimate {
+            InertiaEstimate::Scalar => None,
+            InertiaEstimate::Model => {
+                let m_hat = m.m_hat.ok_or(StepError::MissingNominalInertia)?;
+                if !is_symmetric_positive_definite(m_hat, n, &mut self.cholesky_scratch) {
+                    return Err(StepError::NominalInertiaNotPositiveDefinite);
+                }
+                Some(m_hat)
+            }
+        };
+        let used_qddot = &mut r.qddot[..n];
+        used_qddot.copy_from_slice(&m.qddot[..n]);
+        if p.acceleration_timing == AccelerationTiming::PreviousTorque && state.started {
+            // The torque changed by v_k - v_(k-1) at this instant; the arm's
+            // acceleration by M^-1 of that, estimated with Mh^-1.
+            let change = &mut r.u[..n];
+            for ((c, v), v_before) in change.iter_mut().zip(&state.v).zip(&last.v_start) {
+                *c = v - v_before;
+            }
+            match m_hat {
+                None => change.iter_mut().for_each(|c| *c /= self.mu),
+                Some(_) => cholesky_solve(&self.cholesky_scratch, n, change),
+            }
+            for (a, c) in used_qddot.iter_mut().zip(change.iter()) {
+                *a += c;
+            }
+        }
         // Slices bound once: the loops below then index nothing out of range and
         // reload no vector pointer.
         let (e, e_dot, e_ddot) = (&mut r.e[..n], &mut r.e_dot[..n], &mut r.e_ddot[..n]);
         let (bases_ddot, rest) = self.power_bases.split_at_mut(n);
         let (bases_dot, rest) = rest.split_at_mut(n);
         let bases_e = &mut rest[..n];
-        let (q, qdot, qddot) = (&m.q[..n], &m.qdot[..n], &m.qddot[..n]);
+        let (q, qdot, qddot) = (&m.q[..n], &m.qdot[..n], &r.qddot[..n]);
         let (q_d, q_d_dot, q_d_ddot) = (&m.q_d[..n], &m.q_d_dot[..n], &m.q_d_ddot[..n]);
         let f_hat = &m.f_hat[..n];
         let (mut speed_squared, mut acceleration_squared) = (0.0, 0.0);
@@ -415,10 +454,7 @@ impl Controller {
                 }
             }
             InertiaEstimate::Model => {
-                let m_hat = m.m_hat.ok_or(StepError::MissingNominalInertia)?;
-                if !is_symmetric_positive_definite(m_hat, n, &mut self.cholesky_scratch) {
-                    return Err(StepError::NominalInertiaNotPositiveDefinite);
-                }
+                let m_hat = m_hat.ok_or(StepError::MissingNominalInertia)?;
                 for i in 0..n {
                     u[i] = u0[i] - unit_gain * s[i];
                     v_start[i] = v[i];
@@ -435,6 +471,23 @@ impl Controller {
         } else {
             Err(StepError::NonFinite(r.first_non_finite()))
         }
+    }
+}
+
+/// Solves `L L^T x = b` in place, `L` the lower triangle of `factor` (as
+/// [`is_symmetric_positive_definite`] leaves it).
+fn cholesky_solve(factor: &[f64], n: usize, b: &mut [f64]) {
+    for i in 0..n {
+        for k in 0..i {
+            b[i] -= factor[i * n + k] * b[k];
+        }
+        b[i] /= factor[i * n + i];
+    }
+    for i in (0..n).rev() {
+        for k in i + 1..n {
+            b[i] -= factor[k * n + i] * b[k];
+        }
+        b[i] /= factor[i * n + i];
     }
 }
 

@@ -5,13 +5,15 @@ mod controller;
 pub mod estimation;
 mod parameters;
 mod power;
+mod watch;
 
 pub use controller::{
     all_finite, is_symmetric_positive_definite, norm, Controller, ControllerState, Measurement,
     StepError, StepReport,
 };
 pub use parameters::{
-    Discretization, Estimation, Exponents, InertiaEstimate, Parameter, ParameterError, Parameters,
-    Source,
+    AccelerationTiming, Discretization, Estimation, Exponents, InertiaEstimate, Parameter,
+    ParameterError, Parameters, Source,
 };
 pub use power::{signed_power, signed_powers};
+pub use watch::{DivergenceWatch, Symptom};

@@ -26,6 +26,18 @@ pub enum Discretization {
     Explicit,
 }
 
+/// When the measured `q''` was taken, relative to the torque: a master that
+/// steps the arm and the controller side by side (Jacobi) hands the controller
+/// the arm's acceleration under the torque of the step that just ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum AccelerationTiming {
+    /// `q''` under the torque acting from this instant on.
+    Current,
+    /// `q''` under the torque of the step that just ended; the law adds
+    /// `Mh^-1 (v_k - v_(k-1))`, the change its own last step made.
+    PreviousTorque,
+}
+
 /// Every parameter of the law. Build one, change fields, then [`Parameters::check`]
 /// (or construct a [`crate::Controller`], which checks).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -53,6 +65,7 @@ pub struct Parameters {
     /// Where `q''` and the reference's derivatives come from (read by the FMU;
     /// the law itself takes whatever it is given).
     pub estimation: Estimation,
+    pub acceleration_timing: AccelerationTiming,
 }
 
 /// Whether a quantity is measured (an input) or estimated by a robust exact
@@ -115,6 +128,7 @@ impl Default for Parameters {
             discretization: Discretization::Implicit,
             reaching_steps: 1.0,
             estimation: Estimation::default(),
+            acceleration_timing: AccelerationTiming::Current,
         }
     }
 }

@@ -3,7 +3,7 @@
 
 use super::plant::{Plant, STACK_DOF};
 use super::reference::{Reference, ReferenceSample};
-use ftc_law::{norm, Measurement};
+use ftc_law::{norm, AccelerationTiming, Measurement};
 use rand::{rngs::StdRng, Rng, SeedableRng};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -80,6 +80,15 @@ pub struct SimConfig {
     pub v0: Vec<f64>,
     /// Uniform noise added to the measured `q` and `q'` (the plant is unaffected).
     pub noise: MeasurementNoise,
+    /// Which torque the measured `q''` is taken under: the one acting from the
+    /// communication point on, or the one the plant held at the end of the
+    /// step that just ended (what an arm FMU in a Jacobi master reports).
+    #[serde(default = "current_timing")]
+    pub acceleration_timing: AccelerationTiming,
+}
+
+fn current_timing() -> AccelerationTiming {
+    AccelerationTiming::Current
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
@@ -104,6 +113,7 @@ impl SimConfig {
             qdot0: vec![0.0, 0.0],
             v0: vec![0.0, 0.0],
             noise: MeasurementNoise::default(),
+            acceleration_timing: AccelerationTiming::Current,
         }
     }
 }
@@ -310,6 +320,8 @@ pub fn simulate_observed(
     let mut q = config.q0.clone();
     let mut qdot = config.qdot0.clone();
     let mut v_now = config.v0.clone();
+    // The torque the plant saw at the end of the last step.
+    let mut v_held = config.v0.clone();
     let zeros = vec![0.0; n];
     let (mut qddot, mut q_measured, mut qdot_measured) = (zeros.clone(), q.clone(), qdot.clone());
     let (mut start, mut rate, mut f_hat) = (zeros.clone(), zeros.clone(), zeros.clone());
@@ -339,7 +351,11 @@ pub fn simulate_observed(
             }
         }
         .min(config.duration - t);
-        plant.acceleration_into(t, &q, &qdot, &v_now, &mut qddot);
+        let measured_under = match config.acceleration_timing {
+            AccelerationTiming::Current => &v_now,
+            AccelerationTiming::PreviousTorque => &v_held,
+        };
+        plant.acceleration_into(t, &q, &qdot, measured_under, &mut qddot);
         reference.sample_into(t, &mut r);
         if let (Some(model), Some(m_hat)) = (nominal, m_hat.as_mut()) {
             m_hat.copy_from_slice(model.inertia(&q).transpose().as_slice());
@@ -377,7 +393,7 @@ pub fn simulate_observed(
         ));
         // The measured q'' is the first stage's slope when the plant sees the
         // same torque it did at t.
-        let known = (start == v_now).then_some(&qddot[..]);
+        let known = (start == *measured_under).then_some(&qddot[..]);
         integrate(
             plant,
             t,
@@ -391,6 +407,9 @@ pub fn simulate_observed(
         );
         // The controller's torque at t + h, whatever the plant saw inside the step.
         for ((v, s), r) in v_now.iter_mut().zip(&start).zip(&rate) {
+            *v = s + h * r;
+        }
+        for ((v, s), r) in v_held.iter_mut().zip(&start).zip(held_rate) {
             *v = s + h * r;
         }
         if !(q.iter().chain(&qdot).all(|x| x.is_finite())) {

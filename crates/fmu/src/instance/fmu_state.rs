@@ -58,6 +58,7 @@ pub struct Snapshot {
     pub acceleration_estimator: Option<Differentiator>,
     pub reference_estimator: Option<Differentiator>,
     pub used: Vec<f64>,
+    pub watch: DivergenceWatch,
 }
 
 impl Instance {
@@ -77,6 +78,7 @@ impl Instance {
             acceleration_estimator: self.acceleration_estimator.clone(),
             reference_estimator: self.reference_estimator.clone(),
             used: self.used.clone(),
+            watch: self.watch.clone(),
         }
     }
 
@@ -176,6 +178,7 @@ impl Instance {
         self.reference_estimator
             .clone_from(&snapshot.reference_estimator);
         self.used.clone_from(&snapshot.used);
+        self.watch.clone_from(&snapshot.watch);
         Ok(())
     }
 }

@@ -62,6 +62,7 @@ impl Instance {
         self.acceleration_estimator = acceleration_estimator;
         self.reference_estimator = reference_estimator;
         self.controller = Some(controller);
+        self.watch = DivergenceWatch::default();
         self.machine = MachineState::StepComplete;
         Ok(())
     }
@@ -157,6 +158,15 @@ impl Instance {
         }
         if let Some(estimator) = &mut self.reference_estimator {
             estimator.advance(input(InputKind::DesiredPosition), h);
+        }
+        // The acceleration the law used, corrected for the torque's timing.
+        self.used_candidate[..n].copy_from_slice(&controller.report().qddot);
+        if let Some(symptom) = self.watch.observe(controller.report()) {
+            self.log(
+                Status::Warning,
+                Category::Warning,
+                &format!("fmi2DoStep: at t = {t}: {symptom}"),
+            );
         }
         std::mem::swap(&mut self.used, &mut self.used_candidate);
         self.time = t + h;

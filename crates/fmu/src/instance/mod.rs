@@ -19,6 +19,7 @@ use super::variables::{
 };
 use super::{Category, Status};
 use ftc_law::estimation::Differentiator;
+use ftc_law::DivergenceWatch;
 use ftc_law::{
     all_finite, Controller, ControllerState, InertiaEstimate, Measurement, Parameters, Source,
     StepReport,
@@ -86,6 +87,7 @@ pub struct Instance {
     /// `q'', q_d', q_d'', q_d'''` the law used in the last step, and the next step's.
     used: Vec<f64>,
     used_candidate: Vec<f64>,
+    watch: DivergenceWatch,
 }
 
 impl Instance {
@@ -129,6 +131,7 @@ impl Instance {
             reference_estimator: None,
             used: Vec::new(),
             used_candidate: Vec::new(),
+            watch: DivergenceWatch::default(),
         };
         instance.set_start_values();
         instance
@@ -147,6 +150,7 @@ impl Instance {
         self.reference_estimator = None;
         self.used = vec![0.0; 4 * n];
         self.used_candidate = vec![0.0; 4 * n];
+        self.watch = DivergenceWatch::default();
     }
 
     pub fn log(&self, status: Status, category: Category, message: &str) {

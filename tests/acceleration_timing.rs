@@ -1,0 +1,166 @@
+//! The coupling a Jacobi master makes: the arm reports `q''` under the torque of
+//! the step that just ended (zero-order hold), and `acceleration_timing = 1`
+//! tells the FMU so; and the warning an FMU gives before its loop diverges.
+
+mod common;
+
+use common::*;
+use finite_time_controller::fmu_controller::FmuController;
+use ftc_fmi2::Status;
+use ftc_law::{AccelerationTiming, Parameters};
+use ftc_master::{Fmu, LogRecord};
+use ftc_sim::plant::PlanarArm;
+use ftc_sim::reference::{Reference, Sinusoids};
+use ftc_sim::{simulate, Hold, SimConfig, Trace};
+
+/// The closed loop through the FMU, and what the FMU logged.
+fn through_fmu(
+    fmu: &Fmu,
+    parameters: &Parameters,
+    arm: &PlanarArm,
+    reference: &dyn Reference,
+    config: &SimConfig,
+) -> (Result<Trace, String>, Vec<LogRecord>) {
+    let slave = fmu.instantiate("jacobi", false).unwrap();
+    let trace = FmuController::new(fmu, &slave, parameters, &config.v0)
+        .and_then(|mut c| simulate(&mut c, arm, reference, config).map_err(|e| e.to_string()));
+    (trace, slave.log())
+}
+
+/// `q''` as an arm FMU reports it after its step: under the torque it held.
+fn reported_after_the_step(config: SimConfig) -> SimConfig {
+    SimConfig {
+        acceleration_timing: AccelerationTiming::PreviousTorque,
+        ..config
+    }
+}
+
+fn warnings(log: &[LogRecord]) -> Vec<&str> {
+    log.iter()
+        .filter(|r| r.status == Status::Warning)
+        .map(|r| r.message.as_str())
+        .collect()
+}
+
+fn timed(base: &Parameters, timing: AccelerationTiming) -> Parameters {
+    Parameters {
+        acceleration_timing: timing,
+        ..base.clone()
+    }
+}
+
+#[test]
+fn two_joint_arm_under_a_jacobi_master() {
+    let packaged = package(2);
+    let fmu = Fmu::load(&packaged.path).unwrap();
+    let config = reported_after_the_step(SimConfig::section7(Hold::ZeroOrder));
+    let run = |timing| {
+        let parameters = timed(&Parameters::default(), timing);
+        let (trace, log) = through_fmu(
+            &fmu,
+            &parameters,
+            &PlanarArm::section7(),
+            &Sinusoids::section7(),
+            &config,
+        );
+        assert!(warnings(&log).is_empty(), "{log:?}");
+        trace.unwrap()
+    };
+    let (naive, told) = (
+        run(AccelerationTiming::Current),
+        run(AccelerationTiming::PreviousTorque),
+    );
+    let (naive_late, told_late) = (naive.max_error_after(3.0), told.max_error_after(3.0));
+    assert!(told_late <= 2e-5, "||e|| on [3, 6] s: {told_late:e}");
+    assert!(
+        told_late < naive_late,
+        "{told_late:e} against {naive_late:e}"
+    );
+    assert!(told.summary().max_torque_step <= 0.3);
+}
+
+#[test]
+fn seven_joint_arm_under_a_jacobi_master() {
+    let packaged = package(7);
+    let fmu = Fmu::load(&packaged.path).unwrap();
+    let arm = seven_link_arm();
+    let (base, _) = parameters_for(&arm, 6.0);
+    let reference = joint_sinusoids(7, 0.3, 0.2);
+    let q0: Vec<f64> = reference.sample(0.0).q.iter().map(|q| q + 0.1).collect();
+    let config = reported_after_the_step(SimConfig {
+        q0,
+        qdot0: vec![0.0; 7],
+        v0: vec![0.0; 7],
+        ..SimConfig::section7(Hold::ZeroOrder)
+    });
+    let run = |timing| {
+        let (trace, log) = through_fmu(&fmu, &timed(&base, timing), &arm, &reference, &config);
+        assert!(warnings(&log).is_empty(), "{log:?}");
+        trace.unwrap().summary_and_late()
+    };
+    let (naive_step, _) = run(AccelerationTiming::Current);
+    let (told_step, told_late) = run(AccelerationTiming::PreviousTorque);
+    assert!(naive_step > 10.0, "the uncorrected torque should chatter");
+    assert!(told_step <= 1.0, "largest torque step {told_step} N m");
+    assert!(told_late <= 5e-3, "||e|| on [3, 6] s: {told_late:e}");
+}
+
+trait SummaryAndLate {
+    /// The largest torque step and the largest `||e||` on [3 s, end].
+    fn summary_and_late(&self) -> (f64, f64);
+}
+
+impl SummaryAndLate for Trace {
+    fn summary_and_late(&self) -> (f64, f64) {
+        (self.summary().max_torque_step, self.max_error_after(3.0))
+    }
+}
+
+/// The light-distal 7-link arm of `tests/closed_loop.rs` with the scalar
+/// estimate (`rho` 0.9994): the loop diverges, and the FMU says so first.
+#[test]
+fn a_diverging_loop_is_announced_before_it_fails() {
+    let packaged = package(7);
+    let fmu = Fmu::load(&packaged.path).unwrap();
+    let arm = PlanarArm::tapered(7, 4.0, 0.01f64.powf(1.0 / 6.0), 0.5, 0.85, 0.002);
+    let (scalar, _) = parameters_for(&arm, 6.0);
+    let reference = joint_sinusoids(7, 0.3, 0.2);
+    let q0: Vec<f64> = reference.sample(0.0).q.iter().map(|q| q + 0.05).collect();
+    let config = SimConfig {
+        q0,
+        qdot0: vec![0.0; 7],
+        v0: vec![0.0; 7],
+        ..SimConfig::section7(Hold::ZeroOrder)
+    };
+    let (trace, log) = through_fmu(&fmu, &scalar, &arm, &reference, &config);
+    assert!(trace.is_err(), "this loop should diverge");
+    let warned = warnings(&log);
+    assert_eq!(warned.len(), 1, "one warning, not {warned:?}");
+    let message = warned[0];
+    for cause in [
+        "declared bounds",
+        "acceleration_timing",
+        "rho near 1",
+        "M_hat",
+    ] {
+        assert!(message.contains(cause), "{message}");
+    }
+    // Said while the arm was still finite: the failure is the plant's divergence.
+    let t_warned: f64 = message
+        .strip_prefix("fmi2DoStep: at t = ")
+        .and_then(|rest| rest.split(':').next())
+        .and_then(|t| t.parse().ok())
+        .unwrap();
+    let failure = trace.unwrap_err();
+    let t_failed: f64 = failure
+        .split("t = ")
+        .nth(1)
+        .and_then(|rest| rest.split(':').next())
+        .and_then(|t| t.parse().ok())
+        .unwrap();
+    println!("warned at {t_warned} s, failed at {t_failed} s: {message}");
+    assert!(
+        t_warned + 1.0 < t_failed,
+        "warned at {t_warned} s, failed at {t_failed} s"
+    );
+}
