@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FiniteTimeController" guid="{e8ad8c6e-116a-a234-bf44-a5fe03f515ca}" description="Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque" version="0.1.0" generationTool="finite-time-controller 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FiniteTimeController" guid="{1be8b927-f684-e985-8217-0fe2d3ba20c4}" description="Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque" version="0.1.0" generationTool="finite-time-controller 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FiniteTimeController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -209,7 +209,7 @@
       <Real unit="rad/s3"/>
     </ScalarVariable>
     <ScalarVariable name="saturated" valueReference="56" description="number of joints whose torque ended the last step at torque_limit (0: no saturation)" causality="output" variability="discrete" initial="calculated">
-      <Integer/>
+      <Real/>
     </ScalarVariable>
     <ScalarVariable name="qddot_used[1]" valueReference="57" description="q&apos;&apos; the law used at the start of the last step: the qddot input, or its estimate" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s2"/>

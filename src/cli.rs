@@ -7,6 +7,7 @@ use crate::report::{self, Quantity};
 use crate::scenario::Scenario;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use ftc_master::Fmu;
+use ftc_packaging::binaries::PlatformBinary;
 use ftc_sim::bounds;
 use ftc_sim::plant::{PlanarArm, Plant};
 use ftc_sim::Trace;
@@ -40,6 +41,11 @@ pub enum Command {
         /// Where to write the .fmu.
         #[arg(long, value_name = "PATH", default_value_os_t = ftc_packaging::default_fmu_path())]
         out: PathBuf,
+        /// A binary of the controller built on another platform, added beside
+        /// this platform's: win64=PATH (a .dll) or darwin64=PATH (a .dylib).
+        /// Repeat for each.
+        #[arg(long = "binary", value_name = "PLATFORM=PATH")]
+        binaries: Vec<String>,
     },
     /// Print the FMU's modelDescription.xml for N joints, or its variable table
     /// in Markdown.
@@ -105,9 +111,20 @@ pub enum BuiltInArm {
 pub fn run(cli: Cli) -> Result<String, String> {
     match cli.command {
         None => demo::run(&cli.out),
-        Some(Command::Package { dof, out }) => {
-            ftc_packaging::write_fmu(dof, &out)?;
-            Ok(format!("wrote {} ({dof} joints)\n", out.display()))
+        Some(Command::Package { dof, out, binaries }) => {
+            let others = binaries
+                .iter()
+                .map(|given| platform_binary(given))
+                .collect::<Result<Vec<_>, _>>()?;
+            ftc_packaging::write_fmu_with(dof, &out, &others)?;
+            let platforms: Vec<&str> = std::iter::once(ftc_fmi2::PLATFORM)
+                .chain(others.iter().map(|o| o.platform.as_str()))
+                .collect();
+            Ok(format!(
+                "wrote {} ({dof} joints; binaries for {})\n",
+                out.display(),
+                platforms.join(", ")
+            ))
         }
         Some(Command::Describe { dof, variables }) => description_text(dof, variables),
         Some(Command::Simulate(run)) => simulate(&run.scenario, run.fmu.as_deref(), &run.out),
@@ -216,6 +233,16 @@ fn bounds_report(
         );
     }
     Ok(text)
+}
+
+/// `PLATFORM=PATH` read and checked.
+fn platform_binary(given: &str) -> Result<PlatformBinary, String> {
+    let (platform, path) = given.split_once('=').ok_or_else(|| {
+        format!("--binary {given}: expected PLATFORM=PATH, e.g. win64=FiniteTimeController.dll")
+    })?;
+    let bytes =
+        std::fs::read(path).map_err(|e| format!("--binary {given}: cannot read {path}: {e}"))?;
+    PlatformBinary::checked(platform, bytes, &format!("--binary {given}"))
 }
 
 fn description_text(dof: usize, variables: bool) -> Result<String, String> {

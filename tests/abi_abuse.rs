@@ -327,12 +327,13 @@ fn torque_saturation_holds_the_limit_and_reports_it() {
         fmu.value_reference("v[2]").unwrap(),
     ];
     let saturated = fmu.value_reference("saturated").unwrap();
-    let (mut torque, mut previous, mut rate, mut count) = ([0.0f64; 2], [0.0f64; 2], [0.0; 2], [0]);
+    let (mut torque, mut previous, mut rate, mut count) =
+        ([0.0f64; 2], [0.0f64; 2], [0.0; 2], [0.0]);
     let mut seen_saturated = false;
     for k in 0..2000 {
         slave.do_step(k as f64 * 1e-3, 1e-3).unwrap();
         slave.get_real(&v, &mut torque).unwrap();
-        slave.get_integer(&[saturated], &mut count).unwrap();
+        slave.get_real(&[saturated], &mut count).unwrap();
         slave
             .get_real_output_derivatives(&v, &[1, 1], &mut rate)
             .unwrap();
@@ -342,7 +343,7 @@ fn torque_saturation_holds_the_limit_and_reports_it() {
             torque[0]
         );
         assert_eq!(
-            count[0] == 1,
+            count[0] == 1.0,
             torque[0].abs() == 10.0,
             "saturated counts joint 1 exactly when it is at its limit"
         );
@@ -352,7 +353,7 @@ fn torque_saturation_holds_the_limit_and_reports_it() {
                 "dv/dt is the rate applied"
             );
         }
-        seen_saturated |= count[0] == 1;
+        seen_saturated |= count[0] == 1.0;
         previous = torque;
     }
     assert!(seen_saturated, "the limit was never reached");

@@ -2,8 +2,10 @@
 //! joints and the one shared library that serves every `n`, embedded in this
 //! crate when it is compiled.
 
+pub mod binaries;
 pub mod documentation;
 
+use binaries::PlatformBinary;
 use documentation::index_html;
 use ftc_fmi2::{LIBRARY_EXTENSION, PLATFORM};
 use ftc_fmu::description::{model_description, MODEL_NAME};
@@ -16,6 +18,12 @@ use zip::write::SimpleFileOptions;
 /// and stripped by the build script.
 pub const SHARED_LIBRARY: &[u8] = include_bytes!(env!("FTC_FMU_BINARY"));
 
+/// The oldest glibc [`SHARED_LIBRARY`] was linked for, where the build linked
+/// it for one (Linux, with cargo-zigbuild).
+pub fn glibc_floor() -> Option<&'static str> {
+    Some(env!("FTC_FMU_GLIBC_FLOOR")).filter(|floor| !floor.is_empty())
+}
+
 /// Where the tool writes the FMU unless told otherwise (relative to the
 /// working folder).
 pub fn default_fmu_path() -> PathBuf {
@@ -24,7 +32,20 @@ pub fn default_fmu_path() -> PathBuf {
 
 /// Writes the FMU for `dof` joints around the embedded shared library to `out`.
 pub fn write_fmu(dof: usize, out: &Path) -> Result<(), String> {
+    write_fmu_with(dof, out, &[])
+}
+
+/// As [`write_fmu`], with binaries for other platforms beside the embedded one.
+pub fn write_fmu_with(dof: usize, out: &Path, others: &[PlatformBinary]) -> Result<(), String> {
     check_dof(dof)?;
+    for (i, other) in others.iter().enumerate() {
+        if other.platform == PLATFORM || others[..i].iter().any(|o| o.platform == other.platform) {
+            return Err(format!(
+                "--binary {}: the FMU already has a {} binary",
+                other.platform, other.platform
+            ));
+        }
+    }
     if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent)
             .map_err(|e| format!("cannot create {}: {e}", parent.display()))?;
@@ -36,23 +57,33 @@ pub fn write_fmu(dof: usize, out: &Path) -> Result<(), String> {
     let binary_options = options.unix_permissions(0o755);
     let (description, _) = model_description(dof);
     let documentation = index_html(dof);
-    let entries: [(String, &[u8], SimpleFileOptions); 3] = [
+    let binary = |platform: &str, bytes| {
+        let extension = match platform {
+            "win64" => "dll",
+            "darwin64" => "dylib",
+            _ => LIBRARY_EXTENSION,
+        };
+        (
+            format!("binaries/{platform}/{MODEL_NAME}.{extension}"),
+            bytes,
+            binary_options,
+        )
+    };
+    let entries = [
         (
             "modelDescription.xml".into(),
             description.as_bytes(),
             options,
         ),
-        (
-            format!("binaries/{PLATFORM}/{MODEL_NAME}.{LIBRARY_EXTENSION}"),
-            SHARED_LIBRARY,
-            binary_options,
-        ),
+        binary(PLATFORM, SHARED_LIBRARY),
         (
             "documentation/index.html".into(),
             documentation.as_bytes(),
             options,
         ),
-    ];
+    ]
+    .into_iter()
+    .chain(others.iter().map(|o| binary(&o.platform, &o.bytes[..])));
     let fail = |e: &dyn std::fmt::Display| format!("writing {}: {e}", out.display());
     for (name, bytes, options) in entries {
         zip.start_file(name, options).map_err(|e| fail(&e))?;

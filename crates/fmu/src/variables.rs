@@ -263,11 +263,8 @@ const fn output(kind: OutputKind, unit: Option<&'static str>, description: &'sta
         } else {
             Shape::PerJoint
         },
-        scalar_type: if matches!(kind, OutputKind::Saturated) {
-            ScalarType::Integer
-        } else {
-            ScalarType::Real
-        },
+        // Every output is Real: some masters read all outputs with fmi2GetReal.
+        scalar_type: ScalarType::Real,
         causality: Causality::Output,
         unit,
         description,
@@ -492,7 +489,10 @@ pub fn variables(n: usize) -> Vec<Variable> {
             Causality::Parameter => (Variability::Fixed, Some(Initial::Exact)),
             Causality::CalculatedParameter => (Variability::Fixed, Some(Initial::Calculated)),
             Causality::Input => (Variability::Continuous, None),
-            Causality::Output if row.scalar_type == ScalarType::Integer => {
+            // A count, changed only at communication points.
+            Causality::Output
+                if matches!(row.quantity, Quantity::Output(OutputKind::Saturated)) =>
+            {
                 (Variability::Discrete, Some(Initial::Calculated))
             }
             Causality::Output => (Variability::Continuous, Some(Initial::Calculated)),

@@ -131,10 +131,10 @@ impl Instance {
             Location::Parameter(field) => crate::parameters::get(&self.parameters, field),
             Location::TorqueStart(i) => Value::Real(self.v_start[i]),
             Location::TorqueLimit(i) => Value::Real(self.torque_limits[i]),
-            Location::Output(OutputKind::Saturated, _) => Value::Integer(
+            Location::Output(OutputKind::Saturated, _) => Value::Real(
                 self.controller
                     .as_ref()
-                    .map_or(0, |c| c.report().saturated as i32),
+                    .map_or(0.0, |c| c.report().saturated as f64),
             ),
             Location::Input(index) => Value::Real(self.inputs[index]),
             Location::Mu => Value::Real(self.parameters.mu()),
