@@ -1,0 +1,86 @@
+//! One open-loop input signal (tests/data/open_loop_2dof.csv) through every
+//! master: fmpy, libcosim, the FMU container of fmu-manipulation-toolbox
+//! (tests/python/conformance.py, which also runs its checker), and the Rust
+//! master here; each gives fmpy's torques to 1e-10.
+
+mod common;
+
+use ftc_master::Fmu;
+use std::path::Path;
+use std::process::Command;
+
+const TOLERANCE: f64 = 1e-10;
+
+fn read_csv(path: &Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|line| line.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect()
+}
+
+#[test]
+fn every_master_gives_fmpys_torques() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let signal_path = root.join("tests/data/open_loop_2dof.csv");
+    let packaged = common::package(2);
+    let folder = tempfile::tempdir().unwrap();
+    let fmpy_torques = folder.path().join("fmpy.csv");
+    let python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".into());
+    let output = Command::new(&python)
+        .arg(root.join("tests/python/conformance.py"))
+        .arg(&packaged.path)
+        .arg("--torques")
+        .arg(&fmpy_torques)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {python}: {e}"));
+    let (stdout, stderr) = (
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr),
+    );
+    println!("{stdout}");
+    assert!(
+        output.status.success(),
+        "a master differs from fmpy or failed (pip install -r tests/python/requirements.txt):\n{stdout}\n{stderr}"
+    );
+
+    let header: Vec<String> = std::fs::read_to_string(&signal_path)
+        .unwrap()
+        .lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let signal = read_csv(&signal_path);
+    let reference = read_csv(&fmpy_torques);
+    let fmu = Fmu::load(&packaged.path).unwrap();
+    let slave = fmu.instantiate("rust", false).unwrap();
+    slave.setup_experiment(0.0, None).unwrap();
+    slave.enter_initialization_mode().unwrap();
+    slave.exit_initialization_mode().unwrap();
+    let names: Vec<&str> = header[1..].iter().map(String::as_str).collect();
+    let inputs = fmu.value_references(&names).unwrap();
+    let torques = fmu.value_references(&["v[1]", "v[2]"]).unwrap();
+    let h = signal[1][0] - signal[0][0];
+    let mut largest = 0.0f64;
+    let mut v = [0.0; 2];
+    for (row, expected) in signal.iter().zip(&reference) {
+        slave.set_real(&inputs, &row[1..]).unwrap();
+        slave.do_step(row[0], h).unwrap();
+        slave.get_real(&torques, &mut v).unwrap();
+        for (a, b) in v.iter().zip(&expected[1..]) {
+            largest = largest.max((a - b).abs());
+        }
+    }
+    assert_eq!(reference.len(), signal.len() - 1);
+    println!(
+        "| the Rust master (ftc-master) | {} | {largest:.1e} |",
+        reference.len()
+    );
+    assert!(
+        largest <= TOLERANCE,
+        "the Rust master differs from fmpy by {largest:e} N m"
+    );
+}
