@@ -1,0 +1,103 @@
+//! The dynamics of real arms from their URDF against the field's reference
+//! library: Pinocchio (tests/python/pinocchio_reference.py) on the Franka Panda
+//! with its fingers locked, the UR5 and the Kinova Jaco 2, over random states.
+
+use ftc_dynamics::{crba, forward_dynamics, inverse_dynamics_rate, rnea, Data, Model};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+const RELATIVE: f64 = 1e-9;
+
+#[derive(Deserialize)]
+struct Reference {
+    urdf: PathBuf,
+    joints: Vec<String>,
+    locked: BTreeMap<String, f64>,
+    gravity: Vec<f64>,
+    samples: Vec<Sample>,
+}
+
+#[derive(Deserialize)]
+struct Sample {
+    q: Vec<f64>,
+    qdot: Vec<f64>,
+    qddot: Vec<f64>,
+    tau_in: Vec<f64>,
+    mass_matrix: Vec<f64>,
+    tau: Vec<f64>,
+    rate: Vec<f64>,
+    forward: Vec<f64>,
+}
+
+fn reference(robot: &str) -> Reference {
+    let folder = tempfile::tempdir().unwrap();
+    let out = folder.path().join(format!("{robot}.json"));
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/pinocchio_reference.py");
+    let python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".into());
+    let output = Command::new(&python)
+        .arg(&script)
+        .arg(robot)
+        .arg(&out)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {python}: {e}"));
+    assert!(
+        output.status.success(),
+        "Pinocchio's reference failed (pip install -r tests/python/requirements.txt):\n{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap()
+}
+
+/// `|ours - theirs| <= RELATIVE * max(1, max |theirs|)`, element by element.
+fn assert_agrees(what: &str, robot: &str, ours: &[f64], theirs: &[f64]) {
+    let scale = theirs.iter().fold(1.0f64, |m, x| m.max(x.abs()));
+    for (k, (a, b)) in ours.iter().zip(theirs).enumerate() {
+        assert!(
+            (a - b).abs() <= RELATIVE * scale,
+            "{robot}: {what}[{k}] = {a:e}, Pinocchio {b:e} (scale {scale:e})"
+        );
+    }
+    assert_eq!(ours.len(), theirs.len(), "{robot}: {what} sizes");
+}
+
+fn agrees_with_pinocchio(robot: &str) {
+    let reference = reference(robot);
+    let model =
+        Model::from_urdf_file(&reference.urdf, &reference.joints, &reference.locked).unwrap();
+    assert_eq!(model.gravity.as_slice(), reference.gravity.as_slice());
+    let n = model.joints.len();
+    let mut data = Data::new(&model);
+    let (mut tau, mut rate, mut qddot) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    for s in &reference.samples {
+        crba(&model, &mut data, &s.q);
+        assert_agrees("M", robot, data.mass_matrix(), &s.mass_matrix);
+        rnea(&model, &mut data, &s.q, &s.qdot, &s.qddot, &mut tau);
+        assert_agrees("inverse dynamics", robot, &tau, &s.tau);
+        inverse_dynamics_rate(
+            &model, &mut data, &s.q, &s.qdot, &s.qddot, &mut tau, &mut rate,
+        );
+        assert_agrees("inverse dynamics (with the rate)", robot, &tau, &s.tau);
+        assert_agrees("F", robot, &rate, &s.rate);
+        assert!(forward_dynamics(
+            &model, &mut data, &s.q, &s.qdot, &s.tau_in, &mut qddot
+        ));
+        assert_agrees("forward dynamics", robot, &qddot, &s.forward);
+    }
+}
+
+#[test]
+fn franka_panda_with_its_fingers_locked() {
+    agrees_with_pinocchio("panda");
+}
+
+#[test]
+fn universal_robots_ur5() {
+    agrees_with_pinocchio("ur5");
+}
+
+#[test]
+fn kinova_jaco_2_with_continuous_joints() {
+    agrees_with_pinocchio("kinova");
+}
