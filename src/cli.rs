@@ -6,10 +6,12 @@ use crate::demo;
 use crate::report::{self, Quantity};
 use crate::scenario::Scenario;
 use clap::{Args, Parser, Subcommand, ValueEnum};
+use ftc_dynamics::Model;
 use ftc_master::Fmu;
 use ftc_packaging::binaries::PlatformBinary;
 use ftc_sim::bounds;
-use ftc_sim::plant::{PlanarArm, Plant};
+use ftc_sim::plant::{Disturbance, PlanarArm, Plant};
+use ftc_sim::urdf::UrdfArm;
 use ftc_sim::Trace;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::fmt::Write as _;
@@ -67,12 +69,23 @@ pub enum Command {
         /// The built-in arm.
         #[arg(long, value_enum, default_value_t = BuiltInArm::TwoLink)]
         arm: BuiltInArm,
-        /// Joints of the tapered arm.
-        #[arg(long, default_value_t = 3)]
-        joints: usize,
+        /// The number of joints of the tapered arm (default 3), or with --urdf
+        /// the controlled joints, from the base out: NAME,NAME,...
+        #[arg(long)]
+        joints: Option<String>,
         /// Take the arm (and disturbance) from this scenario instead.
         #[arg(long)]
         scenario: Option<PathBuf>,
+        /// Take the arm from this URDF file (with --joints); no disturbance.
+        #[arg(long, value_name = "FILE", conflicts_with = "scenario")]
+        urdf: Option<PathBuf>,
+        /// With --urdf: a joint that is not controlled, held at a value
+        /// (NAME=VALUE, rad or m); the others are held at 0. Repeat for each.
+        #[arg(long = "lock", value_name = "NAME=VALUE", requires = "urdf")]
+        locks: Vec<String>,
+        /// Print one JSON object with the [controller] values instead of the report.
+        #[arg(long)]
+        json: bool,
         /// Random configurations sampled.
         #[arg(long, default_value_t = 2000)]
         samples: usize,
@@ -133,23 +146,72 @@ pub fn run(cli: Cli) -> Result<String, String> {
             arm,
             joints,
             scenario,
+            urdf,
+            locks,
             samples,
             margin,
             horizon,
+            json,
         }) => {
-            let (arm, name) = match scenario {
-                Some(path) => {
+            let (arm, name): (Box<dyn Plant>, String) = match (scenario, urdf) {
+                (Some(path), _) => {
                     let scenario = Scenario::load(&path).map_err(|e| e.to_string())?;
-                    (scenario.arm, format!("the arm of {}", path.display()))
+                    (
+                        Box::new(scenario.arm),
+                        format!("the arm of {}", path.display()),
+                    )
                 }
-                None => built_in_arm(arm, joints)?,
+                (None, Some(path)) => {
+                    let arm = urdf_arm(&path, joints.as_deref(), &locks)?;
+                    let name = format!("{} ({})", arm.model.name, path.display());
+                    (Box::new(arm), name)
+                }
+                (None, None) => {
+                    let (arm, name) = built_in_arm(arm, joints.as_deref())?;
+                    (Box::new(arm), name)
+                }
             };
-            bounds_report(&arm, &name, samples, margin, horizon)
+            let request = BoundsRequest {
+                samples,
+                margin,
+                horizon,
+                json,
+            };
+            bounds_report(arm.as_ref(), &name, &request)
         }
     }
 }
 
-fn built_in_arm(arm: BuiltInArm, joints: usize) -> Result<(PlanarArm, String), String> {
+/// The arm of a URDF file moved by `joints` (NAME,NAME,...), the others held
+/// at their `NAME=VALUE` or 0.
+fn urdf_arm(path: &Path, joints: Option<&str>, locks: &[String]) -> Result<UrdfArm, String> {
+    let joints = joints
+        .ok_or("--urdf needs --joints NAME,NAME,...: the controlled joints, from the base out")?;
+    let controlled: Vec<String> = joints.split(',').map(|j| j.trim().to_string()).collect();
+    let mut locked = std::collections::BTreeMap::new();
+    for lock in locks {
+        let parsed = lock
+            .split_once('=')
+            .and_then(|(name, value)| Some((name.trim(), value.trim().parse::<f64>().ok()?)));
+        let Some((name, value)) = parsed.filter(|(_, v)| v.is_finite()) else {
+            return Err(format!(
+                "--lock {lock}: expected NAME=VALUE with a finite number"
+            ));
+        };
+        locked.insert(name.to_string(), value);
+    }
+    let model = Model::from_urdf_file(path, &controlled, &locked).map_err(|e| e.to_string())?;
+    let n = model.joints.len();
+    Ok(UrdfArm::new(model, Disturbance::none(n)))
+}
+
+fn built_in_arm(arm: BuiltInArm, joints: Option<&str>) -> Result<(PlanarArm, String), String> {
+    let joints = match joints {
+        None => 3,
+        Some(text) => text
+            .parse()
+            .map_err(|_| format!("--joints {text}: expected a whole number of joints"))?,
+    };
     Ok(match arm {
         BuiltInArm::TwoLink => (PlanarArm::section7(), "the built-in 2-DOF arm".into()),
         BuiltInArm::Tapered => {
@@ -167,13 +229,21 @@ fn built_in_arm(arm: BuiltInArm, joints: usize) -> Result<(PlanarArm, String), S
     })
 }
 
-fn bounds_report(
-    arm: &PlanarArm,
-    name: &str,
+/// How `bounds` samples and what it prints.
+struct BoundsRequest {
     samples: usize,
     margin: f64,
     horizon: f64,
-) -> Result<String, String> {
+    json: bool,
+}
+
+fn bounds_report(arm: &dyn Plant, name: &str, request: &BoundsRequest) -> Result<String, String> {
+    let &BoundsRequest {
+        samples,
+        margin,
+        horizon,
+        json,
+    } = request;
     if samples == 0 {
         return Err("--samples 0: expected at least 1".into());
     }
@@ -187,6 +257,15 @@ fn bounds_report(
     let widened = sampled.with_margin(margin);
     let parameters =
         bounds::parameters_from_bounds(arm, &widened, horizon, &ftc_law::Parameters::default());
+    use ftc_law::Parameter::{Alpha1_0, Alpha1_1, LambdaMaxInvM, LambdaMinInvM, C3, C4, C5};
+    let controller = [LambdaMinInvM, LambdaMaxInvM, C3, C4, C5, Alpha1_0, Alpha1_1];
+    if json {
+        let object: serde_json::Map<String, serde_json::Value> = controller
+            .iter()
+            .map(|&p| (p.name().to_string(), parameters.value(p).into()))
+            .collect();
+        return Ok(format!("{}\n", serde_json::Value::Object(object)));
+    }
     let mut text = String::new();
     let _ = writeln!(
         text,
@@ -223,8 +302,7 @@ fn bounds_report(
         "# paste into a scenario file (disturbance bound over [0, {horizon}] s)"
     );
     let _ = writeln!(text, "[controller]");
-    use ftc_law::Parameter::{Alpha1_0, Alpha1_1, LambdaMaxInvM, LambdaMinInvM, C3, C4, C5};
-    for parameter in [LambdaMinInvM, LambdaMaxInvM, C3, C4, C5, Alpha1_0, Alpha1_1] {
+    for parameter in controller {
         let _ = writeln!(
             text,
             "{} = {:.6}",

@@ -101,3 +101,84 @@ fn universal_robots_ur5() {
 fn kinova_jaco_2_with_continuous_joints() {
     agrees_with_pinocchio("kinova");
 }
+
+/// `bounds --urdf ... --json`, as a script reads it: the sampled eigenvalue
+/// bounds bracket those of Pinocchio's `M^-1` at its own random states.
+#[test]
+fn the_tool_samples_the_bounds_of_a_urdf_arm() {
+    let reference = reference("ur5");
+    let bounds = |extra: &[&str]| {
+        let output = Command::new(env!("CARGO_BIN_EXE_finite-time-controller"))
+            .args(["bounds", "--urdf"])
+            .arg(&reference.urdf)
+            .args(extra)
+            .output()
+            .unwrap();
+        (
+            output.status.success(),
+            String::from_utf8_lossy(&output.stdout).into_owned(),
+            String::from_utf8_lossy(&output.stderr).into_owned(),
+        )
+    };
+    let joints = reference.joints.join(",");
+    let (ok, stdout, stderr) = bounds(&["--joints", &joints, "--json", "--samples", "500"]);
+    assert!(ok, "{stderr}");
+    let values: BTreeMap<String, f64> = serde_json::from_str(&stdout).unwrap();
+    let keys: Vec<&str> = values.keys().map(String::as_str).collect();
+    assert_eq!(
+        keys,
+        [
+            "alpha1_0",
+            "alpha1_1",
+            "c3",
+            "c4",
+            "c5",
+            "lambda_max_invM",
+            "lambda_min_invM"
+        ]
+    );
+    let n = reference.joints.len();
+    for s in &reference.samples {
+        let m = nalgebra::DMatrix::from_row_slice(n, n, &s.mass_matrix);
+        let eigenvalues = m.symmetric_eigenvalues();
+        let (smallest, largest) = (1.0 / eigenvalues.max(), 1.0 / eigenvalues.min());
+        assert!(
+            values["lambda_min_invM"] <= smallest,
+            "{smallest} below {values:?}"
+        );
+        assert!(
+            largest <= values["lambda_max_invM"],
+            "{largest} above {values:?}"
+        );
+    }
+    for c in ["c3", "c4", "c5"] {
+        assert!(values[c] > 0.0, "{c} = {}", values[c]);
+    }
+
+    let mut reversed = reference.joints.clone();
+    reversed.reverse();
+    for (args, reason) in [
+        (
+            vec!["--joints".to_string(), "wrist_9_joint".into()],
+            "joint \"wrist_9_joint\" is not in the URDF",
+        ),
+        (
+            vec!["--joints".to_string(), reversed.join(",")],
+            "list the joints from the base out",
+        ),
+        (vec![], "--urdf needs --joints"),
+        (
+            vec![
+                "--joints".to_string(),
+                joints.clone(),
+                "--lock".into(),
+                "elbow_joint=x".into(),
+            ],
+            "--lock elbow_joint=x: expected NAME=VALUE",
+        ),
+    ] {
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (ok, _, stderr) = bounds(&args);
+        assert!(!ok && stderr.contains(reason), "{args:?}: {stderr}");
+    }
+}

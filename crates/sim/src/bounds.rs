@@ -2,7 +2,7 @@
 //! the eigenvalue bounds of `M^-1` (docs/law.md section 2), the coefficients `c3, c4, c5`
 //! of (5), and the `rho` that a nominal model of the arm achieves.
 
-use super::plant::{PlanarArm, Plant};
+use super::plant::Plant;
 use ftc_law::{InertiaEstimate, Parameters};
 use nalgebra::{DMatrix, DVector};
 use rand::{rngs::StdRng, Rng, SeedableRng};
@@ -38,9 +38,10 @@ impl ArmBounds {
     }
 }
 
-fn random_configuration(rng: &mut StdRng, n: usize) -> Vec<f64> {
-    (0..n)
-        .map(|_| rng.random_range(-std::f64::consts::PI..std::f64::consts::PI))
+fn random_configuration(rng: &mut StdRng, limits: &[(f64, f64)]) -> Vec<f64> {
+    limits
+        .iter()
+        .map(|&(lower, upper)| rng.random_range(lower..upper))
         .collect()
 }
 
@@ -61,10 +62,10 @@ pub fn inverse_inertia_eigenvalue_bounds(
     seed: u64,
 ) -> (f64, f64) {
     let mut rng = StdRng::seed_from_u64(seed);
-    let n = plant.dof();
+    let limits = plant.joint_limits();
     let (mut lambda_min, mut lambda_max) = (f64::INFINITY, 0.0f64);
     for _ in 0..samples {
-        let q = random_configuration(&mut rng, n);
+        let q = random_configuration(&mut rng, &limits);
         let eigenvalues = plant.inertia(&q).symmetric_eigenvalues();
         lambda_min = lambda_min.min(1.0 / eigenvalues.max());
         lambda_max = lambda_max.max(1.0 / eigenvalues.min());
@@ -81,9 +82,10 @@ pub fn estimate(plant: &dyn Plant, samples: usize, seed: u64) -> ArmBounds {
         inverse_inertia_eigenvalue_bounds(plant, samples, seed);
     let mut rng = StdRng::seed_from_u64(seed.wrapping_add(1));
     let n = plant.dof();
+    let limits = plant.joint_limits();
     let (mut c3, mut c4, mut c5) = (0.0f64, 0.0f64, 0.0f64);
     for _ in 0..samples {
-        let q = random_configuration(&mut rng, n);
+        let q = random_configuration(&mut rng, &limits);
         let qdot = random_unit_vector(&mut rng, n);
         let qddot = random_unit_vector(&mut rng, n);
         let rate = plant.bias_rate(&q, qdot.as_slice(), qddot.as_slice());
@@ -105,9 +107,10 @@ pub fn estimate(plant: &dyn Plant, samples: usize, seed: u64) -> ArmBounds {
 pub fn nominal_model_rho(plant: &dyn Plant, nominal: &dyn Plant, samples: usize, seed: u64) -> f64 {
     let mut rng = StdRng::seed_from_u64(seed);
     let n = plant.dof();
+    let limits = plant.joint_limits();
     (0..samples)
         .map(|_| {
-            let q = random_configuration(&mut rng, n);
+            let q = random_configuration(&mut rng, &limits);
             let inverse = plant
                 .inertia(&q)
                 .try_inverse()
@@ -123,9 +126,10 @@ pub fn nominal_model_rho(plant: &dyn Plant, nominal: &dyn Plant, samples: usize,
 pub fn force_bounds(plant: &dyn Plant, samples: usize, seed: u64) -> (f64, f64) {
     let mut rng = StdRng::seed_from_u64(seed.wrapping_add(2));
     let n = plant.dof();
+    let limits = plant.joint_limits();
     let (mut c1, mut c2) = (0.0f64, 0.0f64);
     for _ in 0..samples {
-        let q = random_configuration(&mut rng, n);
+        let q = random_configuration(&mut rng, &limits);
         let qdot = random_unit_vector(&mut rng, n);
         c1 = c1.max(plant.coriolis_centrifugal(&q, qdot.as_slice()).norm());
         c2 = c2.max(plant.gravity(&q).norm());
@@ -137,7 +141,7 @@ pub fn force_bounds(plant: &dyn Plant, samples: usize, seed: u64) -> (f64, f64) 
 /// over its workspace and widened by `margin` (returned too), then
 /// [`parameters_from_bounds`].
 pub fn parameters_for(
-    arm: &PlanarArm,
+    arm: &dyn Plant,
     horizon: f64,
     samples: usize,
     margin: f64,
@@ -154,18 +158,19 @@ pub fn parameters_for(
 /// `bounds`, the disturbance's `alpha1` from its derivative bound, its
 /// `q`-dependent part added to `c5`.
 pub fn parameters_from_bounds(
-    arm: &PlanarArm,
+    arm: &dyn Plant,
     bounds: &ArmBounds,
     horizon: f64,
     base: &Parameters,
 ) -> Parameters {
-    let (alpha1_0, alpha1_1) = arm.disturbance.derivative_bound(horizon);
+    let disturbance = arm.disturbance_law();
+    let (alpha1_0, alpha1_1) = disturbance.derivative_bound(horizon);
     Parameters {
         lambda_min_inv_m: bounds.lambda_min_inv_m,
         lambda_max_inv_m: bounds.lambda_max_inv_m,
         c3: bounds.c3,
         c4: bounds.c4,
-        c5: bounds.c5 + arm.disturbance.velocity_gain(),
+        c5: bounds.c5 + disturbance.velocity_gain(),
         alpha1_0,
         alpha1_1,
         inertia_estimate: InertiaEstimate::Scalar,

@@ -6,6 +6,7 @@ pub mod bounds;
 mod closed_loop;
 pub mod plant;
 pub mod reference;
+pub mod urdf;
 
 pub use closed_loop::{
     integrate, simulate, simulate_observed, simulate_with_model, ControllerError, Hold,

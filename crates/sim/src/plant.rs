@@ -14,6 +14,13 @@ pub trait Plant {
     fn gravity(&self, q: &[f64]) -> DVector<f64>;
     /// The external disturbance `D(t, q, q')`.
     fn disturbance(&self, t: f64, q: &[f64], qdot: &[f64]) -> DVector<f64>;
+    /// The law that disturbance follows (for its bounds).
+    fn disturbance_law(&self) -> &Disturbance;
+
+    /// The range each joint moves in, where bounds are sampled.
+    fn joint_limits(&self) -> Vec<(f64, f64)> {
+        vec![(-std::f64::consts::PI, std::f64::consts::PI); self.dof()]
+    }
 
     /// `q'' = M^-1 (v - H - G - D)`; NaN where the state is no longer finite.
     fn acceleration(&self, t: f64, q: &[f64], qdot: &[f64], v: &[f64]) -> DVector<f64> {
@@ -554,6 +561,10 @@ impl Plant for PlanarArm {
     fn gravity(&self, q: &[f64]) -> DVector<f64> {
         let zeros = vec![0.0; q.len()];
         self.newton_euler(q, &zeros, &zeros, self.gravity)
+    }
+
+    fn disturbance_law(&self) -> &Disturbance {
+        &self.disturbance
     }
 
     fn disturbance(&self, t: f64, q: &[f64], _qdot: &[f64]) -> DVector<f64> {
