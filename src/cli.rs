@@ -4,7 +4,7 @@
 use crate::compare::{self, Run, CONTROLLERS};
 use crate::demo;
 use crate::report::{self, Quantity};
-use crate::scenario::Scenario;
+use crate::scenario::{Arm, Scenario};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use ftc_dynamics::Model;
 use ftc_master::Fmu;
@@ -83,7 +83,7 @@ pub enum Command {
         /// (NAME=VALUE, rad or m); the others are held at 0. Repeat for each.
         #[arg(long = "lock", value_name = "NAME=VALUE", requires = "urdf")]
         locks: Vec<String>,
-        /// Print one JSON object with the [controller] values instead of the report.
+        /// Print one JSON object with the `[controller]` values instead of the report.
         #[arg(long)]
         json: bool,
         /// Random configurations sampled.
@@ -156,10 +156,11 @@ pub fn run(cli: Cli) -> Result<String, String> {
             let (arm, name): (Box<dyn Plant>, String) = match (scenario, urdf) {
                 (Some(path), _) => {
                     let scenario = Scenario::load(&path).map_err(|e| e.to_string())?;
-                    (
-                        Box::new(scenario.arm),
-                        format!("the arm of {}", path.display()),
-                    )
+                    let arm: Box<dyn Plant> = match scenario.arm {
+                        Arm::Planar(arm) => Box::new(arm),
+                        Arm::Urdf(arm) => arm,
+                    };
+                    (arm, format!("the arm of {}", path.display()))
                 }
                 (None, Some(path)) => {
                     let arm = urdf_arm(&path, joints.as_deref(), &locks)?;

@@ -7,7 +7,6 @@ use ftc_law::{Discretization, Parameters};
 use ftc_master::Fmu;
 use ftc_sim::baselines::{BoundaryLayerSlidingMode, PdComputedTorque};
 use ftc_sim::bounds;
-use ftc_sim::plant::Plant;
 use ftc_sim::{simulate_observed, Trace, TrackingController};
 
 /// Called with the simulated time after every step.
@@ -28,8 +27,8 @@ fn closed_loop(
 ) -> Result<Trace, String> {
     simulate_observed(
         controller,
-        &scenario.arm,
-        scenario.nominal.as_ref().map(|model| model as &dyn Plant),
+        scenario.arm.plant(),
+        scenario.nominal.as_ref().map(|model| model.plant()),
         &scenario.trajectory,
         &scenario.config,
         progress,
@@ -79,7 +78,7 @@ pub fn compare(fmu: &Fmu, scenario: &Scenario, progress: &mut dyn FnMut(usize, f
     let n = scenario.dof();
     let settings = &scenario.baselines;
     let mut pd = PdComputedTorque::new(n, parameters.mu(), settings.pd_bandwidth);
-    let (c1, c2) = bounds::force_bounds(&scenario.arm, 2000, 7);
+    let (c1, c2) = bounds::force_bounds(scenario.arm.plant(), 2000, 7);
     let mut smc = BoundaryLayerSlidingMode::new(
         n,
         parameters.lambda_min_inv_m,
@@ -90,7 +89,8 @@ pub fn compare(fmu: &Fmu, scenario: &Scenario, progress: &mut dyn FnMut(usize, f
         1.2 * c2,
         scenario
             .arm
-            .disturbance
+            .plant()
+            .disturbance_law()
             .magnitude_bound(scenario.config.duration),
     );
     let traces = [

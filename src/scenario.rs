@@ -2,11 +2,13 @@
 //! controller's parameters, the steps and the duration, in TOML or JSON.
 //! Every refusal names the file, the key and the reason.
 
+use ftc_dynamics::Model;
 use ftc_fmu::parameters::{self, Field, Value};
 use ftc_law::Parameters;
 use ftc_sim::bounds;
 use ftc_sim::plant::{Disturbance, Link, PlanarArm, Plant};
 use ftc_sim::reference::{PointToPoint, Profile, Reference, ReferenceSample, Sampled, Sinusoids};
+use ftc_sim::urdf::UrdfArm;
 use ftc_sim::{Hold, MeasurementNoise, SimConfig, StepSchedule};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -48,6 +50,17 @@ enum ArmKind {
     Planar,
     /// Links shrinking geometrically from the base ([`PlanarArm::tapered`]).
     Tapered,
+    /// A serial arm read from its URDF file.
+    Urdf,
+}
+
+/// `arm.joints`: a count for the tapered arm, the controlled joints' names for
+/// a URDF arm.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+enum JointsSpec {
+    Count(usize),
+    Names(Vec<String>),
 }
 
 #[derive(Debug, Deserialize)]
@@ -67,7 +80,12 @@ struct ArmSpec {
     kind: ArmKind,
     gravity: Option<f64>,
     links: Option<Vec<LinkSpec>>,
-    joints: Option<usize>,
+    joints: Option<JointsSpec>,
+    /// URDF: the file, relative to the scenario's folder.
+    file: Option<PathBuf>,
+    /// URDF: the joints that are not controlled, held at these values (0 for
+    /// any not named).
+    locked: Option<BTreeMap<String, f64>>,
     base_mass: Option<f64>,
     mass_ratio: Option<f64>,
     base_length: Option<f64>,
@@ -257,13 +275,58 @@ impl Reference for Trajectory {
     }
 }
 
+/// The arm of a scenario.
+#[derive(Debug, Clone)]
+pub enum Arm {
+    Planar(PlanarArm),
+    Urdf(Box<UrdfArm>),
+}
+
+impl Arm {
+    pub fn plant(&self) -> &dyn Plant {
+        match self {
+            Arm::Planar(arm) => arm,
+            Arm::Urdf(arm) => arm.as_ref(),
+        }
+    }
+
+    fn set_disturbance(&mut self, disturbance: Disturbance) {
+        match self {
+            Arm::Planar(arm) => arm.disturbance = disturbance,
+            Arm::Urdf(arm) => arm.disturbance = disturbance,
+        }
+    }
+
+    /// This arm with every mass and inertia multiplied by `scale`: a nominal model.
+    fn scaled(&self, scale: f64) -> Arm {
+        match self {
+            Arm::Planar(arm) => {
+                let mut model = arm.clone();
+                for link in &mut model.links {
+                    link.mass *= scale;
+                    link.inertia *= scale;
+                    link.rotor_inertia *= scale;
+                }
+                Arm::Planar(model)
+            }
+            Arm::Urdf(arm) => {
+                let mut model = arm.model.clone();
+                for joint in &mut model.joints {
+                    joint.inertia = joint.inertia.scaled(scale);
+                }
+                Arm::Urdf(Box::new(UrdfArm::new(model, arm.disturbance.clone())))
+            }
+        }
+    }
+}
+
 /// A checked scenario, ready to run.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Scenario {
     pub name: String,
-    pub arm: PlanarArm,
+    pub arm: Arm,
     /// The model that supplies `M_hat` and `F_hat`, if the file gives one.
-    pub nominal: Option<PlanarArm>,
+    pub nominal: Option<Arm>,
     pub trajectory: Trajectory,
     pub config: SimConfig,
     pub parameters: Parameters,
@@ -272,7 +335,7 @@ pub struct Scenario {
 
 impl Scenario {
     pub fn dof(&self) -> usize {
-        self.arm.dof()
+        self.arm.plant().dof()
     }
 
     /// Reads a `.toml` or `.json` file; a CSV trajectory is read relative to it.
@@ -451,9 +514,9 @@ impl Context<'_> {
             );
         }
         let mut arm = self.arm(&file.arm)?;
-        let n = arm.dof();
+        let n = arm.plant().dof();
         if let Some(spec) = file.disturbance {
-            arm.disturbance = self.disturbance(spec, n)?;
+            arm.set_disturbance(self.disturbance(spec, n)?);
         }
         let trajectory = self.trajectory(file.trajectory, n, duration)?;
         let start = trajectory.sample(0.0);
@@ -479,10 +542,7 @@ impl Context<'_> {
             }
         }
         let nominal = match file.model {
-            Some(model) => Some(scaled(
-                &arm,
-                self.positive(model.mass_scale, "model.mass_scale")?,
-            )),
+            Some(model) => Some(arm.scaled(self.positive(model.mass_scale, "model.mass_scale")?)),
             None => None,
         };
         let mut parameters = Parameters::default();
@@ -496,8 +556,14 @@ impl Context<'_> {
                     format!("is {}; expected a number >= 1", spec.margin),
                 );
             }
-            parameters =
-                bounds::parameters_for(&arm, duration, spec.samples, spec.margin, &parameters).0;
+            parameters = bounds::parameters_for(
+                arm.plant(),
+                duration,
+                spec.samples,
+                spec.margin,
+                &parameters,
+            )
+            .0;
         }
         for (name, text) in &file.controller {
             self.set_parameter(&mut parameters, name, text)?;
@@ -540,14 +606,69 @@ impl Context<'_> {
         })
     }
 
-    fn arm(&self, spec: &ArmSpec) -> Checked<PlanarArm> {
+    fn arm(&self, spec: &ArmSpec) -> Checked<Arm> {
+        let arm = match spec.kind {
+            ArmKind::Urdf => Arm::Urdf(Box::new(self.urdf_arm(spec)?)),
+            _ => Arm::Planar(self.planar_arm(spec)?),
+        };
+        let (n, max) = (arm.plant().dof(), ftc_fmu::variables::MAX_DOF);
+        if n > max {
+            return self.fail("arm", format!("has {n} joints; the FMU takes 1 to {max}"));
+        }
+        Ok(arm)
+    }
+
+    fn urdf_arm(&self, spec: &ArmSpec) -> Checked<UrdfArm> {
+        let kind_name = "urdf";
+        self.refuse_present(&spec.links, "arm.links", kind_name)?;
+        for (value, key) in [
+            (spec.base_mass, "arm.base_mass"),
+            (spec.mass_ratio, "arm.mass_ratio"),
+            (spec.base_length, "arm.base_length"),
+            (spec.length_ratio, "arm.length_ratio"),
+            (spec.rotor_inertia, "arm.rotor_inertia"),
+        ] {
+            self.refuse_present(&value, key, kind_name)?;
+        }
+        let file = self.required(spec.file.as_ref(), "arm.file", kind_name)?;
+        let path = self.path.parent().unwrap_or(Path::new(".")).join(file);
+        let controlled = match self.required(spec.joints.as_ref(), "arm.joints", kind_name)? {
+            JointsSpec::Names(names) => names,
+            JointsSpec::Count(n) => {
+                return self.fail(
+                    "arm.joints",
+                    format!("is {n}; a URDF arm takes the names of its controlled joints, from the base out"),
+                )
+            }
+        };
+        let locked = spec.locked.clone().unwrap_or_default();
+        if let Some((name, value)) = locked.iter().find(|(_, v)| !v.is_finite()) {
+            return self.fail(
+                &format!("arm.locked.{name}"),
+                format!("is {value}; expected a finite number"),
+            );
+        }
+        let mut model = match Model::from_urdf_file(&path, controlled, &locked) {
+            Ok(model) => model,
+            Err(e) => return self.fail("arm", e.to_string()),
+        };
+        if let Some(gravity) = spec.gravity {
+            model.set_gravity([0.0, 0.0, -self.finite(gravity, "arm.gravity")?]);
+        }
+        let n = model.joints.len();
+        Ok(UrdfArm::new(model, Disturbance::none(n)))
+    }
+
+    fn planar_arm(&self, spec: &ArmSpec) -> Checked<PlanarArm> {
         let kind_name = match spec.kind {
             ArmKind::TwoLink => "two-link",
             ArmKind::Planar => "planar",
-            ArmKind::Tapered => "tapered",
+            ArmKind::Tapered | ArmKind::Urdf => "tapered",
         };
+        self.refuse_present(&spec.file, "arm.file", kind_name)?;
+        self.refuse_present(&spec.locked, "arm.locked", kind_name)?;
         let tapered_fields = [
-            (spec.joints.map(|_| 0.0), "arm.joints"),
+            (spec.joints.as_ref().map(|_| 0.0), "arm.joints"),
             (spec.base_mass, "arm.base_mass"),
             (spec.mass_ratio, "arm.mass_ratio"),
             (spec.base_length, "arm.base_length"),
@@ -581,9 +702,17 @@ impl Context<'_> {
                     gravity: 9.81,
                 }
             }
-            ArmKind::Tapered => {
+            ArmKind::Tapered | ArmKind::Urdf => {
                 self.refuse_present(&spec.links, "arm.links", kind_name)?;
-                let joints = self.required(spec.joints, "arm.joints", kind_name)?;
+                let joints = match self.required(spec.joints.as_ref(), "arm.joints", kind_name)? {
+                    JointsSpec::Count(n) => *n,
+                    JointsSpec::Names(_) => {
+                        return self.fail(
+                            "arm.joints",
+                            "is a list of names; kind = \"tapered\" takes a number of joints",
+                        )
+                    }
+                };
                 if joints == 0 {
                     return self.fail("arm.joints", "is 0; expected at least 1");
                 }
@@ -602,13 +731,6 @@ impl Context<'_> {
         };
         if let Some(gravity) = spec.gravity {
             arm.gravity = self.finite(gravity, "arm.gravity")?;
-        }
-        let max = ftc_fmu::variables::MAX_DOF;
-        if arm.dof() > max {
-            return self.fail(
-                "arm",
-                format!("has {} joints; the FMU takes 1 to {max}", arm.dof()),
-            );
         }
         Ok(arm)
     }
@@ -882,15 +1004,4 @@ fn choice_names(field: Field) -> String {
             .collect::<Vec<_>>()
             .join(" or ")
     }
-}
-
-/// `arm` with every mass and inertia multiplied by `scale`: a nominal model.
-fn scaled(arm: &PlanarArm, scale: f64) -> PlanarArm {
-    let mut model = arm.clone();
-    for link in &mut model.links {
-        link.mass *= scale;
-        link.inertia *= scale;
-        link.rotor_inertia *= scale;
-    }
-    model
 }

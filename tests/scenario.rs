@@ -1,9 +1,8 @@
 //! Scenario files: the example files load, and every kind of mistake is
 //! refused with the file, the key and the reason.
 
-use finite_time_controller::scenario::{Scenario, ScenarioError};
+use finite_time_controller::scenario::{Arm, Scenario, ScenarioError};
 use ftc_law::{Discretization, InertiaEstimate, Parameters};
-use ftc_sim::plant::Plant;
 use ftc_sim::reference::Reference;
 use ftc_sim::{Hold, StepSchedule};
 use std::path::{Path, PathBuf};
@@ -56,7 +55,9 @@ fn example_scenarios_load() {
     assert_eq!(json.config.q0, vec![0.3, -0.4]);
     let sampled = Scenario::load(&examples().join("sampled_path.toml")).unwrap();
     assert_eq!(sampled.parameters.inertia_estimate, InertiaEstimate::Model);
-    let (arm, model) = (&sampled.arm, sampled.nominal.as_ref().unwrap());
+    let (Arm::Planar(arm), Some(Arm::Planar(model))) = (&sampled.arm, &sampled.nominal) else {
+        panic!("a planar arm with a planar nominal model");
+    };
     assert!((model.links[0].mass - 0.9 * arm.links[0].mass).abs() < 1e-12);
     assert!(sampled.trajectory.sample(3.0).q[0].abs() > 0.0);
 }
@@ -72,7 +73,7 @@ fn defaults_fill_what_a_file_leaves_out() {
     let start = scenario.trajectory.sample(0.0);
     assert_eq!(scenario.config.q0, start.q);
     assert_eq!(scenario.config.qdot0, start.qdot);
-    assert_eq!(scenario.arm.dof(), 2);
+    assert_eq!(scenario.dof(), 2);
 }
 
 #[test]

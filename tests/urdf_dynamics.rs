@@ -182,3 +182,88 @@ fn the_tool_samples_the_bounds_of_a_urdf_arm() {
         assert!(!ok && stderr.contains(reason), "{args:?}: {stderr}");
     }
 }
+
+/// A Panda scenario file: `[arm] kind = "urdf"`, a nominal model 10 % heavy
+/// supplying `M_hat` and `F_hat`, the bounds sampled before the run.
+fn panda_scenario(urdf: &Path, inertia_estimate: &str) -> String {
+    let model = if inertia_estimate == "model" {
+        "[model]\nmass_scale = 1.1\n"
+    } else {
+        ""
+    };
+    format!(
+        r#"
+name = "Franka Panda"
+duration = 4.0
+hold = "first-order"
+[arm]
+kind = "urdf"
+file = "{}"
+joints = ["panda_joint1", "panda_joint2", "panda_joint3", "panda_joint4", "panda_joint5", "panda_joint6", "panda_joint7"]
+locked = {{ panda_finger_joint1 = 0.02, panda_finger_joint2 = 0.02 }}
+[disturbance]
+amplitudes = [0.5, 0.5, 0.3, 0.3, 0.1, 0.1, 0.05]
+growth_rate = 1.0
+[trajectory]
+kind = "sines"
+offsets = [0.0, -0.5, 0.0, -2.0, 0.0, 1.5, 0.8]
+amplitudes = [0.3, 0.2, 0.3, 0.2, 0.3, 0.2, 0.3]
+frequencies = [0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1]
+[initial]
+q = [0.05, -0.45, 0.05, -1.95, 0.05, 1.55, 0.85]
+[bounds]
+samples = 300
+{model}[controller]
+inertia_estimate = "{inertia_estimate}"
+rho_model = 0.2
+"#,
+        urdf.display()
+    )
+}
+
+fn final_and_step(stdout: &str) -> (f64, f64) {
+    let cells: Vec<&str> = stdout
+        .lines()
+        .find(|line| line.starts_with("| this law (FMU, implicit) |"))
+        .unwrap_or_else(|| panic!("no summary in\n{stdout}"))
+        .split('|')
+        .map(str::trim)
+        .filter(|cell| !cell.is_empty())
+        .collect();
+    let step = cells[8].trim_end_matches(" N m").parse().unwrap();
+    (cells[6].parse().unwrap(), step)
+}
+
+/// The Panda through its 7-joint FMU: with the scalar estimate (`rho` 0.9987)
+/// the loop is lost; with a nominal model whose masses are 10 % off it tracks.
+#[test]
+fn a_urdf_arm_tracks_through_the_fmu_with_a_nominal_model() {
+    let reference = reference("panda");
+    let folder = tempfile::tempdir().unwrap();
+    let run = |inertia_estimate: &str| {
+        let scenario = folder.path().join(format!("panda_{inertia_estimate}.toml"));
+        std::fs::write(&scenario, panda_scenario(&reference.urdf, inertia_estimate)).unwrap();
+        let output = Command::new(env!("CARGO_BIN_EXE_finite-time-controller"))
+            .args(["simulate", "--scenario"])
+            .arg(&scenario)
+            .arg("--out")
+            .arg(folder.path())
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+        assert!(
+            output.status.success(),
+            "{stdout}\n{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        final_and_step(&stdout)
+    };
+    let (with_model, step) = run("model");
+    assert!(with_model <= 1e-3, "final ||e|| {with_model:e}");
+    assert!(step <= 0.5, "largest torque step {step} N m");
+    let (scalar, _) = run("scalar");
+    assert!(
+        scalar > 0.1,
+        "the scalar estimate should lose this arm: {scalar:e}"
+    );
+}

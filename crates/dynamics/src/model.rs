@@ -76,6 +76,11 @@ fn error<T>(message: impl Into<String>) -> Result<T, ModelError> {
 pub const STANDARD_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 
 impl Model {
+    /// Gravity, in the base frame (m/s^2).
+    pub fn set_gravity(&mut self, gravity: [f64; 3]) {
+        self.gravity = Vector3::from(gravity);
+    }
+
     /// Reads a URDF file; see [`Model::from_urdf`].
     pub fn from_urdf_file(
         path: &Path,

@@ -195,6 +195,15 @@ impl Inertia {
         }
     }
 
+    /// This body with its mass and every moment multiplied by `k`.
+    pub fn scaled(&self, k: f64) -> Inertia {
+        Inertia {
+            mass: self.mass * k,
+            first_moment: self.first_moment * k,
+            rotational: self.rotational * k,
+        }
+    }
+
     /// `I m`: the momentum of this body moving with `m`.
     pub fn apply(&self, m: &Motion) -> Force {
         let h = self.first_moment;
