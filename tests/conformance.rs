@@ -7,7 +7,6 @@ mod common;
 
 use ftc_master::Fmu;
 use std::path::Path;
-use std::process::Command;
 
 const TOLERANCE: f64 = 1e-10;
 
@@ -27,21 +26,17 @@ fn every_master_gives_fmpys_torques() {
     let packaged = common::package(2);
     let folder = tempfile::tempdir().unwrap();
     let fmpy_torques = folder.path().join("fmpy.csv");
-    let python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".into());
-    let output = Command::new(&python)
-        .arg(root.join("tests/python/conformance.py"))
-        .arg(&packaged.path)
-        .arg("--torques")
-        .arg(&fmpy_torques)
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run {python}: {e}"));
-    let (stdout, stderr) = (
-        String::from_utf8_lossy(&output.stdout),
-        String::from_utf8_lossy(&output.stderr),
+    let (ok, stdout, stderr) = common::python(
+        "conformance.py",
+        &[
+            packaged.path.as_os_str(),
+            "--torques".as_ref(),
+            fmpy_torques.as_os_str(),
+        ],
     );
     println!("{stdout}");
     assert!(
-        output.status.success(),
+        ok,
         "a master differs from fmpy or failed (pip install -r tests/python/requirements.txt):\n{stdout}\n{stderr}"
     );
 

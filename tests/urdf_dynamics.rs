@@ -2,6 +2,8 @@
 //! library: Pinocchio (tests/python/pinocchio_reference.py) on the Franka Panda
 //! with its fingers locked, the UR5 and the Kinova Jaco 2, over random states.
 
+mod common;
+
 use ftc_dynamics::{crba, forward_dynamics, inverse_dynamics_rate, rnea, Data, Model};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -34,18 +36,11 @@ struct Sample {
 fn reference(robot: &str) -> Reference {
     let folder = tempfile::tempdir().unwrap();
     let out = folder.path().join(format!("{robot}.json"));
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/pinocchio_reference.py");
-    let python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".into());
-    let output = Command::new(&python)
-        .arg(&script)
-        .arg(robot)
-        .arg(&out)
-        .output()
-        .unwrap_or_else(|e| panic!("cannot run {python}: {e}"));
+    let (ok, _, stderr) =
+        common::python("pinocchio_reference.py", &[robot.as_ref(), out.as_os_str()]);
     assert!(
-        output.status.success(),
-        "Pinocchio's reference failed (pip install -r tests/python/requirements.txt):\n{}",
-        String::from_utf8_lossy(&output.stderr)
+        ok,
+        "Pinocchio's reference failed (pip install -r tests/python/requirements.txt):\n{stderr}"
     );
     serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap()
 }

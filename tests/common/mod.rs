@@ -78,3 +78,22 @@ pub fn package(dof: usize) -> PackagedFmu {
         path,
     }
 }
+
+/// Runs `tests/python/<script>` with `args` under `$PYTHON` (default
+/// `python3`): success, standard output, standard error.
+pub fn python(script: &str, args: &[&std::ffi::OsStr]) -> (bool, String, String) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/python")
+        .join(script);
+    let python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".into());
+    let output = std::process::Command::new(&python)
+        .arg(&path)
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run {python}: {e}"));
+    (
+        output.status.success(),
+        String::from_utf8_lossy(&output.stdout).into_owned(),
+        String::from_utf8_lossy(&output.stderr).into_owned(),
+    )
+}

@@ -4,7 +4,7 @@
 
 use crate::model::{JointKind, Model};
 use crate::spatial::{Force, Inertia, Motion, Transform};
-use nalgebra::Vector3;
+use nalgebra::{DMatrix, DVectorViewMut, Vector3};
 
 /// Everything the algorithms compute, per joint; one per model.
 #[derive(Debug, Clone)]
@@ -18,9 +18,10 @@ pub struct Data {
     forces: Vec<Force>,
     force_rates: Vec<Force>,
     composites: Vec<Inertia>,
-    /// The joint-space inertia matrix, row-major, and its Cholesky factor.
+    /// The joint-space inertia matrix, row-major, and the buffer its
+    /// Cholesky factorization works in.
     mass_matrix: Vec<f64>,
-    factor: Vec<f64>,
+    factor: DMatrix<f64>,
     scratch: Vec<f64>,
 }
 
@@ -36,7 +37,7 @@ impl Data {
             force_rates: vec![Force::zero(); n],
             composites: vec![Inertia::zero(); n],
             mass_matrix: vec![0.0; n * n],
-            factor: vec![0.0; n * n],
+            factor: DMatrix::zeros(n, n),
             scratch: vec![0.0; n],
         }
     }
@@ -219,36 +220,14 @@ pub fn forward_dynamics(
         qddot[i] = tau[i] - bias[i];
     }
     data.scratch = bias;
-    let (m, l) = (&data.mass_matrix, &mut data.factor);
-    for j in 0..n {
-        let mut diagonal = m[j * n + j];
-        for k in 0..j {
-            diagonal -= l[j * n + k] * l[j * n + k];
-        }
-        if diagonal.is_nan() || diagonal <= 0.0 {
-            return false;
-        }
-        let pivot = diagonal.sqrt();
-        l[j * n + j] = pivot;
-        for i in j + 1..n {
-            let mut entry = m[i * n + j];
-            for k in 0..j {
-                entry -= l[i * n + k] * l[j * n + k];
-            }
-            l[i * n + j] = entry / pivot;
-        }
-    }
-    for i in 0..n {
-        for k in 0..i {
-            qddot[i] -= l[i * n + k] * qddot[k];
-        }
-        qddot[i] /= l[i * n + i];
-    }
-    for i in (0..n).rev() {
-        for k in i + 1..n {
-            qddot[i] -= l[k * n + i] * qddot[k];
-        }
-        qddot[i] /= l[i * n + i];
-    }
+    // M is symmetric: its row-major entries are its column-major ones.
+    let mut matrix = std::mem::take(&mut data.factor);
+    matrix.copy_from_slice(&data.mass_matrix);
+    let Some(cholesky) = matrix.cholesky() else {
+        data.factor = DMatrix::zeros(n, n);
+        return false;
+    };
+    cholesky.solve_mut(&mut DVectorViewMut::from_slice(qddot, n));
+    data.factor = cholesky.unpack();
     true
 }

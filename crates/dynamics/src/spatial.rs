@@ -3,7 +3,7 @@
 //! inertias, each as a pair of 3-vectors or 3x3 blocks.
 
 use nalgebra::{Matrix3, Vector3};
-use std::ops::{Add, AddAssign, Neg, Sub};
+use std::ops::{Add, AddAssign, Sub};
 
 /// A spatial motion vector: angular velocity `w`, linear velocity `v` of the
 /// point at the frame's origin.
@@ -82,16 +82,6 @@ impl Sub for Motion {
         Motion {
             w: self.w - o.w,
             v: self.v - o.v,
-        }
-    }
-}
-
-impl Neg for Motion {
-    type Output = Motion;
-    fn neg(self) -> Motion {
-        Motion {
-            w: -self.w,
-            v: -self.v,
         }
     }
 }
