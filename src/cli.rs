@@ -83,6 +83,10 @@ pub enum Command {
         /// (NAME=VALUE, rad or m); the others are held at 0. Repeat for each.
         #[arg(long = "lock", value_name = "NAME=VALUE", requires = "urdf")]
         locks: Vec<String>,
+        /// A nominal model of the arm for `rho_model`: every body's mass and
+        /// inertia times S, or body i's times S_i (S or S1,S2,...).
+        #[arg(long, value_name = "S")]
+        mass_scale: Option<String>,
         /// Print one JSON object with the `[controller]` values instead of the report.
         #[arg(long)]
         json: bool,
@@ -151,26 +155,27 @@ pub fn run(cli: Cli) -> Result<String, String> {
             samples,
             margin,
             horizon,
+            mass_scale,
             json,
         }) => {
-            let (arm, name): (Box<dyn Plant>, String) = match (scenario, urdf) {
+            let (arm, name) = match (scenario, urdf) {
                 (Some(path), _) => {
                     let scenario = Scenario::load(&path).map_err(|e| e.to_string())?;
-                    let arm: Box<dyn Plant> = match scenario.arm {
-                        Arm::Planar(arm) => Box::new(arm),
-                        Arm::Urdf(arm) => arm,
-                    };
-                    (arm, format!("the arm of {}", path.display()))
+                    (scenario.arm, format!("the arm of {}", path.display()))
                 }
                 (None, Some(path)) => {
                     let arm = urdf_arm(&path, joints.as_deref(), &locks)?;
                     let name = format!("{} ({})", arm.model.name, path.display());
-                    (Box::new(arm), name)
+                    (Arm::Urdf(Box::new(arm)), name)
                 }
                 (None, None) => {
                     let (arm, name) = built_in_arm(arm, joints.as_deref())?;
-                    (Box::new(arm), name)
+                    (Arm::Planar(arm), name)
                 }
+            };
+            let nominal = match mass_scale {
+                Some(text) => Some(arm.with_mass_scales(&mass_scales(&text, arm.plant().dof())?)),
+                None => None,
             };
             let request = BoundsRequest {
                 samples,
@@ -178,8 +183,34 @@ pub fn run(cli: Cli) -> Result<String, String> {
                 horizon,
                 json,
             };
-            bounds_report(arm.as_ref(), &name, &request)
+            bounds_report(
+                arm.plant(),
+                nominal.as_ref().map(Arm::plant),
+                &name,
+                &request,
+            )
         }
+    }
+}
+
+/// `S` for every one of `n` bodies, or `S1,...,Sn`.
+fn mass_scales(text: &str, n: usize) -> Result<Vec<f64>, String> {
+    let scales = text
+        .split(',')
+        .map(|s| {
+            s.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|s| s.is_finite() && *s > 0.0)
+        })
+        .collect::<Option<Vec<f64>>>()
+        .ok_or_else(|| format!("--mass-scale {text}: expected numbers > 0"))?;
+    match scales.len() {
+        1 => Ok(vec![scales[0]; n]),
+        len if len == n => Ok(scales),
+        len => Err(format!(
+            "--mass-scale {text}: {len} scales; expected 1 or one per body ({n})"
+        )),
     }
 }
 
@@ -238,7 +269,12 @@ struct BoundsRequest {
     json: bool,
 }
 
-fn bounds_report(arm: &dyn Plant, name: &str, request: &BoundsRequest) -> Result<String, String> {
+fn bounds_report(
+    arm: &dyn Plant,
+    nominal: Option<&dyn Plant>,
+    name: &str,
+    request: &BoundsRequest,
+) -> Result<String, String> {
     let &BoundsRequest {
         samples,
         margin,
@@ -260,11 +296,17 @@ fn bounds_report(arm: &dyn Plant, name: &str, request: &BoundsRequest) -> Result
         bounds::parameters_from_bounds(arm, &widened, horizon, &ftc_law::Parameters::default());
     use ftc_law::Parameter::{Alpha1_0, Alpha1_1, LambdaMaxInvM, LambdaMinInvM, C3, C4, C5};
     let controller = [LambdaMinInvM, LambdaMaxInvM, C3, C4, C5, Alpha1_0, Alpha1_1];
+    // The spectral norm the law's bound (docs/law.md section 2) is stated in.
+    let rho_model =
+        nominal.map(|nominal| margin * bounds::nominal_model_rho(arm, nominal, samples, 11));
     if json {
-        let object: serde_json::Map<String, serde_json::Value> = controller
+        let mut object: serde_json::Map<String, serde_json::Value> = controller
             .iter()
             .map(|&p| (p.name().to_string(), parameters.value(p).into()))
             .collect();
+        if let Some(rho_model) = rho_model {
+            object.insert(ftc_law::Parameter::RhoModel.name().into(), rho_model.into());
+        }
         return Ok(format!("{}\n", serde_json::Value::Object(object)));
     }
     let mut text = String::new();
@@ -302,6 +344,14 @@ fn bounds_report(arm: &dyn Plant, name: &str, request: &BoundsRequest) -> Result
         text,
         "# paste into a scenario file (disturbance bound over [0, {horizon}] s)"
     );
+    if let Some(rho_model) = rho_model {
+        let _ = writeln!(
+            text,
+            "nominal model: ||M^-1 M_hat - I|| (2-norm) up to {:.4} with the margin; \
+             inertia_estimate = 1 needs it below 1\n",
+            rho_model
+        );
+    }
     let _ = writeln!(text, "[controller]");
     for parameter in controller {
         let _ = writeln!(
@@ -309,6 +359,12 @@ fn bounds_report(arm: &dyn Plant, name: &str, request: &BoundsRequest) -> Result
             "{} = {:.6}",
             parameter.name(),
             parameters.value(parameter)
+        );
+    }
+    if let Some(rho_model) = rho_model {
+        let _ = writeln!(
+            text,
+            "inertia_estimate = \"model\"\nrho_model = {rho_model:.6}"
         );
     }
     Ok(text)

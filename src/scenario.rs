@@ -297,25 +297,12 @@ impl Arm {
         }
     }
 
-    /// This arm with every mass and inertia multiplied by `scale`: a nominal model.
-    fn scaled(&self, scale: f64) -> Arm {
+    /// A nominal model of this arm: body `i`'s mass and inertias multiplied by
+    /// `scales[i]`.
+    pub fn with_mass_scales(&self, scales: &[f64]) -> Arm {
         match self {
-            Arm::Planar(arm) => {
-                let mut model = arm.clone();
-                for link in &mut model.links {
-                    link.mass *= scale;
-                    link.inertia *= scale;
-                    link.rotor_inertia *= scale;
-                }
-                Arm::Planar(model)
-            }
-            Arm::Urdf(arm) => {
-                let mut model = arm.model.clone();
-                for joint in &mut model.joints {
-                    joint.inertia = joint.inertia.scaled(scale);
-                }
-                Arm::Urdf(Box::new(UrdfArm::new(model, arm.disturbance.clone())))
-            }
+            Arm::Planar(arm) => Arm::Planar(arm.with_mass_scales(scales)),
+            Arm::Urdf(arm) => Arm::Urdf(Box::new(arm.with_mass_scales(scales))),
         }
     }
 }
@@ -542,7 +529,10 @@ impl Context<'_> {
             }
         }
         let nominal = match file.model {
-            Some(model) => Some(arm.scaled(self.positive(model.mass_scale, "model.mass_scale")?)),
+            Some(model) => {
+                let scale = self.positive(model.mass_scale, "model.mass_scale")?;
+                Some(arm.with_mass_scales(&vec![scale; n]))
+            }
             None => None,
         };
         let mut parameters = Parameters::default();

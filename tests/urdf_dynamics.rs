@@ -150,6 +150,26 @@ fn the_tool_samples_the_bounds_of_a_urdf_arm() {
         assert!(values[c] > 0.0, "{c} = {}", values[c]);
     }
 
+    // A nominal model: uniform mass errors give rho_model = |s - 1| (times the
+    // margin); mixed-sign ones within 20 % keep the eigenvalues of M^-1 M_hat
+    // within [0.8, 1.2], but its 2-norm distance to I goes well beyond 0.2.
+    let nominal_rho = |scales: &str| {
+        let (ok, stdout, stderr) = bounds(&[
+            "--joints",
+            &joints,
+            "--json",
+            "--samples",
+            "200",
+            "--mass-scale",
+            scales,
+        ]);
+        assert!(ok, "{stderr}");
+        let values: BTreeMap<String, f64> = serde_json::from_str(&stdout).unwrap();
+        values["rho_model"]
+    };
+    assert!((nominal_rho("1.1") - 0.12).abs() < 1e-9);
+    assert!(nominal_rho("1.2,0.8,1.15,0.85,1.2,0.8") > 2.0 * 0.2 * 1.2);
+
     let mut reversed = reference.joints.clone();
     reversed.reverse();
     for (args, reason) in [

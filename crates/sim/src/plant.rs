@@ -286,6 +286,19 @@ fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
 }
 
 impl PlanarArm {
+    /// A nominal model of this arm: link `i`'s mass and inertias multiplied by
+    /// `scales[i]`.
+    pub fn with_mass_scales(&self, scales: &[f64]) -> PlanarArm {
+        assert_eq!(scales.len(), self.links.len(), "one scale per link");
+        let mut model = self.clone();
+        for (link, &scale) in model.links.iter_mut().zip(scales) {
+            link.mass *= scale;
+            link.inertia *= scale;
+            link.rotor_inertia *= scale;
+        }
+        model
+    }
+
     /// The arm of docs/law.md section 7: m = (2, 1) kg, l = (1, 0.8) m, rods,
     /// 0.5 kg m^2 rotor inertia per joint, gravity, the growing disturbance.
     pub fn section7() -> Self {
