@@ -4,7 +4,7 @@
 
 mod common;
 
-use ftc_dynamics::{crba, forward_dynamics, inverse_dynamics_rate, rnea, Data, Model};
+use ftc_dynamics::{crba, forward_dynamics, inverse_dynamics_rate, rnea, Data, JointMotion, Model};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -68,11 +68,14 @@ fn agrees_with_pinocchio(robot: &str) {
     for s in &reference.samples {
         crba(&model, &mut data, &s.q);
         assert_agrees("M", robot, data.mass_matrix(), &s.mass_matrix);
-        rnea(&model, &mut data, &s.q, &s.qdot, &s.qddot, &mut tau);
+        let motion = JointMotion {
+            q: &s.q,
+            qdot: &s.qdot,
+            qddot: &s.qddot,
+        };
+        rnea(&model, &mut data, motion, &mut tau);
         assert_agrees("inverse dynamics", robot, &tau, &s.tau);
-        inverse_dynamics_rate(
-            &model, &mut data, &s.q, &s.qdot, &s.qddot, &mut tau, &mut rate,
-        );
+        inverse_dynamics_rate(&model, &mut data, motion, &mut tau, &mut rate);
         assert_agrees("inverse dynamics (with the rate)", robot, &tau, &s.tau);
         assert_agrees("F", robot, &rate, &s.rate);
         assert!(forward_dynamics(

@@ -77,32 +77,31 @@ fn base_acceleration(model: &Model) -> Motion {
     }
 }
 
-/// The recursive Newton-Euler algorithm: the torques `tau = M q'' + H + G`
-/// for the motion `(q, q', q'')`, into `tau`.
-pub fn rnea(
-    model: &Model,
-    data: &mut Data,
-    q: &[f64],
-    qdot: &[f64],
-    qddot: &[f64],
-    tau: &mut [f64],
-) {
-    inverse_dynamics(model, data, q, qdot, qddot, None, tau);
+/// The joints' motion at one instant: positions, velocities, accelerations.
+#[derive(Debug, Clone, Copy)]
+pub struct JointMotion<'a> {
+    pub q: &'a [f64],
+    pub qdot: &'a [f64],
+    pub qddot: &'a [f64],
 }
 
-/// The rate of the inverse dynamics along the motion, with the jerk term
+/// The recursive Newton-Euler algorithm: the torques `tau = M q'' + H + G`
+/// for `motion`, into `tau`.
+pub fn rnea(model: &Model, data: &mut Data, motion: JointMotion, tau: &mut [f64]) {
+    inverse_dynamics(model, data, motion, None, tau);
+}
+
+/// The rate of the inverse dynamics along `motion`, with the jerk term
 /// removed: `F = d/dt [M q'' + H + G] - M q'''`, into `rate` (and the torques,
 /// as [`rnea`] gives them, into `tau`).
 pub fn inverse_dynamics_rate(
     model: &Model,
     data: &mut Data,
-    q: &[f64],
-    qdot: &[f64],
-    qddot: &[f64],
+    motion: JointMotion,
     tau: &mut [f64],
     rate: &mut [f64],
 ) {
-    inverse_dynamics(model, data, q, qdot, qddot, Some(rate), tau);
+    inverse_dynamics(model, data, motion, Some(rate), tau);
 }
 
 /// RNEA, and where `rate` is given its time derivative with `q''' = 0`: each
@@ -111,12 +110,11 @@ pub fn inverse_dynamics_rate(
 fn inverse_dynamics(
     model: &Model,
     data: &mut Data,
-    q: &[f64],
-    qdot: &[f64],
-    qddot: &[f64],
+    motion: JointMotion,
     mut rate: Option<&mut [f64]>,
     tau: &mut [f64],
 ) {
+    let JointMotion { q, qdot, qddot } = motion;
     update_transforms(model, data, q);
     let base = base_acceleration(model);
     for (i, joint) in model.joints.iter().enumerate() {
@@ -214,7 +212,7 @@ pub fn forward_dynamics(
     let n = model.joints.len();
     let mut bias = std::mem::take(&mut data.scratch);
     qddot.fill(0.0);
-    rnea(model, data, q, qdot, qddot, &mut bias);
+    rnea(model, data, JointMotion { q, qdot, qddot }, &mut bias);
     crba(model, data, q);
     for i in 0..n {
         qddot[i] = tau[i] - bias[i];

@@ -12,5 +12,5 @@ mod algorithms;
 mod model;
 pub mod spatial;
 
-pub use algorithms::{crba, forward_dynamics, inverse_dynamics_rate, rnea, Data};
+pub use algorithms::{crba, forward_dynamics, inverse_dynamics_rate, rnea, Data, JointMotion};
 pub use model::{Joint, JointKind, Model, ModelError, STANDARD_GRAVITY};

@@ -66,41 +66,34 @@ impl Force {
     }
 }
 
-impl Add for Motion {
-    type Output = Motion;
-    fn add(self, o: Motion) -> Motion {
-        Motion {
-            w: self.w + o.w,
-            v: self.v + o.v,
+/// Sums and differences of spatial vectors, part by part.
+macro_rules! componentwise {
+    ($($vector:ident { $first:ident, $second:ident })*) => {$(
+        impl Add for $vector {
+            type Output = $vector;
+            fn add(self, o: $vector) -> $vector {
+                $vector { $first: self.$first + o.$first, $second: self.$second + o.$second }
+            }
         }
-    }
+
+        impl Sub for $vector {
+            type Output = $vector;
+            fn sub(self, o: $vector) -> $vector {
+                $vector { $first: self.$first - o.$first, $second: self.$second - o.$second }
+            }
+        }
+
+        impl AddAssign for $vector {
+            fn add_assign(&mut self, o: $vector) {
+                *self = *self + o;
+            }
+        }
+    )*};
 }
 
-impl Sub for Motion {
-    type Output = Motion;
-    fn sub(self, o: Motion) -> Motion {
-        Motion {
-            w: self.w - o.w,
-            v: self.v - o.v,
-        }
-    }
-}
-
-impl Add for Force {
-    type Output = Force;
-    fn add(self, o: Force) -> Force {
-        Force {
-            n: self.n + o.n,
-            f: self.f + o.f,
-        }
-    }
-}
-
-impl AddAssign for Force {
-    fn add_assign(&mut self, o: Force) {
-        self.n += o.n;
-        self.f += o.f;
-    }
+componentwise! {
+    Motion { w, v }
+    Force { n, f }
 }
 
 /// A Plücker transform from frame A to frame B: `rotation` takes A's

@@ -2,7 +2,7 @@
 //! behind the interface the closed loop and the bounds sampling use.
 
 use super::plant::{Disturbance, Plant};
-use ftc_dynamics::{crba, forward_dynamics, rnea, Data, Model};
+use ftc_dynamics::{crba, forward_dynamics, rnea, Data, JointMotion, Model};
 use nalgebra::{DMatrix, DVector};
 use std::cell::RefCell;
 
@@ -42,12 +42,11 @@ impl UrdfArm {
 
     fn torques(&self, q: &[f64], qdot: &[f64], qddot: &[f64]) -> DVector<f64> {
         let mut tau = DVector::zeros(self.dof());
+        let motion = JointMotion { q, qdot, qddot };
         rnea(
             &self.model,
             &mut self.data.borrow_mut(),
-            q,
-            qdot,
-            qddot,
+            motion,
             tau.as_mut_slice(),
         );
         tau
