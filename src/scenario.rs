@@ -6,6 +6,7 @@ use ftc_dynamics::Model;
 use ftc_fmu::parameters::{self, Field, Value};
 use ftc_law::Parameters;
 use ftc_sim::bounds;
+use ftc_sim::bounds::random_scales;
 use ftc_sim::plant::{Disturbance, Link, PlanarArm, Plant};
 use ftc_sim::reference::{PointToPoint, Profile, Reference, ReferenceSample, Sampled, Sinusoids};
 use ftc_sim::urdf::UrdfArm;
@@ -151,8 +152,20 @@ struct VariableStep {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ModelSpec {
-    /// Masses and inertias of the nominal model relative to the arm's.
-    mass_scale: f64,
+    /// Masses and inertias of the nominal model relative to the arm's: one
+    /// factor for every body, or one per body.
+    mass_scale: Option<ScaleSpec>,
+    /// Or each body's factor drawn uniformly from `[low, high]`, from `seed`.
+    mass_band: Option<[f64; 2]>,
+    #[serde(default)]
+    seed: u64,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+enum ScaleSpec {
+    Uniform(f64),
+    PerBody(Vec<f64>),
 }
 
 #[derive(Debug, Deserialize)]
@@ -455,6 +468,36 @@ impl Context<'_> {
         }
     }
 
+    /// The nominal model's factor for each of the `n` bodies.
+    fn mass_scales(&self, model: ModelSpec, n: usize) -> Checked<Vec<f64>> {
+        let scales = match (model.mass_scale, model.mass_band) {
+            (Some(_), Some(_)) => {
+                return self.fail("model", "gives both mass_scale and mass_band; expected one")
+            }
+            (None, None) => return self.fail("model", "expected mass_scale or mass_band"),
+            (Some(ScaleSpec::Uniform(scale)), None) => {
+                vec![self.positive(scale, "model.mass_scale")?; n]
+            }
+            (Some(ScaleSpec::PerBody(scales)), None) => {
+                let scales = self.vector(scales, n, "model.mass_scale")?;
+                for (i, &scale) in scales.iter().enumerate() {
+                    self.positive(scale, &format!("model.mass_scale[{i}]"))?;
+                }
+                scales
+            }
+            (None, Some([low, high])) => {
+                if !(low.is_finite() && high.is_finite() && 0.0 < low && low <= high) {
+                    return self.fail(
+                        "model.mass_band",
+                        format!("is [{low}, {high}]; expected 0 < low <= high"),
+                    );
+                }
+                random_scales(n, low, high, model.seed)
+            }
+        };
+        Ok(scales)
+    }
+
     fn vector(&self, values: Vec<f64>, n: usize, key: &str) -> Checked<Vec<f64>> {
         if values.len() != n {
             return self.fail(
@@ -529,10 +572,7 @@ impl Context<'_> {
             }
         }
         let nominal = match file.model {
-            Some(model) => {
-                let scale = self.positive(model.mass_scale, "model.mass_scale")?;
-                Some(arm.with_mass_scales(&vec![scale; n]))
-            }
+            Some(model) => Some(arm.with_mass_scales(&self.mass_scales(model, n)?)),
             None => None,
         };
         let mut parameters = Parameters::default();

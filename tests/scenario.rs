@@ -293,3 +293,56 @@ fn unreadable_files_and_formats_are_refused() {
         "{error}"
     );
 }
+
+/// `[model]`: one mass factor for every body, one per body, or one per body
+/// drawn from a band with a seed.
+#[test]
+fn nominal_models_scale_each_body_or_draw_from_a_band() {
+    let with_model = |model: &str| parse(&format!("{MINIMAL}\n[model]\n{model}\n"));
+    let ratios = |scenario: &Scenario| -> Vec<f64> {
+        let (Arm::Planar(arm), Some(Arm::Planar(model))) = (&scenario.arm, &scenario.nominal)
+        else {
+            panic!("a planar arm with a planar nominal model");
+        };
+        arm.links
+            .iter()
+            .zip(&model.links)
+            .map(|(a, m)| m.mass / a.mass)
+            .collect()
+    };
+    let per_body = ratios(&with_model("mass_scale = [1.2, 0.8]").unwrap());
+    assert!((per_body[0] - 1.2).abs() < 1e-12 && (per_body[1] - 0.8).abs() < 1e-12);
+    let band =
+        |seed: u64| ratios(&with_model(&format!("mass_band = [0.9, 1.1]\nseed = {seed}")).unwrap());
+    let (first, again, other) = (band(4), band(4), band(5));
+    assert_eq!(first, again, "the same seed draws the same model");
+    assert_ne!(first, other);
+    assert!(first.iter().all(|r| (0.9..=1.1).contains(r)), "{first:?}");
+
+    let section = |model: &str| format!("{MINIMAL}\n[model]\n{model}\n");
+    refused(
+        &section("mass_scale = [1.2]"),
+        "model.mass_scale",
+        "has 1 entries; the arm has 2 joints",
+    );
+    refused(
+        &section("mass_scale = [1.2, -0.8]"),
+        "model.mass_scale[1]",
+        "expected a finite number > 0",
+    );
+    refused(
+        &section("mass_scale = 1.1\nmass_band = [0.9, 1.1]"),
+        "model",
+        "gives both mass_scale and mass_band",
+    );
+    refused(
+        &section("mass_band = [1.2, 0.8]"),
+        "model.mass_band",
+        "expected 0 < low <= high",
+    );
+    refused(
+        &section("seed = 1"),
+        "model",
+        "expected mass_scale or mass_band",
+    );
+}

@@ -102,6 +102,13 @@ pub fn estimate(plant: &dyn Plant, samples: usize, seed: u64) -> ArmBounds {
     }
 }
 
+/// `n` factors drawn uniformly from `[low, high]`, reproducible from `seed`:
+/// the mass errors of a nominal model.
+pub fn random_scales(n: usize, low: f64, high: f64, seed: u64) -> Vec<f64> {
+    let mut rng = StdRng::seed_from_u64(seed);
+    (0..n).map(|_| rng.random_range(low..=high)).collect()
+}
+
 /// The largest `||M^-1 M_hat - I||` (spectral norm) over `samples` random
 /// configurations, `M` from `plant` and `M_hat` from `nominal`.
 pub fn nominal_model_rho(plant: &dyn Plant, nominal: &dyn Plant, samples: usize, seed: u64) -> f64 {
