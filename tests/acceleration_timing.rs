@@ -87,12 +87,7 @@ fn seven_joint_arm_under_a_jacobi_master() {
     let (base, _) = parameters_for(&arm, 6.0);
     let reference = joint_sinusoids(7, 0.3, 0.2);
     let q0: Vec<f64> = reference.sample(0.0).q.iter().map(|q| q + 0.1).collect();
-    let config = reported_after_the_step(SimConfig {
-        q0,
-        qdot0: vec![0.0; 7],
-        v0: vec![0.0; 7],
-        ..SimConfig::section7(Hold::ZeroOrder)
-    });
+    let config = reported_after_the_step(config_for(7, q0, 6.0, Hold::ZeroOrder));
     let run = |timing| {
         let (trace, log) = through_fmu(&fmu, &timed(&base, timing), &arm, &reference, &config);
         assert!(warnings(&log).is_empty(), "{log:?}");
@@ -126,12 +121,7 @@ fn a_diverging_loop_is_announced_before_it_fails() {
     let (scalar, _) = parameters_for(&arm, 6.0);
     let reference = joint_sinusoids(7, 0.3, 0.2);
     let q0: Vec<f64> = reference.sample(0.0).q.iter().map(|q| q + 0.05).collect();
-    let config = SimConfig {
-        q0,
-        qdot0: vec![0.0; 7],
-        v0: vec![0.0; 7],
-        ..SimConfig::section7(Hold::ZeroOrder)
-    };
+    let config = config_for(7, q0, 6.0, Hold::ZeroOrder);
     let (trace, log) = through_fmu(&fmu, &scalar, &arm, &reference, &config);
     assert!(trace.is_err(), "this loop should diverge");
     let warned = warnings(&log);

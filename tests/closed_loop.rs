@@ -22,17 +22,6 @@ fn run(
     simulate(&mut controller, arm, reference, config).unwrap()
 }
 
-fn config_for(n: usize, q0: Vec<f64>, duration: f64, hold: Hold) -> SimConfig {
-    SimConfig {
-        duration,
-        q0,
-        qdot0: vec![0.0; n],
-        v0: vec![0.0; n],
-        hold,
-        ..SimConfig::section7(hold)
-    }
-}
-
 #[test]
 fn section7_zero_order_hold_is_accurate_and_does_not_chatter() {
     let implicit = section7_run(Discretization::Implicit, Hold::ZeroOrder);

@@ -53,12 +53,7 @@ fn seven_joint_fmu_meets_the_bound() {
     let (parameters, _) = parameters_for(&arm, 6.0);
     let reference = joint_sinusoids(7, 0.3, 0.2);
     let q0: Vec<f64> = reference.sample(0.0).q.iter().map(|q| q + 0.1).collect();
-    let config = SimConfig {
-        q0,
-        qdot0: vec![0.0; 7],
-        v0: vec![0.0; 7],
-        ..SimConfig::section7(Hold::ZeroOrder)
-    };
+    let config = config_for(7, q0, 6.0, Hold::ZeroOrder);
     let slave = fmu.instantiate("seven", false).unwrap();
     let mut controller = FmuController::new(&fmu, &slave, &parameters, &config.v0).unwrap();
     let through_fmu = simulate(&mut controller, &arm, &reference, &config).unwrap();

@@ -97,8 +97,7 @@ pub fn glibc_versions_needed(bytes: &[u8]) -> Result<Vec<Vec<u32>>, String> {
             if let Some(number) = name.strip_prefix(b"GLIBC_") {
                 let parsed: Option<Vec<u32>> = std::str::from_utf8(number)
                     .ok()
-                    .map(|text| text.split('.').map(|part| part.parse().ok()).collect())
-                    .and_then(|parts: Option<Vec<u32>>| parts);
+                    .and_then(|text| text.split('.').map(|part| part.parse().ok()).collect());
                 if let Some(parsed) = parsed {
                     versions.push(parsed);
                 }

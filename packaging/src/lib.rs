@@ -7,7 +7,7 @@ pub mod documentation;
 
 use binaries::PlatformBinary;
 use documentation::index_html;
-use ftc_fmi2::{LIBRARY_EXTENSION, PLATFORM};
+use ftc_fmi2::{library_extension, LIBRARY_EXTENSION, PLATFORM};
 use ftc_fmu::description::{model_description, MODEL_NAME};
 use ftc_fmu::variables::check_dof;
 use std::io::Write;
@@ -58,11 +58,7 @@ pub fn write_fmu_with(dof: usize, out: &Path, others: &[PlatformBinary]) -> Resu
     let (description, _) = model_description(dof);
     let documentation = index_html(dof);
     let binary = |platform: &str, bytes| {
-        let extension = match platform {
-            "win64" => "dll",
-            "darwin64" => "dylib",
-            _ => LIBRARY_EXTENSION,
-        };
+        let extension = library_extension(platform).unwrap_or(LIBRARY_EXTENSION);
         (
             format!("binaries/{platform}/{MODEL_NAME}.{extension}"),
             bytes,

@@ -97,3 +97,16 @@ pub fn python(script: &str, args: &[&std::ffi::OsStr]) -> (bool, String, String)
         String::from_utf8_lossy(&output.stderr).into_owned(),
     )
 }
+
+/// The reference scenario's settings for an `n`-joint arm starting at rest at
+/// `q0`, with zero torque.
+pub fn config_for(n: usize, q0: Vec<f64>, duration: f64, hold: Hold) -> SimConfig {
+    SimConfig {
+        duration,
+        q0,
+        qdot0: vec![0.0; n],
+        v0: vec![0.0; n],
+        hold,
+        ..SimConfig::section7(hold)
+    }
+}

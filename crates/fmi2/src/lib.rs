@@ -202,6 +202,18 @@ pub const PLATFORM: &str = if cfg!(all(target_os = "linux", target_pointer_width
 /// The file extension of a shared library on that platform.
 pub const LIBRARY_EXTENSION: &str = std::env::consts::DLL_EXTENSION;
 
+/// The 64-bit platform folders of FMI 2.0 and their shared libraries' extensions.
+pub const PLATFORMS: [(&str, &str); 3] =
+    [("linux64", "so"), ("win64", "dll"), ("darwin64", "dylib")];
+
+/// The extension of a shared library in the platform folder `platform`.
+pub fn library_extension(platform: &str) -> Option<&'static str> {
+    PLATFORMS
+        .iter()
+        .find(|(folder, _)| *folder == platform)
+        .map(|&(_, extension)| extension)
+}
+
 /// fmi2Status, as a Rust enum.
 #[derive(
     Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
