@@ -7,6 +7,7 @@ use super::variables::{
 };
 use super::Category;
 use crate::parameters::{self, Field, Value};
+use ftc_fmi2_export::digest::with_guid;
 use ftc_law::{Parameter, Parameters};
 use quick_xml::events::{BytesDecl, BytesEnd, BytesStart, Event};
 use quick_xml::{Reader, Writer};
@@ -14,33 +15,10 @@ use std::path::PathBuf;
 
 pub const MODEL_NAME: &str = "FiniteTimeController";
 
-/// FNV-1a, 128 bits: the GUID of a description is this hash of its text.
-pub(crate) fn fnv1a_128(bytes: &[u8]) -> u128 {
-    const OFFSET: u128 = 0x6c62272e07bb014262b821756295c58d;
-    const PRIME: u128 = 0x0000000001000000000000000000013b;
-    bytes.iter().fold(OFFSET, |hash, &byte| {
-        (hash ^ u128::from(byte)).wrapping_mul(PRIME)
-    })
-}
-
-fn format_guid(hash: u128) -> String {
-    let hex = format!("{hash:032x}");
-    format!(
-        "{{{}-{}-{}-{}-{}}}",
-        &hex[0..8],
-        &hex[8..12],
-        &hex[12..16],
-        &hex[16..20],
-        &hex[20..32]
-    )
-}
-
 /// The description for `n` joints, and its GUID.
 pub fn model_description(n: usize) -> (String, String) {
     let placeholder = "{GUID}";
-    let body = render(n, placeholder);
-    let guid = format_guid(fnv1a_128(body.as_bytes()));
-    (body.replacen(placeholder, &guid, 1), guid)
+    with_guid(&render(n, placeholder), placeholder)
 }
 
 /// Start values come from the defaults of the law and of the instance, so the

@@ -1,48 +1,6 @@
-//! FMU states: the snapshot of everything a rollback restores, and the states
-//! an instance has handed out.
+//! The FMU state: the snapshot of everything a rollback restores.
 
 use super::*;
-use std::collections::HashMap;
-
-/// The FMU states an instance has handed out, owned here until the master
-/// frees them or the instance is freed. The master holds each as the address
-/// of its snapshot: an opaque handle that is looked up, never dereferenced, so
-/// a foreign, stale or forged pointer is refused.
-#[derive(Debug, Default)]
-pub struct FmuStates {
-    by_handle: HashMap<usize, Box<Snapshot>>,
-}
-
-impl FmuStates {
-    pub fn get(&mut self, handle: usize) -> Result<&mut Snapshot, FmiError> {
-        if handle == 0 {
-            return Err(FmiError::error("FMUstate is NULL"));
-        }
-        self.by_handle
-            .get_mut(&handle)
-            .map(|snapshot| &mut **snapshot)
-            .ok_or_else(|| FmiError::error("FMUstate was not made by this instance, or was freed"))
-    }
-
-    /// Overwrites the state `handle` if it is one of these, else keeps
-    /// `snapshot` as a new state; gives the handle it is kept under.
-    pub fn store(&mut self, handle: usize, snapshot: Snapshot) -> usize {
-        if let Some(existing) = self.by_handle.get_mut(&handle) {
-            **existing = snapshot;
-            return handle;
-        }
-        let snapshot = Box::new(snapshot);
-        let handle = &*snapshot as *const Snapshot as usize;
-        self.by_handle.insert(handle, snapshot);
-        handle
-    }
-
-    pub fn free(&mut self, handle: usize) -> Result<(), FmiError> {
-        self.get(handle)?;
-        self.by_handle.remove(&handle);
-        Ok(())
-    }
-}
 
 /// Everything a rollback restores: the FMU state of `fmi2GetFMUstate`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -65,7 +23,7 @@ impl Instance {
     pub fn snapshot(&self) -> Snapshot {
         Snapshot {
             dof: self.n,
-            machine: self.machine,
+            machine: self.session.machine,
             time: self.time,
             parameters: self.parameters.clone(),
             v_start: self.v_start.clone(),
@@ -166,7 +124,7 @@ impl Instance {
                 Some(controller)
             }
         };
-        self.machine = snapshot.machine;
+        self.session.machine = snapshot.machine;
         self.time = snapshot.time;
         self.parameters = snapshot.parameters.clone();
         self.v_start.clone_from(&snapshot.v_start);

@@ -1,35 +1,7 @@
 //! The instance's life: experiment setup, initialization, the law's steps,
-//! termination, reset, and the status queries.
+//! and reset.
 
 use super::*;
-
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum StatusKind {
-    DoStepStatus,
-    PendingStatus,
-    LastSuccessfulTime,
-    Terminated,
-}
-
-impl StatusKind {
-    pub fn from_code(code: i32) -> Option<Self> {
-        match code {
-            0 => Some(StatusKind::DoStepStatus),
-            1 => Some(StatusKind::PendingStatus),
-            2 => Some(StatusKind::LastSuccessfulTime),
-            3 => Some(StatusKind::Terminated),
-            _ => None,
-        }
-    }
-}
-
-/// The value of an `fmi2GetXXXStatus` call.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum StatusValue {
-    Status(Status),
-    Real(f64),
-    Boolean(bool),
-}
 
 impl Instance {
     pub fn setup_experiment(&mut self, start_time: f64) -> Result<(), FmiError> {
@@ -39,11 +11,6 @@ impl Instance {
             )));
         }
         self.time = start_time;
-        Ok(())
-    }
-
-    pub fn enter_initialization_mode(&mut self) -> Result<(), FmiError> {
-        self.machine = MachineState::InitializationMode;
         Ok(())
     }
 
@@ -63,7 +30,6 @@ impl Instance {
         self.reference_estimator = reference_estimator;
         self.controller = Some(controller);
         self.watch = DivergenceWatch::default();
-        self.machine = MachineState::StepComplete;
         Ok(())
     }
 
@@ -82,16 +48,6 @@ impl Instance {
             build(e.acceleration, 1, e.lipschitz_acceleration)?,
             build(e.reference, 4, e.lipschitz_reference)?,
         ))
-    }
-
-    pub fn terminate(&mut self) -> Result<(), FmiError> {
-        self.machine = MachineState::Terminated;
-        Ok(())
-    }
-
-    pub fn reset(&mut self) -> Result<(), FmiError> {
-        self.set_start_values();
-        Ok(())
     }
 
     pub fn do_step(
@@ -171,24 +127,5 @@ impl Instance {
         std::mem::swap(&mut self.used, &mut self.used_candidate);
         self.time = t + h;
         Ok(())
-    }
-
-    pub fn get_status(&self, function: Function, kind: i32) -> Result<StatusValue, FmiError> {
-        let kind = StatusKind::from_code(kind).ok_or_else(|| {
-            FmiError::error(format!(
-                "status kind {kind} is not an fmi2StatusKind (0 to 3)"
-            ))
-        })?;
-        match (function, kind) {
-            (Function::GetStatus, StatusKind::DoStepStatus) => Ok(StatusValue::Status(Status::Ok)),
-            (Function::GetRealStatus, StatusKind::LastSuccessfulTime) => {
-                Ok(StatusValue::Real(self.time))
-            }
-            (Function::GetBooleanStatus, StatusKind::Terminated) => Ok(StatusValue::Boolean(false)),
-            (function, kind) => Err(FmiError::discard(format!(
-                "{kind:?} is not provided by {} (fmi2DoStep completes synchronously)",
-                function.name()
-            ))),
-        }
     }
 }

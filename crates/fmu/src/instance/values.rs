@@ -239,7 +239,7 @@ impl Instance {
                 name()
             ))),
             Causality::Parameter
-                if !matches!(self.machine, MachineState::Instantiated | MachineState::InitializationMode) =>
+                if !matches!(self.session.machine, MachineState::Instantiated | MachineState::InitializationMode) =>
             {
                 Err(FmiError::error(format!(
                     "{} is a fixed parameter: set it before fmi2ExitInitializationMode (or after fmi2Reset)",

@@ -1,9 +1,9 @@
-//! The FMI 2.0 co-simulation state machine: the states this FMU can be in, the
+//! The FMI 2.0 co-simulation state machine: the states an FMU can be in, the
 //! functions a master calls, and which function the standard allows in which state.
 
 use serde::{Deserialize, Serialize};
 
-/// The states of the FMI 2.0 co-simulation state machine that this FMU can be
+/// The states of the FMI 2.0 co-simulation state machine that these FMUs can be
 /// in (its `fmi2DoStep` is synchronous, so it is never "step in progress").
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum MachineState {

@@ -1,0 +1,592 @@
+//! The C functions of an FMU, generic over its [`Model`]; [`export_fmi2!`]
+//! gives them their FMI names in the FMU's library. Each turns its pointers
+//! into slices (refusing NULL where data is needed), runs the safe model code
+//! inside `catch_unwind` after the state check, and returns the status.
+#![allow(unsafe_code, non_snake_case, clippy::missing_safety_doc)]
+
+use crate::{status, Category, FmiError, FmuStates, Function, Logger, MachineState, Model};
+use crate::{Session, Status, StatusValue};
+/// The C types, for the functions [`export_fmi2!`](crate::export_fmi2) writes.
+pub use ftc_fmi2 as ffi;
+use ftc_fmi2::*;
+use std::ffi::{c_char, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+/// What an `fmi2Component` points to.
+struct Component<M: Model> {
+    model: M,
+    /// FMU states handed out and not yet freed: a pointer the master passes
+    /// back is looked up here, never dereferenced.
+    states: FmuStates<M::Snapshot>,
+}
+
+struct CallbackLogger {
+    callback: fmi2CallbackLogger,
+    environment: fmi2ComponentEnvironment,
+    instance_name: CString,
+}
+
+impl Logger for CallbackLogger {
+    fn log(&self, status: Status, category: Category, message: &str) {
+        // The master formats `message` like printf: escape '%', drop NULs.
+        let escaped = message.replace('%', "%%").replace('\0', " ");
+        let message = CString::new(escaped).unwrap_or_default();
+        unsafe {
+            (self.callback)(
+                self.environment,
+                self.instance_name.as_ptr(),
+                status as fmi2Status,
+                category.c_name().as_ptr(),
+                message.as_ptr(),
+            )
+        }
+    }
+}
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
+/// Runs `body` on the component behind `c` once the state machine allows
+/// `function`: NULL gives fmi2Error, a panic puts the instance in the error
+/// state and gives fmi2Error, both logged.
+unsafe fn with_component<M: Model>(
+    c: fmi2Component,
+    function: Function,
+    body: impl FnOnce(&mut Component<M>) -> Result<Status, FmiError>,
+) -> fmi2Status {
+    let Some(component) = (unsafe { (c as *mut Component<M>).as_mut() }) else {
+        return Status::Error as fmi2Status;
+    };
+    let outcome = catch_unwind(AssertUnwindSafe(|| {
+        let result = match component.model.session().check_state(function) {
+            Ok(()) => body(component),
+            Err(refusal) => Err(refusal),
+        };
+        component.model.session_mut().conclude(function, result)
+    }));
+    match outcome {
+        Ok(status) => status as fmi2Status,
+        Err(payload) => {
+            let session = component.model.session_mut();
+            session.machine = MachineState::Error;
+            let message = format!(
+                "{}: internal error: {}",
+                function.name(),
+                panic_message(&*payload)
+            );
+            let _ = catch_unwind(AssertUnwindSafe(|| {
+                session.log(Status::Error, Category::Error, &message)
+            }));
+            Status::Error as fmi2Status
+        }
+    }
+}
+
+unsafe fn with_model<M: Model>(
+    c: fmi2Component,
+    function: Function,
+    body: impl FnOnce(&mut M) -> Result<(), FmiError>,
+) -> fmi2Status {
+    unsafe {
+        with_component(c, function, |component| {
+            body(&mut component.model).map(|()| Status::Ok)
+        })
+    }
+}
+
+/// A lifecycle call: the model's part, then the transition it makes.
+unsafe fn transition<M: Model>(
+    c: fmi2Component,
+    function: Function,
+    body: impl FnOnce(&mut M) -> Result<(), FmiError>,
+    to: MachineState,
+) -> fmi2Status {
+    unsafe {
+        with_model(c, function, |model: &mut M| {
+            body(model)?;
+            model.session_mut().machine = to;
+            Ok(())
+        })
+    }
+}
+
+/// `n` elements at `pointer`; NULL is refused unless `n` is 0.
+unsafe fn slice<'a, T>(pointer: *const T, n: usize, name: &str) -> Result<&'a [T], FmiError> {
+    if n == 0 {
+        return Ok(&[]);
+    }
+    if pointer.is_null() {
+        return Err(FmiError::error(format!("{name} is NULL with {n} elements")));
+    }
+    if n > isize::MAX as usize / std::mem::size_of::<T>().max(1) {
+        return Err(FmiError::error(format!(
+            "{name}: {n} elements cannot be addressed"
+        )));
+    }
+    Ok(unsafe { std::slice::from_raw_parts(pointer, n) })
+}
+
+unsafe fn slice_mut<'a, T>(pointer: *mut T, n: usize, name: &str) -> Result<&'a mut [T], FmiError> {
+    unsafe { slice(pointer as *const T, n, name)? };
+    Ok(if n == 0 {
+        &mut []
+    } else {
+        unsafe { std::slice::from_raw_parts_mut(pointer, n) }
+    })
+}
+
+unsafe fn out<'a, T>(pointer: *mut T, name: &str) -> Result<&'a mut T, FmiError> {
+    unsafe { pointer.as_mut() }.ok_or_else(|| FmiError::error(format!("{name} is NULL")))
+}
+
+unsafe fn text<'a>(pointer: fmi2String, name: &str) -> Result<&'a str, String> {
+    if pointer.is_null() {
+        return Err(format!("{name} is NULL"));
+    }
+    unsafe { CStr::from_ptr(pointer) }
+        .to_str()
+        .map_err(|_| format!("{name} is not UTF-8"))
+}
+
+pub fn types_platform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+pub fn version() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+pub unsafe fn instantiate<M: Model>(
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    guid: fmi2String,
+    resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    let instantiate = || -> fmi2Component {
+        let Some(functions) = (unsafe { functions.as_ref() }) else {
+            return std::ptr::null_mut();
+        };
+        let name = unsafe { text(instance_name, "instanceName") }.unwrap_or("");
+        let logger = functions.logger.map(|callback| CallbackLogger {
+            callback,
+            environment: functions.componentEnvironment,
+            instance_name: CString::new(name).unwrap_or_default(),
+        });
+        let refuse = |logger: Option<&CallbackLogger>, message: String| -> fmi2Component {
+            if let Some(logger) = logger {
+                logger.log(
+                    Status::Error,
+                    Category::Error,
+                    &format!("fmi2Instantiate: {message}"),
+                );
+            }
+            std::ptr::null_mut()
+        };
+        if fmu_type != FMI2_CO_SIMULATION {
+            return refuse(
+                logger.as_ref(),
+                format!("fmuType = {fmu_type}: this FMU supports co-simulation (1) only"),
+            );
+        }
+        let (guid, location) = match unsafe {
+            (
+                text(guid, "fmuGUID"),
+                text(resource_location, "fmuResourceLocation"),
+            )
+        } {
+            (Ok(guid), Ok(location)) => (guid, location),
+            (Err(e), _) | (_, Err(e)) => return refuse(logger.as_ref(), e),
+        };
+        let shared = logger.map(std::rc::Rc::new);
+        let session = Session::new(
+            shared
+                .clone()
+                .map(|l| Box::new(SharedLogger(l)) as Box<dyn Logger>),
+            logging_on != FMI2_FALSE,
+        );
+        match M::instantiate(guid, location, session) {
+            Ok(model) => Box::into_raw(Box::new(Component {
+                model,
+                states: FmuStates::default(),
+            })) as fmi2Component,
+            Err(reason) => refuse(shared.as_deref(), reason),
+        }
+    };
+    catch_unwind(AssertUnwindSafe(instantiate)).unwrap_or(std::ptr::null_mut())
+}
+
+/// The logger a session owns, also kept by `instantiate` to report a refusal.
+struct SharedLogger(std::rc::Rc<CallbackLogger>);
+
+impl Logger for SharedLogger {
+    fn log(&self, status: Status, category: Category, message: &str) {
+        self.0.log(status, category, message)
+    }
+}
+
+pub unsafe fn free_instance<M: Model>(c: fmi2Component) {
+    if c.is_null() {
+        return;
+    }
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        drop(unsafe { Box::from_raw(c as *mut Component<M>) });
+    }));
+}
+
+pub unsafe fn set_debug_logging<M: Model>(
+    c: fmi2Component,
+    logging_on: fmi2Boolean,
+    count: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    unsafe {
+        with_model(c, Function::SetDebugLogging, |model: &mut M| {
+            let pointers = slice(categories, count, "categories[]")?;
+            let mut names = Vec::with_capacity(pointers.len());
+            for &pointer in pointers {
+                names.push(text(pointer, "a category").map_err(FmiError::error)?);
+            }
+            model
+                .session_mut()
+                .set_debug_logging(logging_on != FMI2_FALSE, &names)
+        })
+    }
+}
+
+pub unsafe fn setup_experiment<M: Model>(c: fmi2Component, start_time: fmi2Real) -> fmi2Status {
+    unsafe {
+        with_model(c, Function::SetupExperiment, |model: &mut M| {
+            model.setup_experiment(start_time)
+        })
+    }
+}
+
+pub unsafe fn enter_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe {
+        transition(
+            c,
+            Function::EnterInitializationMode,
+            M::enter_initialization_mode,
+            MachineState::InitializationMode,
+        )
+    }
+}
+
+pub unsafe fn exit_initialization_mode<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe {
+        transition(
+            c,
+            Function::ExitInitializationMode,
+            M::exit_initialization_mode,
+            MachineState::StepComplete,
+        )
+    }
+}
+
+pub unsafe fn terminate<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe {
+        transition(
+            c,
+            Function::Terminate,
+            |_: &mut M| Ok(()),
+            MachineState::Terminated,
+        )
+    }
+}
+
+pub unsafe fn reset<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe { transition(c, Function::Reset, M::reset, MachineState::Instantiated) }
+}
+
+/// This FMU has no Boolean or String variables: every reference is refused.
+pub unsafe fn untyped<M: Model>(
+    c: fmi2Component,
+    function: Function,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+) -> fmi2Status {
+    unsafe {
+        with_model(c, function, |model: &mut M| {
+            model.refuse_untyped(function, slice(vr, nvr, "vr[]")?)
+        })
+    }
+}
+
+pub unsafe fn get_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    unsafe {
+        with_model(c, Function::GetReal, |model: &mut M| {
+            model.get_real(slice(vr, nvr, "vr[]")?, slice_mut(value, nvr, "value[]")?)
+        })
+    }
+}
+
+pub unsafe fn get_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut fmi2Integer,
+) -> fmi2Status {
+    unsafe {
+        with_model(c, Function::GetInteger, |model: &mut M| {
+            model.get_integer(slice(vr, nvr, "vr[]")?, slice_mut(value, nvr, "value[]")?)
+        })
+    }
+}
+
+pub unsafe fn set_real<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    unsafe {
+        with_model(c, Function::SetReal, |model: &mut M| {
+            model.set_real(slice(vr, nvr, "vr[]")?, slice(value, nvr, "value[]")?)
+        })
+    }
+}
+
+pub unsafe fn set_integer<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const fmi2Integer,
+) -> fmi2Status {
+    unsafe {
+        with_model(c, Function::SetInteger, |model: &mut M| {
+            model.set_integer(slice(vr, nvr, "vr[]")?, slice(value, nvr, "value[]")?)
+        })
+    }
+}
+
+/// The handle a master holds for one of the instance's FMU states.
+fn handle(state: fmi2FMUstate) -> usize {
+    state as usize
+}
+
+/// Stores `snapshot` in `*state`: in place when it already holds one of this
+/// instance's states, as a new state otherwise.
+fn store<M: Model>(component: &mut Component<M>, state: &mut fmi2FMUstate, snapshot: M::Snapshot) {
+    *state = component.states.store(handle(*state), snapshot) as fmi2FMUstate;
+}
+
+pub unsafe fn get_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    unsafe {
+        with_component(c, Function::GetFMUstate, |component: &mut Component<M>| {
+            let state = out(state, "FMUstate")?;
+            let snapshot = component.model.snapshot();
+            store(component, state, snapshot);
+            Ok(Status::Ok)
+        })
+    }
+}
+
+pub unsafe fn set_fmu_state<M: Model>(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+    unsafe {
+        with_component(c, Function::SetFMUstate, |component: &mut Component<M>| {
+            let snapshot = component.states.get(handle(state))?.clone();
+            component.model.restore(&snapshot)?;
+            Ok(Status::Ok)
+        })
+    }
+}
+
+pub unsafe fn free_fmu_state<M: Model>(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    unsafe {
+        with_component(c, Function::FreeFMUstate, |component: &mut Component<M>| {
+            let Some(state) = state.as_mut() else {
+                return Ok(Status::Ok);
+            };
+            if state.is_null() {
+                return Ok(Status::Ok);
+            }
+            component.states.free(handle(*state))?;
+            *state = std::ptr::null_mut();
+            Ok(Status::Ok)
+        })
+    }
+}
+
+pub unsafe fn serialized_fmu_state_size<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
+    unsafe {
+        with_component(
+            c,
+            Function::SerializedFMUstateSize,
+            |component: &mut Component<M>| {
+                let size = out(size, "size")?;
+                *size = M::serialize(component.states.get(handle(state))?).len();
+                Ok(Status::Ok)
+            },
+        )
+    }
+}
+
+pub unsafe fn serialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    serialized: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
+    unsafe {
+        with_component(
+            c,
+            Function::SerializeFMUstate,
+            |component: &mut Component<M>| {
+                let bytes = M::serialize(component.states.get(handle(state))?);
+                if size < bytes.len() {
+                    return Err(FmiError::error(format!(
+                        "size = {size}: the FMU state needs {} bytes (fmi2SerializedFMUstateSize)",
+                        bytes.len()
+                    )));
+                }
+                let buffer = slice_mut(serialized as *mut u8, bytes.len(), "serializedState")?;
+                buffer.copy_from_slice(&bytes);
+                Ok(Status::Ok)
+            },
+        )
+    }
+}
+
+pub unsafe fn deserialize_fmu_state<M: Model>(
+    c: fmi2Component,
+    serialized: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    unsafe {
+        with_component(
+            c,
+            Function::DeSerializeFMUstate,
+            |component: &mut Component<M>| {
+                let state = out(state, "FMUstate")?;
+                let snapshot =
+                    M::deserialize(slice(serialized as *const u8, size, "serializedState")?)?;
+                component.model.validate(&snapshot)?;
+                store(component, state, snapshot);
+                Ok(Status::Ok)
+            },
+        )
+    }
+}
+
+pub unsafe fn get_directional_derivative<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe {
+        with_model(c, Function::GetDirectionalDerivative, |_: &mut M| {
+            Err(FmiError::error(
+                "not provided (providesDirectionalDerivative = false)",
+            ))
+        })
+    }
+}
+
+pub unsafe fn set_real_input_derivatives<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    order: *const fmi2Integer,
+    value: *const fmi2Real,
+) -> fmi2Status {
+    unsafe {
+        with_component(
+            c,
+            Function::SetRealInputDerivatives,
+            |component: &mut Component<M>| {
+                component.model.set_real_input_derivatives(
+                    slice(vr, nvr, "vr[]")?,
+                    slice(order, nvr, "order[]")?,
+                    slice(value, nvr, "value[]")?,
+                )
+            },
+        )
+    }
+}
+
+pub unsafe fn get_real_output_derivatives<M: Model>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    order: *const fmi2Integer,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    unsafe {
+        with_model(c, Function::GetRealOutputDerivatives, |model: &mut M| {
+            model.get_real_output_derivatives(
+                slice(vr, nvr, "vr[]")?,
+                slice(order, nvr, "order[]")?,
+                slice_mut(value, nvr, "value[]")?,
+            )
+        })
+    }
+}
+
+pub unsafe fn do_step<M: Model>(c: fmi2Component, point: fmi2Real, step: fmi2Real) -> fmi2Status {
+    unsafe {
+        with_model(c, Function::DoStep, |model: &mut M| {
+            model.do_step(point, step)
+        })
+    }
+}
+
+pub unsafe fn cancel_step<M: Model>(c: fmi2Component) -> fmi2Status {
+    unsafe {
+        with_model(c, Function::CancelStep, |_: &mut M| {
+            Err(FmiError::error(
+                "no step is in progress: fmi2DoStep completes synchronously",
+            ))
+        })
+    }
+}
+
+pub unsafe fn status_of<M: Model, T>(
+    c: fmi2Component,
+    function: Function,
+    kind: fmi2StatusKind,
+    value: *mut T,
+    pick: impl FnOnce(StatusValue) -> Option<T>,
+) -> fmi2Status {
+    unsafe {
+        with_model(c, function, |model: &mut M| {
+            let value = out(value, "value")?;
+            let answer = status(function, kind, model.time())?;
+            *value = pick(answer).expect("status answers each function with its own type");
+            Ok(())
+        })
+    }
+}
+
+pub fn as_status(value: StatusValue) -> Option<fmi2Status> {
+    match value {
+        StatusValue::Status(status) => Some(status as fmi2Status),
+        _ => None,
+    }
+}
+
+pub fn as_real(value: StatusValue) -> Option<fmi2Real> {
+    match value {
+        StatusValue::Real(x) => Some(x),
+        _ => None,
+    }
+}
+
+pub fn as_boolean(value: StatusValue) -> Option<fmi2Boolean> {
+    match value {
+        StatusValue::Boolean(b) => Some(if b { FMI2_TRUE } else { FMI2_FALSE }),
+        _ => None,
+    }
+}
