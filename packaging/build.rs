@@ -1,6 +1,7 @@
-//! Builds the controller's shared library (the `ftc-fmu` cdylib) in release,
-//! stripped, for the target being compiled, so that the packaging library can
-//! embed it: a packaging tool then needs neither cargo nor the source tree.
+//! Builds the FMUs' shared libraries (the `ftc-fmu` and `ftc-arm-fmu`
+//! cdylibs) in release, stripped, for the target being compiled, so that the
+//! packaging library can embed them: a packaging tool then needs neither cargo
+//! nor the source tree.
 //!
 //! On Linux the library is linked for glibc 2.17 (the manylinux2014 floor) with
 //! cargo-zigbuild when it is on the PATH, so that it loads on older hosts;
@@ -25,7 +26,16 @@ fn main() {
         .parent()
         .expect("packaging/ is inside the workspace");
     println!("cargo:rerun-if-env-changed=PATH");
-    for input in ["crates/fmu", "crates/law", "crates/fmi2", "Cargo.lock"] {
+    for input in [
+        "crates/fmu",
+        "crates/arm-fmu",
+        "crates/law",
+        "crates/fmi2",
+        "crates/fmi2-export",
+        "crates/sim",
+        "crates/dynamics",
+        "Cargo.lock",
+    ] {
         println!("cargo:rerun-if-changed={}", workspace.join(input).display());
     }
     let target = env::var("TARGET").expect("set by cargo");
@@ -56,6 +66,10 @@ fn main() {
             "--lib",
             "-p",
             "ftc-fmu",
+            "-p",
+            "ftc-arm-fmu",
+            "--features",
+            "ftc-arm-fmu/exports",
             "--target",
             &build_target,
         ])
@@ -69,10 +83,10 @@ fn main() {
         // A lint pass (clippy) of this crate must not stand in for the build.
         .env_remove("RUSTC_WORKSPACE_WRAPPER")
         .status()
-        .unwrap_or_else(|e| panic!("cannot run the build of ftc-fmu: {e}"));
+        .unwrap_or_else(|e| panic!("cannot run the build of the FMU libraries: {e}"));
     assert!(
         status.success(),
-        "building the ftc-fmu shared library failed"
+        "building the FMUs' shared libraries failed"
     );
     let (prefix, extension) = if target.contains("windows") {
         ("", "dll")
@@ -81,10 +95,12 @@ fn main() {
     } else {
         ("lib", "so")
     };
-    let binary = target_dir
-        .join(&target)
-        .join("release")
-        .join(format!("{prefix}ftc_fmu.{extension}"));
-    assert!(binary.exists(), "{} was not built", binary.display());
-    println!("cargo:rustc-env=FTC_FMU_BINARY={}", binary.display());
+    for (library, variable) in [("ftc_fmu", "FTC_FMU_BINARY"), ("ftc_arm_fmu", "FTC_ARM_BINARY")] {
+        let binary = target_dir
+            .join(&target)
+            .join("release")
+            .join(format!("{prefix}{library}.{extension}"));
+        assert!(binary.exists(), "{} was not built", binary.display());
+        println!("cargo:rustc-env={variable}={}", binary.display());
+    }
 }

@@ -35,6 +35,32 @@ fn references(fmu: &Fmu, base: &str, n: usize) -> Result<Vec<u32>, String> {
         .collect()
 }
 
+/// Sets every parameter of the controller FMU and `v_start`, and initializes
+/// the instance at `t = 0`.
+pub fn initialize(
+    fmu: &Fmu,
+    slave: &Slave,
+    parameters: &Parameters,
+    v_start: &[f64],
+) -> Result<(), String> {
+    let text = |e: ftc_master::CallError| e.to_string();
+    slave.setup_experiment(0.0, None).map_err(text)?;
+    slave.enter_initialization_mode().map_err(text)?;
+    for field in Field::all() {
+        let reference = fmu.value_reference(field.name())?;
+        match parameters::get(parameters, field) {
+            Value::Real(x) => slave.set_real(&[reference], &[x]),
+            Value::Integer(i) => slave.set_integer(&[reference], &[i]),
+        }
+        .map_err(text)?;
+    }
+    slave
+        .set_real(&references(fmu, "v_start", v_start.len())?, v_start)
+        .map_err(text)?;
+    slave.exit_initialization_mode().map_err(text)?;
+    Ok(())
+}
+
 impl<'s, 'fmu> FmuController<'s, 'fmu> {
     /// Sets the parameters and `v_start`, initializes the instance at `t = 0`.
     pub fn new(
@@ -59,24 +85,12 @@ impl<'s, 'fmu> FmuController<'s, 'fmu> {
                 input_references.push(fmu.value_reference(&format!("M_hat[{i},{j}]"))?);
             }
         }
-        let text = |e: ftc_master::CallError| e.to_string();
-        slave.setup_experiment(0.0, None).map_err(text)?;
-        slave.enter_initialization_mode().map_err(text)?;
-        for field in Field::all() {
-            let reference = fmu.value_reference(field.name())?;
-            match parameters::get(parameters, field) {
-                Value::Real(x) => slave.set_real(&[reference], &[x]),
-                Value::Integer(i) => slave.set_integer(&[reference], &[i]),
-            }
-            .map_err(text)?;
-        }
-        slave
-            .set_real(&references(fmu, "v_start", n)?, v_start)
-            .map_err(text)?;
-        slave.exit_initialization_mode().map_err(text)?;
+        initialize(fmu, slave, parameters, v_start)?;
         let v_references = references(fmu, "v", n)?;
         let mut v_now = vec![0.0; n];
-        slave.get_real(&v_references, &mut v_now).map_err(text)?;
+        slave
+            .get_real(&v_references, &mut v_now)
+            .map_err(|e| e.to_string())?;
         Ok(FmuController {
             slave,
             n,

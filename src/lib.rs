@@ -8,6 +8,7 @@
 
 pub mod cli;
 pub mod compare;
+pub mod cosimulation;
 pub mod demo;
 pub mod fmu_controller;
 pub mod report;

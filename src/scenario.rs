@@ -5,6 +5,7 @@
 use ftc_dynamics::Model;
 use ftc_fmu::parameters::{self, Field, Value};
 use ftc_law::Parameters;
+use ftc_sim::arm::ArmDefinition;
 use ftc_sim::bounds;
 use ftc_sim::bounds::random_scales;
 use ftc_sim::plant::{Disturbance, Link, PlanarArm, Plant};
@@ -235,6 +236,31 @@ struct ScenarioFile {
     controller: BTreeMap<String, ParameterText>,
     #[serde(default)]
     baselines: BaselineSettings,
+    #[serde(default)]
+    cosimulation: CosimulationSpec,
+}
+
+/// How `simulate` and `compare` run the controller and the arm.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Master {
+    /// The pair of FMUs, stepped in Jacobi order: the arm's `qddot` is the one
+    /// of the step just ended, and the law is told so (`acceleration_timing`).
+    #[default]
+    Jacobi,
+    /// The pair of FMUs in Gauss-Seidel order, the controller first: its
+    /// `qddot` is read after the arm got the current torque.
+    GaussSeidel,
+    /// The controller FMU in the tool's own loop, the arm in-process: noise,
+    /// variable steps and first-order hold are available only here.
+    InProcess,
+}
+
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CosimulationSpec {
+    #[serde(default)]
+    master: Master,
 }
 
 fn one() -> f64 {
@@ -325,6 +351,9 @@ impl Arm {
 pub struct Scenario {
     pub name: String,
     pub arm: Arm,
+    /// The arm as data, for the arm FMU.
+    pub arm_definition: ArmDefinition,
+    pub master: Master,
     /// The model that supplies `M_hat` and `F_hat`, if the file gives one.
     pub nominal: Option<Arm>,
     pub trajectory: Trajectory,
@@ -548,6 +577,7 @@ impl Context<'_> {
         if let Some(spec) = file.disturbance {
             arm.set_disturbance(self.disturbance(spec, n)?);
         }
+        let arm_definition = self.arm_definition(&file.arm, &arm);
         let trajectory = self.trajectory(file.trajectory, n, duration)?;
         let start = trajectory.sample(0.0);
         let q0 = match file.initial.q {
@@ -617,6 +647,8 @@ impl Context<'_> {
         Ok(Scenario {
             name,
             arm,
+            arm_definition,
+            master: file.cosimulation.master,
             nominal,
             trajectory,
             config: SimConfig {
@@ -646,6 +678,26 @@ impl Context<'_> {
             return self.fail("arm", format!("has {n} joints; the FMU takes 1 to {max}"));
         }
         Ok(arm)
+    }
+
+    fn arm_definition(&self, spec: &ArmSpec, arm: &Arm) -> ArmDefinition {
+        match arm {
+            Arm::Planar(arm) => ArmDefinition::Planar(arm.clone()),
+            Arm::Urdf(urdf) => ArmDefinition::Urdf {
+                file: self
+                    .path
+                    .parent()
+                    .unwrap_or(Path::new("."))
+                    .join(spec.file.as_deref().unwrap_or(Path::new("")))
+                    .to_string_lossy()
+                    .into_owned(),
+                joints: urdf.model.joints.iter().map(|j| j.name.clone()).collect(),
+                locked: spec.locked.clone().unwrap_or_default(),
+                gravity: -urdf.model.gravity[2],
+                mass_scales: Vec::new(),
+                disturbance: urdf.disturbance.clone(),
+            },
+        }
     }
 
     fn urdf_arm(&self, spec: &ArmSpec) -> Checked<UrdfArm> {

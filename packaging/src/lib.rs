@@ -1,6 +1,7 @@
-//! Writes `FiniteTimeController.fmu`: the description and documentation for `n`
-//! joints and the one shared library that serves every `n`, embedded in this
-//! crate when it is compiled.
+//! Writes the FMUs: `FiniteTimeController.fmu` (the description and
+//! documentation for `n` joints and the one shared library that serves every
+//! `n`) and `ArmPlant.fmu` (an arm's package in its resources), around the
+//! shared libraries embedded in this crate when it is compiled.
 
 pub mod binaries;
 pub mod documentation;
@@ -9,7 +10,11 @@ use binaries::PlatformBinary;
 use documentation::index_html;
 use ftc_fmi2::{library_extension, LIBRARY_EXTENSION, PLATFORM};
 use ftc_fmu::description::{model_description, MODEL_NAME};
+use ftc_arm_fmu::description::model_description as plant_description;
+use ftc_arm_fmu::variables::{MODEL_NAME as ARM_MODEL_NAME, PACKAGE_FILE};
+use ftc_arm_fmu::PlantPackage;
 use ftc_fmu::variables::check_dof;
+use ftc_sim::arm::ArmDefinition;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use zip::write::SimpleFileOptions;
@@ -17,6 +22,9 @@ use zip::write::SimpleFileOptions;
 /// The controller's shared library for this build's platform, built in release
 /// and stripped by the build script.
 pub const SHARED_LIBRARY: &[u8] = include_bytes!(env!("FTC_FMU_BINARY"));
+
+/// The arm FMU's shared library, built the same way.
+pub const ARM_SHARED_LIBRARY: &[u8] = include_bytes!(env!("FTC_ARM_BINARY"));
 
 /// The oldest glibc [`SHARED_LIBRARY`] was linked for, where the build linked
 /// it for one (Linux, with cargo-zigbuild).
@@ -46,6 +54,79 @@ pub fn write_fmu_with(dof: usize, out: &Path, others: &[PlatformBinary]) -> Resu
             ));
         }
     }
+    let (description, _) = model_description(dof);
+    let documentation = index_html(dof);
+    let mut entries = vec![
+        Entry::file("modelDescription.xml", description.into_bytes()),
+        Entry::binary(MODEL_NAME, PLATFORM, SHARED_LIBRARY),
+        Entry::file("documentation/index.html", documentation.into_bytes()),
+    ];
+    entries.extend(
+        others
+            .iter()
+            .map(|o| Entry::binary(MODEL_NAME, &o.platform, &o.bytes)),
+    );
+    write_archive(out, &entries)
+}
+
+/// An arm FMU for `package`: its description, the embedded arm library, and
+/// the package in `resources/` with the URDF file it names, read from
+/// `urdf_folder`.
+pub fn write_plant_fmu(
+    package: &PlantPackage,
+    urdf_folder: &Path,
+    out: &Path,
+) -> Result<(), String> {
+    let mut package = package.clone();
+    let mut entries = vec![Entry::binary(ARM_MODEL_NAME, PLATFORM, ARM_SHARED_LIBRARY)];
+    if let ArmDefinition::Urdf { file, .. } = &mut package.arm {
+        let source = urdf_folder.join(&*file);
+        let bytes = std::fs::read(&source)
+            .map_err(|e| format!("cannot read the arm's URDF {}: {e}", source.display()))?;
+        let name = source
+            .file_name()
+            .map(|name| name.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "arm.urdf".into());
+        entries.push(Entry::file(&format!("resources/{name}"), bytes));
+        *file = name;
+    }
+    let (description, _) = plant_description(&package);
+    let json = serde_json::to_string_pretty(&package).expect("a package always serializes");
+    entries.push(Entry::file("modelDescription.xml", description.into_bytes()));
+    entries.push(Entry::file(
+        &format!("resources/{PACKAGE_FILE}"),
+        json.into_bytes(),
+    ));
+    write_archive(out, &entries)
+}
+
+/// One file of an FMU archive.
+struct Entry<'a> {
+    name: String,
+    bytes: std::borrow::Cow<'a, [u8]>,
+    executable: bool,
+}
+
+impl<'a> Entry<'a> {
+    fn file(name: &str, bytes: Vec<u8>) -> Self {
+        Entry {
+            name: name.into(),
+            bytes: bytes.into(),
+            executable: false,
+        }
+    }
+
+    fn binary(model: &str, platform: &str, bytes: &'a [u8]) -> Self {
+        let extension = library_extension(platform).unwrap_or(LIBRARY_EXTENSION);
+        Entry {
+            name: format!("binaries/{platform}/{model}.{extension}"),
+            bytes: bytes.into(),
+            executable: true,
+        }
+    }
+}
+
+fn write_archive(out: &Path, entries: &[Entry]) -> Result<(), String> {
     if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent)
             .map_err(|e| format!("cannot create {}: {e}", parent.display()))?;
@@ -54,40 +135,22 @@ pub fn write_fmu_with(dof: usize, out: &Path, others: &[PlatformBinary]) -> Resu
         std::fs::File::create(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-    let binary_options = options.unix_permissions(0o755);
-    let (description, _) = model_description(dof);
-    let documentation = index_html(dof);
-    let binary = |platform: &str, bytes| {
-        let extension = library_extension(platform).unwrap_or(LIBRARY_EXTENSION);
-        (
-            format!("binaries/{platform}/{MODEL_NAME}.{extension}"),
-            bytes,
-            binary_options,
-        )
-    };
-    let entries = [
-        (
-            "modelDescription.xml".into(),
-            description.as_bytes(),
-            options,
-        ),
-        binary(PLATFORM, SHARED_LIBRARY),
-        (
-            "documentation/index.html".into(),
-            documentation.as_bytes(),
-            options,
-        ),
-    ]
-    .into_iter()
-    .chain(others.iter().map(|o| binary(&o.platform, &o.bytes[..])));
     let fail = |e: &dyn std::fmt::Display| format!("writing {}: {e}", out.display());
-    for (name, bytes, options) in entries {
-        zip.start_file(name, options).map_err(|e| fail(&e))?;
-        zip.write_all(bytes).map_err(|e| fail(&e))?;
+    for entry in entries {
+        let options = if entry.executable {
+            options.unix_permissions(0o755)
+        } else {
+            options
+        };
+        zip.start_file(entry.name.as_str(), options)
+            .map_err(|e| fail(&e))?;
+        zip.write_all(&entry.bytes).map_err(|e| fail(&e))?;
     }
-    // The binary finds modelDescription.xml beside this folder.
-    zip.add_directory("resources/", options)
-        .map_err(|e| fail(&e))?;
+    // A binary finds modelDescription.xml beside this folder.
+    if !entries.iter().any(|e| e.name.starts_with("resources/")) {
+        zip.add_directory("resources/", options)
+            .map_err(|e| fail(&e))?;
+    }
     zip.finish().map_err(|e| fail(&e))?;
     Ok(())
 }

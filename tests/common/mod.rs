@@ -110,3 +110,24 @@ pub fn config_for(n: usize, q0: Vec<f64>, duration: f64, hold: Hold) -> SimConfi
         ..SimConfig::section7(hold)
     }
 }
+
+/// A scenario made in code: a planar arm following sinusoids.
+pub fn planar_scenario(
+    arm: PlanarArm,
+    reference: Sinusoids,
+    config: ftc_sim::SimConfig,
+    parameters: Parameters,
+) -> finite_time_controller::scenario::Scenario {
+    use finite_time_controller::scenario::{Arm, Master, Scenario, Trajectory};
+    Scenario {
+        name: "planar".into(),
+        arm_definition: ftc_sim::arm::ArmDefinition::Planar(arm.clone()),
+        arm: Arm::Planar(arm),
+        master: Master::Jacobi,
+        nominal: None,
+        trajectory: Trajectory::Sines(reference),
+        config,
+        parameters,
+        baselines: Default::default(),
+    }
+}

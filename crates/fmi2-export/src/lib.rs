@@ -6,6 +6,7 @@
 //! queries, and the C functions themselves ([`export_fmi2!`]), the only
 //! unsafe code of an FMU.
 
+pub mod description;
 pub mod digest;
 #[doc(hidden)]
 pub mod export;

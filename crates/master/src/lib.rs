@@ -3,11 +3,14 @@
 
 pub mod ffi;
 mod slave;
+pub mod system;
 
 pub use slave::{CallError, FmuState, LogRecord, Slave};
+pub use system::{Component, Connection, Coupling, Port, System, SystemError};
 
 use fmi_schema::fmi2::{Causality, Fmi2ModelDescription};
 use ftc_fmi2::{LIBRARY_EXTENSION, PLATFORM};
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 /// An unpacked, loaded FMU. Instances borrow it.
@@ -15,6 +18,9 @@ pub struct Fmu {
     // Dropped in this order: the library before the folder it was loaded from.
     library: ffi::Library,
     description: Fmi2ModelDescription,
+    /// For each output's value reference, the value references of the inputs
+    /// it depends on directly (`None`: on all of them).
+    feedthrough: HashMap<u32, Option<Vec<u32>>>,
     root: tempfile::TempDir,
 }
 
@@ -43,9 +49,12 @@ impl Fmu {
             co_simulation.model_identifier
         ));
         let library = ffi::Library::open(&binary)?;
+        let feedthrough = output_dependencies(&text, &description)
+            .map_err(|e| format!("{}: ModelStructure: {e}", path.display()))?;
         Ok(Fmu {
             library,
             description,
+            feedthrough,
             root,
         })
     }
@@ -58,6 +67,13 @@ impl Fmu {
     /// (NULL pointers, mismatched counts) in tests of an FMU's robustness.
     pub fn functions(&self) -> &ffi::Functions {
         &self.library.functions
+    }
+
+    /// The inputs output `value_reference` depends on directly, as the
+    /// description's ModelStructure says: `None` when it depends on all of
+    /// them (no `dependencies` attribute) or is not an output.
+    pub fn direct_inputs_of(&self, value_reference: u32) -> Option<Vec<u32>> {
+        self.feedthrough.get(&value_reference).cloned().flatten()
     }
 
     pub fn guid(&self) -> &str {
@@ -148,4 +164,56 @@ fn unpack(archive: &Path, into: &Path) -> Result<(), String> {
     std::fs::create_dir_all(into.join("resources"))
         .map_err(|e| format!("{}: {e}", into.display()))?;
     Ok(())
+}
+
+/// The `dependencies` of each `ModelStructure/Outputs/Unknown`, as input value
+/// references. fmi-schema reads an absent attribute as an empty list, which
+/// means the opposite, so the text is scanned here.
+fn output_dependencies(
+    text: &str,
+    description: &Fmi2ModelDescription,
+) -> Result<HashMap<u32, Option<Vec<u32>>>, String> {
+    use quick_xml::events::Event;
+    let variables = &description.model_variables.variables;
+    let by_index = |index: usize| {
+        index
+            .checked_sub(1)
+            .and_then(|i| variables.get(i))
+            .ok_or_else(|| format!("index {index} is not a variable"))
+    };
+    let mut reader = quick_xml::Reader::from_str(text);
+    let (mut in_outputs, mut map) = (false, HashMap::new());
+    loop {
+        match reader.read_event().map_err(|e| e.to_string())? {
+            Event::Eof => break,
+            Event::Start(e) if e.name().as_ref() == b"Outputs" => in_outputs = true,
+            Event::End(e) if e.name().as_ref() == b"Outputs" => in_outputs = false,
+            Event::Empty(e) | Event::Start(e) if in_outputs && e.name().as_ref() == b"Unknown" => {
+                let attribute = |name: &str| {
+                    e.try_get_attribute(name)
+                        .ok()
+                        .flatten()
+                        .and_then(|a| a.unescape_value().ok())
+                        .map(|v| v.into_owned())
+                };
+                let index: usize = attribute("index")
+                    .and_then(|i| i.parse().ok())
+                    .ok_or("an Unknown without a valid index")?;
+                let dependencies = match attribute("dependencies") {
+                    None => None,
+                    Some(list) => Some(
+                        list.split_whitespace()
+                            .map(|d| {
+                                let d: usize = d.parse().map_err(|_| format!("dependency '{d}'"))?;
+                                Ok(by_index(d)?.value_reference)
+                            })
+                            .collect::<Result<Vec<u32>, String>>()?,
+                    ),
+                };
+                map.insert(by_index(index)?.value_reference, dependencies);
+            }
+            _ => {}
+        }
+    }
+    Ok(map)
 }

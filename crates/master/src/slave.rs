@@ -432,6 +432,11 @@ impl<'fmu> Slave<'fmu> {
     }
 
     /// The raw component, for use with [`Fmu::functions`].
+    /// The FMU this is an instance of.
+    pub fn fmu(&self) -> &'fmu Fmu {
+        self.fmu
+    }
+
     pub fn component(&self) -> fmi2Component {
         self.component
     }

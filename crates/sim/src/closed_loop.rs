@@ -131,7 +131,7 @@ pub struct Sample {
 }
 
 impl Sample {
-    fn new(
+    pub fn new(
         t: f64,
         q: &[f64],
         qdot: &[f64],

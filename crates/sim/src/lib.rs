@@ -1,6 +1,7 @@
 //! Plants, references and the closed loop that tests, benchmarks and the demo
 //! run the controller in.
 
+pub mod arm;
 pub mod baselines;
 pub mod bounds;
 mod closed_loop;

@@ -1,0 +1,437 @@
+//! One arm FMU instance: the arm's state, its values, its steps and its FMU state.
+
+use crate::description::model_description;
+use crate::variables::{Block, PlantPackage, Variable, MAX_SUBSTEPS, PACKAGE_FILE};
+use ftc_fmi2_export::description::path_from_file_uri;
+use ftc_fmi2_export::{FmiError, Function, MachineState, Model, Session, StateFormat};
+use ftc_sim::integrate;
+use ftc_sim::plant::Plant;
+use serde::{Deserialize, Serialize};
+use std::path::PathBuf;
+
+const FORMAT: StateFormat = StateFormat {
+    tag: *b"FTCA",
+    version: 1,
+};
+
+pub struct ArmInstance {
+    session: Session,
+    n: usize,
+    package: PlantPackage,
+    resources: PathBuf,
+    plant: Box<dyn Plant>,
+    /// The disturbance gain `plant` was built with.
+    plant_gain: f64,
+    values: Values,
+    /// `v + tau_ext`, and the zero torque rate of a held torque.
+    torque: Vec<f64>,
+    zeros: Vec<f64>,
+}
+
+/// Everything that changes: what a rollback restores.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Values {
+    machine: MachineState,
+    time: f64,
+    q: Vec<f64>,
+    qdot: Vec<f64>,
+    /// `v[1..n]` then `tau_ext[1..n]`.
+    inputs: Vec<f64>,
+    q_start: Vec<f64>,
+    qdot_start: Vec<f64>,
+    substeps: usize,
+    disturbance_gain: f64,
+}
+
+impl ArmInstance {
+    fn start_values(package: &PlantPackage) -> Values {
+        let n = package.q_start.len();
+        Values {
+            machine: MachineState::Instantiated,
+            time: 0.0,
+            q: package.q_start.clone(),
+            qdot: package.qdot_start.clone(),
+            inputs: vec![0.0; 2 * n],
+            q_start: package.q_start.clone(),
+            qdot_start: package.qdot_start.clone(),
+            substeps: package.substeps,
+            disturbance_gain: 1.0,
+        }
+    }
+
+    fn variable(&self, value_reference: u32) -> Result<Variable, FmiError> {
+        Variable::of_reference(self.n, value_reference).ok_or_else(|| {
+            FmiError::error(format!(
+                "value reference {value_reference} does not exist (this FMU has 0 to {})",
+                Variable::DisturbanceGain.reference(self.n)
+            ))
+        })
+    }
+
+    fn before_initialization_ends(&self) -> bool {
+        matches!(
+            self.session.machine,
+            MachineState::Instantiated | MachineState::InitializationMode
+        )
+    }
+
+    fn torque_into(&mut self) {
+        let (v, external) = self.values.inputs.split_at(self.n);
+        for ((t, v), e) in self.torque.iter_mut().zip(v).zip(external) {
+            *t = v + e;
+        }
+    }
+
+    fn rebuild_plant(&mut self, gain: f64) -> Result<(), FmiError> {
+        if gain != self.plant_gain {
+            self.plant = self
+                .package
+                .arm
+                .with_disturbance_gain(gain)
+                .build(&self.resources)
+                .map_err(FmiError::error)?;
+            self.plant_gain = gain;
+        }
+        Ok(())
+    }
+
+    fn real_value(&mut self, variable: Variable) -> Result<f64, FmiError> {
+        let starting = self.before_initialization_ends();
+        let values = &self.values;
+        Ok(match variable {
+            Variable::Element(Block::Torque, i) => values.inputs[i],
+            Variable::Element(Block::ExternalTorque, i) => values.inputs[self.n + i],
+            Variable::Element(Block::Position, i) if starting => values.q_start[i],
+            Variable::Element(Block::Velocity, i) if starting => values.qdot_start[i],
+            Variable::Element(Block::Position, i) => values.q[i],
+            Variable::Element(Block::Velocity, i) => values.qdot[i],
+            Variable::Element(Block::PositionStart, i) => values.q_start[i],
+            Variable::Element(Block::VelocityStart, i) => values.qdot_start[i],
+            Variable::DisturbanceGain => values.disturbance_gain,
+            Variable::Element(Block::Acceleration, i) => self.accelerations()?[i],
+            Variable::Substeps => {
+                return Err(FmiError::error(
+                    "substeps is Integer: read it with fmi2GetInteger",
+                ))
+            }
+        })
+    }
+
+    /// `q''` at the current state under the torques set now.
+    fn accelerations(&mut self) -> Result<Vec<f64>, FmiError> {
+        self.torque_into();
+        let (q, qdot) = if self.before_initialization_ends() {
+            (&self.values.q_start, &self.values.qdot_start)
+        } else {
+            (&self.values.q, &self.values.qdot)
+        };
+        let mut qddot = vec![0.0; self.n];
+        self.plant
+            .acceleration_into(self.values.time, q, qdot, &self.torque, &mut qddot);
+        Ok(qddot)
+    }
+
+    fn check_real(&self, variable: Variable, value: f64) -> Result<(), FmiError> {
+        let name = variable.name();
+        let parameter = match variable {
+            Variable::Element(block, _) if block.is_output() => {
+                return Err(FmiError::error(format!(
+                    "{name} is an output: it cannot be set"
+                )))
+            }
+            Variable::Substeps => {
+                return Err(FmiError::error(format!(
+                    "{name} is Integer: set it with fmi2SetInteger"
+                )))
+            }
+            Variable::Element(block, _) => !block.is_input(),
+            Variable::DisturbanceGain => true,
+        };
+        if parameter && !self.before_initialization_ends() {
+            return Err(FmiError::error(format!(
+                "{name} is a fixed parameter: it can be set only before fmi2ExitInitializationMode"
+            )));
+        }
+        if !value.is_finite() {
+            return Err(FmiError::error(format!(
+                "{name} = {value}: expected a finite number"
+            )));
+        }
+        Ok(())
+    }
+}
+
+impl Model for ArmInstance {
+    type Snapshot = Values;
+
+    fn instantiate(guid: &str, resource_location: &str, session: Session) -> Result<Self, String> {
+        let resources = path_from_file_uri(resource_location)?;
+        let path = resources.join(PACKAGE_FILE);
+        let text = std::fs::read_to_string(&path)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let package: PlantPackage =
+            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        let plant = package
+            .arm
+            .build(&resources)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let n = plant.dof();
+        if package.q_start.len() != n || package.qdot_start.len() != n {
+            return Err(format!(
+                "{}: q_start and qdot_start need {n} values each, one per joint",
+                path.display()
+            ));
+        }
+        if package.substeps == 0 || package.substeps > MAX_SUBSTEPS as usize {
+            return Err(format!(
+                "{}: substeps = {}; expected 1 to {MAX_SUBSTEPS}",
+                path.display(),
+                package.substeps
+            ));
+        }
+        let (_, expected) = model_description(&package);
+        if guid != expected {
+            return Err(format!(
+                "fmuGUID = {guid} does not match the packaged arm's {expected}; repackage the FMU"
+            ));
+        }
+        Ok(ArmInstance {
+            session,
+            n,
+            values: Self::start_values(&package),
+            package,
+            resources,
+            plant,
+            plant_gain: 1.0,
+            torque: vec![0.0; n],
+            zeros: vec![0.0; n],
+        })
+    }
+
+    fn session(&self) -> &Session {
+        &self.session
+    }
+
+    fn session_mut(&mut self) -> &mut Session {
+        &mut self.session
+    }
+
+    fn time(&self) -> f64 {
+        self.values.time
+    }
+
+    fn setup_experiment(&mut self, start_time: f64) -> Result<(), FmiError> {
+        if !start_time.is_finite() {
+            return Err(FmiError::error(format!(
+                "startTime = {start_time}: must be a finite number"
+            )));
+        }
+        self.values.time = start_time;
+        Ok(())
+    }
+
+    fn enter_initialization_mode(&mut self) -> Result<(), FmiError> {
+        Ok(())
+    }
+
+    fn exit_initialization_mode(&mut self) -> Result<(), FmiError> {
+        self.rebuild_plant(self.values.disturbance_gain)?;
+        self.values.q.clone_from(&self.values.q_start);
+        self.values.qdot.clone_from(&self.values.qdot_start);
+        Ok(())
+    }
+
+    fn reset(&mut self) -> Result<(), FmiError> {
+        self.values = Self::start_values(&self.package);
+        self.rebuild_plant(1.0)
+    }
+
+    fn do_step(&mut self, point: f64, step: f64) -> Result<(), FmiError> {
+        let (t, h) = (point, step);
+        if !(h.is_finite() && h > 0.0) {
+            return Err(FmiError::error(format!(
+                "communicationStepSize = {h}: must be a finite number > 0"
+            )));
+        }
+        let time = self.values.time;
+        let tolerance = 1e-9 * (1.0 + time.abs()) + 1e-6 * h;
+        if !t.is_finite() || (t - time).abs() > tolerance {
+            return Err(FmiError::error(format!(
+                "currentCommunicationPoint = {t}: the FMU is at t = {time} (restore an FMU state to go back)"
+            )));
+        }
+        self.torque_into();
+        let (mut q, mut qdot) = (self.values.q.clone(), self.values.qdot.clone());
+        integrate(
+            self.plant.as_ref(),
+            t,
+            h,
+            self.values.substeps,
+            &mut q,
+            &mut qdot,
+            &self.torque,
+            &self.zeros,
+            None,
+        );
+        if !q.iter().chain(&qdot).all(|x| x.is_finite()) {
+            return Err(FmiError::error(format!(
+                "the arm's state is not finite after the step from t = {t} under the torque {:?} N m; the state at t is kept",
+                self.torque
+            )));
+        }
+        self.values.q = q;
+        self.values.qdot = qdot;
+        self.values.time = t + h;
+        Ok(())
+    }
+
+    fn get_real(&mut self, value_references: &[u32], values: &mut [f64]) -> Result<(), FmiError> {
+        for (&vr, value) in value_references.iter().zip(values.iter_mut()) {
+            let variable = self.variable(vr)?;
+            *value = self.real_value(variable)?;
+        }
+        Ok(())
+    }
+
+    fn get_integer(
+        &mut self,
+        value_references: &[u32],
+        values: &mut [i32],
+    ) -> Result<(), FmiError> {
+        for (&vr, value) in value_references.iter().zip(values.iter_mut()) {
+            match self.variable(vr)? {
+                Variable::Substeps => *value = self.values.substeps as i32,
+                other => {
+                    return Err(FmiError::error(format!(
+                        "{} (value reference {vr}) is Real: read it with fmi2GetReal",
+                        other.name()
+                    )))
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn set_real(&mut self, value_references: &[u32], values: &[f64]) -> Result<(), FmiError> {
+        for (&vr, &value) in value_references.iter().zip(values) {
+            self.check_real(self.variable(vr)?, value)?;
+        }
+        let n = self.n;
+        for (&vr, &value) in value_references.iter().zip(values) {
+            let target = match self.variable(vr)? {
+                Variable::Element(Block::Torque, i) => &mut self.values.inputs[i],
+                Variable::Element(Block::ExternalTorque, i) => &mut self.values.inputs[n + i],
+                Variable::Element(Block::PositionStart, i) => &mut self.values.q_start[i],
+                Variable::Element(Block::VelocityStart, i) => &mut self.values.qdot_start[i],
+                Variable::DisturbanceGain => &mut self.values.disturbance_gain,
+                other => unreachable!("{other:?} was refused by check_real"),
+            };
+            *target = value;
+        }
+        Ok(())
+    }
+
+    fn set_integer(&mut self, value_references: &[u32], values: &[i32]) -> Result<(), FmiError> {
+        for (&vr, &value) in value_references.iter().zip(values) {
+            match self.variable(vr)? {
+                Variable::Substeps if !self.before_initialization_ends() => {
+                    return Err(FmiError::error(
+                        "substeps is a fixed parameter: it can be set only before fmi2ExitInitializationMode",
+                    ))
+                }
+                Variable::Substeps if !(1..=MAX_SUBSTEPS).contains(&value) => {
+                    return Err(FmiError::error(format!(
+                        "substeps = {value}: expected 1 to {MAX_SUBSTEPS}"
+                    )))
+                }
+                Variable::Substeps => {}
+                other => {
+                    return Err(FmiError::error(format!(
+                        "{} (value reference {vr}) is Real: set it with fmi2SetReal",
+                        other.name()
+                    )))
+                }
+            }
+        }
+        if let Some(&value) = values.last() {
+            self.values.substeps = value as usize;
+        }
+        Ok(())
+    }
+
+    fn refuse_untyped(
+        &self,
+        function: Function,
+        value_references: &[u32],
+    ) -> Result<(), FmiError> {
+        let Some(&vr) = value_references.first() else {
+            return Ok(());
+        };
+        let kind = if matches!(function, Function::GetBoolean | Function::SetBoolean) {
+            "Boolean"
+        } else {
+            "String"
+        };
+        let variable = self.variable(vr)?;
+        Err(FmiError::error(format!(
+            "{} (value reference {vr}) is {}; this FMU has no {kind} variables",
+            variable.name(),
+            if variable == Variable::Substeps {
+                "Integer"
+            } else {
+                "Real"
+            }
+        )))
+    }
+
+    fn snapshot(&self) -> Values {
+        Values {
+            machine: self.session.machine,
+            ..self.values.clone()
+        }
+    }
+
+    fn validate(&self, snapshot: &Values) -> Result<(), FmiError> {
+        let n = self.n;
+        let lengths = [
+            snapshot.q.len(),
+            snapshot.qdot.len(),
+            snapshot.q_start.len(),
+            snapshot.qdot_start.len(),
+        ];
+        if lengths.iter().any(|&l| l != n) || snapshot.inputs.len() != 2 * n {
+            return Err(FmiError::error(format!(
+                "FMU state refused: it is not for this {n}-joint arm"
+            )));
+        }
+        if snapshot.substeps == 0 || snapshot.substeps > MAX_SUBSTEPS as usize {
+            return Err(FmiError::error(format!(
+                "FMU state refused: substeps = {}",
+                snapshot.substeps
+            )));
+        }
+        Ok(())
+    }
+
+    fn restore(&mut self, snapshot: &Values) -> Result<(), FmiError> {
+        self.validate(snapshot)?;
+        self.rebuild_plant(snapshot.disturbance_gain)?;
+        self.values.clone_from(snapshot);
+        self.session.machine = snapshot.machine;
+        Ok(())
+    }
+
+    fn serialize(snapshot: &Values) -> Vec<u8> {
+        FORMAT.serialize(snapshot.q.len(), snapshot)
+    }
+
+    fn deserialize(bytes: &[u8]) -> Result<Values, FmiError> {
+        let (n, snapshot): (usize, Values) = FORMAT.deserialize(bytes)?;
+        if snapshot.q.len() != n {
+            return Err(FmiError::error(
+                "serialized FMU state refused: header and payload disagree on the number of joints",
+            ));
+        }
+        Ok(snapshot)
+    }
+}

@@ -1,0 +1,215 @@
+//! The loop users build: the controller FMU and the arm FMU coupled by a
+//! master, in Jacobi order (the arm's `qddot` is the one of the step just
+//! ended) and in Gauss-Seidel order (read after the arm got the current
+//! torque); and the master's refusals of connections it cannot make.
+
+mod common;
+
+use common::*;
+use finite_time_controller::cosimulation::{plant_package, through_pair, ARM, CONTROLLER};
+use finite_time_controller::scenario::Scenario;
+use ftc_law::{AccelerationTiming, Parameters};
+use ftc_master::{Component, Connection, Coupling, Fmu, Port, System};
+use ftc_sim::reference::Reference;
+use ftc_sim::{simulate, Hold, SimConfig, Trace};
+use std::path::Path;
+
+fn section7() -> Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios/two_link_sines.json");
+    Scenario::load(&path).unwrap()
+}
+
+/// The arm FMU of `scenario`, written into `folder`.
+fn arm_fmu(scenario: &Scenario, folder: &Path) -> Fmu {
+    let path = folder.join("ArmPlant.fmu");
+    ftc_packaging::write_plant_fmu(&plant_package(scenario), Path::new("."), &path).unwrap();
+    Fmu::load(&path).unwrap()
+}
+
+fn timed(base: &Parameters, timing: AccelerationTiming) -> Parameters {
+    Parameters {
+        acceleration_timing: timing,
+        ..base.clone()
+    }
+}
+
+struct Pair {
+    _folder: tempfile::TempDir,
+    _packaged: PackagedFmu,
+    controller: Fmu,
+    arm: Fmu,
+}
+
+fn pair(scenario: &Scenario) -> Pair {
+    let folder = tempfile::tempdir().unwrap();
+    let arm = arm_fmu(scenario, folder.path());
+    let packaged = package(scenario.dof());
+    Pair {
+        controller: Fmu::load(&packaged.path).unwrap(),
+        arm,
+        _folder: folder,
+        _packaged: packaged,
+    }
+}
+
+fn run(pair: &Pair, scenario: &Scenario, timing: AccelerationTiming, coupling: Coupling) -> Trace {
+    let parameters = timed(&scenario.parameters, timing);
+    through_pair(
+        &pair.controller,
+        &pair.arm,
+        scenario,
+        &parameters,
+        coupling,
+        &mut |_| {},
+    )
+    .unwrap()
+}
+
+/// The largest difference between two traces' torques.
+fn torque_difference(a: &Trace, b: &Trace) -> f64 {
+    assert_eq!(a.samples.len(), b.samples.len());
+    a.samples
+        .iter()
+        .zip(&b.samples)
+        .flat_map(|(x, y)| x.v().iter().zip(y.v()).map(|(p, q)| (p - q).abs()))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn two_joint_pair_under_a_jacobi_master() {
+    let scenario = section7();
+    let pair = pair(&scenario);
+    let naive = run(&pair, &scenario, AccelerationTiming::Current, Coupling::Jacobi);
+    let told = run(&pair, &scenario, AccelerationTiming::PreviousTorque, Coupling::Jacobi);
+    let (naive_late, told_late) = (naive.max_error_after(3.0), told.max_error_after(3.0));
+    println!("Jacobi, 2 joints: ||e|| on [3, 6] s {told_late:e} told, {naive_late:e} not told");
+    assert!(told_late <= 1e-4, "||e|| on [3, 6] s: {told_late:e}");
+    assert!(told_late < naive_late, "{told_late:e} against {naive_late:e}");
+    assert!(told.summary().max_torque_step <= 1.0);
+}
+
+#[test]
+fn two_joint_pair_under_a_gauss_seidel_master() {
+    let scenario = section7();
+    let pair = pair(&scenario);
+    let trace = run(&pair, &scenario, AccelerationTiming::Current, Coupling::GaussSeidel);
+    let late = trace.max_error_after(3.0);
+    println!("Gauss-Seidel, 2 joints: ||e|| on [3, 6] s {late:e}");
+    assert!(late <= 2e-5, "||e|| on [3, 6] s: {late:e}");
+    assert!(trace.summary().max_torque_step <= 1.0);
+}
+
+/// The pair under a Jacobi master is the tool's own loop with the arm's
+/// acceleration taken under the held torque: the same torques.
+#[test]
+fn the_pair_reproduces_the_in_process_loop() {
+    let scenario = section7();
+    let pair = pair(&scenario);
+    let through_pair = run(&pair, &scenario, AccelerationTiming::PreviousTorque, Coupling::Jacobi);
+    let slave = pair.controller.instantiate("in-process", false).unwrap();
+    let parameters = timed(&scenario.parameters, AccelerationTiming::PreviousTorque);
+    let config = SimConfig {
+        acceleration_timing: AccelerationTiming::PreviousTorque,
+        ..scenario.config.clone()
+    };
+    let mut controller = finite_time_controller::fmu_controller::FmuController::new(
+        &pair.controller,
+        &slave,
+        &parameters,
+        &config.v0,
+    )
+    .unwrap();
+    let in_process = simulate(&mut controller, scenario.arm.plant(), &scenario.trajectory, &config).unwrap();
+    let difference = torque_difference(&through_pair, &in_process);
+    println!("largest torque difference, pair against in-process: {difference:e} N m");
+    assert!(difference <= 1e-9, "{difference:e} N m");
+}
+
+#[test]
+fn seven_joint_pair_under_both_masters() {
+    let arm = seven_link_arm();
+    let (base, _) = parameters_for(&arm, 6.0);
+    let reference = joint_sinusoids(7, 0.3, 0.2);
+    let q0: Vec<f64> = reference.sample(0.0).q.iter().map(|q| q + 0.1).collect();
+    let config = config_for(7, q0, 6.0, Hold::ZeroOrder);
+    let scenario = planar_scenario(arm, reference, config, base);
+    let pair = pair(&scenario);
+    let jacobi = run(&pair, &scenario, AccelerationTiming::PreviousTorque, Coupling::Jacobi);
+    let gauss_seidel = run(&pair, &scenario, AccelerationTiming::Current, Coupling::GaussSeidel);
+    for (name, trace) in [("Jacobi", &jacobi), ("Gauss-Seidel", &gauss_seidel)] {
+        let (late, step) = (trace.max_error_after(3.0), trace.summary().max_torque_step);
+        println!("{name}, 7 joints: ||e|| on [3, 6] s {late:e}, largest torque step {step} N m");
+        assert!(step <= 1.0, "{name}: largest torque step {step} N m");
+    }
+    assert!(jacobi.max_error_after(3.0) <= 5e-3);
+    assert!(gauss_seidel.max_error_after(3.0) <= 1e-4);
+}
+
+fn connection(from: &str, to: &str) -> Connection {
+    Connection {
+        from: Port::parse(from).unwrap(),
+        to: Port::parse(to).unwrap(),
+    }
+}
+
+/// A system of the pair's two instances with `connections`, or the refusal.
+fn build(pair: &Pair, connections: &[Connection], coupling: Coupling) -> Result<(), String> {
+    let components = vec![
+        Component {
+            name: CONTROLLER.into(),
+            slave: pair.controller.instantiate(CONTROLLER, false).unwrap(),
+        },
+        Component {
+            name: ARM.into(),
+            slave: pair.arm.instantiate(ARM, false).unwrap(),
+        },
+    ];
+    System::new(components, connections, coupling)
+        .map(|_| ())
+        .map_err(|e| e.to_string())
+}
+
+#[test]
+fn connections_a_master_cannot_make_are_refused_with_their_names() {
+    let scenario = section7();
+    let pair = pair(&scenario);
+    let refusal = |connections: &[Connection], coupling| {
+        build(&pair, connections, coupling).expect_err(&format!("{connections:?}"))
+    };
+    let cases = [
+        (
+            vec![connection("robot.q[1]", "controller.q[1]")],
+            "no component robot (the system has controller, arm)",
+        ),
+        (
+            vec![connection("arm.q[9]", "controller.q[1]")],
+            "component arm has no variable q[9]",
+        ),
+        (vec![connection("arm.v[1]", "controller.q[1]")], "arm.v[1] is not an output"),
+        (
+            vec![connection("arm.q[1]", "controller.v[1]")],
+            "controller.v[1] is not an input",
+        ),
+        (
+            vec![
+                connection("arm.q[1]", "controller.q[1]"),
+                connection("arm.q[2]", "controller.q[1]"),
+            ],
+            "input controller.q[1] is fed twice: by arm.q[1] and by arm.q[2]",
+        ),
+    ];
+    for (connections, expected) in cases {
+        let message = refusal(&connections, Coupling::Jacobi);
+        assert!(message.contains(expected), "{message}");
+    }
+    // The arm's acceleration depends directly on its torque: fed back into
+    // its own torque, no order can step it.
+    let feedback = [connection("arm.qddot[1]", "arm.v[1]")];
+    let message = refusal(&feedback, Coupling::GaussSeidel);
+    assert!(
+        message.contains("a loop of direct feedthrough cannot be ordered: arm.qddot[1] -> arm.v[1]"),
+        "{message}"
+    );
+    // A Jacobi master reads before it sets: the same connection is one step late, not a loop.
+    assert!(build(&pair, &feedback, Coupling::Jacobi).is_ok());
+}
