@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FiniteTimeController" guid="{1be8b927-f684-e985-8217-0fe2d3ba20c4}" description="Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque" version="0.1.0" generationTool="finite-time-controller 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FiniteTimeController" guid="{103bf074-98cf-51e9-2f88-71055a79a546}" description="Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque" version="0.1.0" generationTool="finite-time-controller 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FiniteTimeController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -38,7 +38,7 @@
     <Category name="logStatusWarning" description="calls accepted with a caveat"/>
     <Category name="logCalls" description="every FMI call and its status (debug logging)"/>
   </LogCategories>
-  <DefaultExperiment startTime="0" stopTime="6" stepSize="0.001"/>
+  <DefaultExperiment startTime="0" stopTime="6.0" stepSize="0.001"/>
   <ModelVariables>
     <ScalarVariable name="a" valueReference="0" description="numerator of the exponent a/b; odd, a &lt; b &lt; 2a" causality="parameter" variability="fixed" initial="exact">
       <Integer start="7"/>

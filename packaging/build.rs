@@ -35,6 +35,7 @@ fn main() {
         "crates/sim",
         "crates/dynamics",
         "Cargo.lock",
+        "Cargo.toml",
     ] {
         println!("cargo:rerun-if-changed={}", workspace.join(input).display());
     }
@@ -95,7 +96,10 @@ fn main() {
     } else {
         ("lib", "so")
     };
-    for (library, variable) in [("ftc_fmu", "FTC_FMU_BINARY"), ("ftc_arm_fmu", "FTC_ARM_BINARY")] {
+    for (library, variable) in [
+        ("ftc_fmu", "FTC_FMU_BINARY"),
+        ("ftc_arm_fmu", "FTC_ARM_BINARY"),
+    ] {
         let binary = target_dir
             .join(&target)
             .join("release")

@@ -2,9 +2,10 @@
 //! `compare`, `bounds`. Each command returns the text to print.
 
 use crate::compare::{self, Run, CONTROLLERS};
+use crate::cosimulation::plant_package;
 use crate::demo;
 use crate::report::{self, Quantity};
-use crate::scenario::{Arm, Scenario};
+use crate::scenario::{Arm, Master, Scenario};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use ftc_dynamics::Model;
 use ftc_master::Fmu;
@@ -35,14 +36,20 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Write the FMU for N joints.
+    /// Write the controller FMU for N joints, or with --plant the arm FMU of a
+    /// scenario's arm.
     Package {
         /// Number of joints.
         #[arg(long, default_value_t = 2)]
         dof: usize,
-        /// Where to write the .fmu.
-        #[arg(long, value_name = "PATH", default_value_os_t = ftc_packaging::default_fmu_path())]
-        out: PathBuf,
+        /// Where to write the .fmu [default: out/FiniteTimeController.fmu, or
+        /// out/ArmPlant.fmu with --plant].
+        #[arg(long, value_name = "PATH")]
+        out: Option<PathBuf>,
+        /// Write the arm FMU (ArmPlant) of this scenario's arm, initial state
+        /// and sub-steps instead of the controller.
+        #[arg(long, value_name = "SCENARIO", conflicts_with_all = ["dof", "binaries"])]
+        plant: Option<PathBuf>,
         /// A binary of the controller built on another platform, added beside
         /// this platform's: win64=PATH (a .dll) or darwin64=PATH (a .dylib).
         /// Repeat for each.
@@ -128,7 +135,28 @@ pub enum BuiltInArm {
 pub fn run(cli: Cli) -> Result<String, String> {
     match cli.command {
         None => demo::run(&cli.out),
-        Some(Command::Package { dof, out, binaries }) => {
+        Some(Command::Package {
+            out,
+            plant: Some(scenario_path),
+            ..
+        }) => {
+            let scenario = Scenario::load(&scenario_path).map_err(|e| e.to_string())?;
+            let out = out.unwrap_or_else(ftc_packaging::default_plant_path);
+            ftc_packaging::write_plant_fmu(&plant_package(&scenario), Path::new("."), &out)?;
+            Ok(format!(
+                "wrote {} (the arm of {}, {} joints)\n",
+                out.display(),
+                scenario_path.display(),
+                scenario.dof()
+            ))
+        }
+        Some(Command::Package {
+            dof,
+            out,
+            binaries,
+            plant: None,
+        }) => {
+            let out = out.unwrap_or_else(ftc_packaging::default_fmu_path);
             let others = binaries
                 .iter()
                 .map(|given| platform_binary(given))
@@ -416,6 +444,17 @@ fn fmu_for(
     Ok((fmu, path))
 }
 
+/// The arm FMU of the scenario, packaged under `out`, when its master couples
+/// a pair of FMUs.
+fn arm_fmu_for(scenario: &Scenario, out: &Path) -> Result<Option<(Fmu, PathBuf)>, String> {
+    if scenario.master == Master::InProcess {
+        return Ok(None);
+    }
+    let path = out.join(format!("ArmPlant_{}dof.fmu", scenario.dof()));
+    ftc_packaging::write_plant_fmu(&plant_package(scenario), Path::new("."), &path)?;
+    Ok(Some((Fmu::load(&path)?, path)))
+}
+
 fn progress_bar(duration: f64, runs: usize) -> ProgressBar {
     let bar = ProgressBar::new((duration * 1000.0 * runs as f64).ceil() as u64);
     bar.set_style(
@@ -459,9 +498,20 @@ fn write_plots(folder: &Path, prefix: &str, runs: &[(&str, &Trace)]) -> String {
     format!("plots (.svg and .png): {}", written.join(", "))
 }
 
-fn describe(scenario: &Scenario, fmu_path: &Path) -> String {
+fn describe(scenario: &Scenario, fmu_path: &Path, arm_path: Option<&Path>) -> String {
+    let coupling = match (scenario.master, arm_path) {
+        (Master::Jacobi, Some(arm)) => format!(
+            "with arm FMU {}, Jacobi master (acceleration_timing = previous-torque)",
+            arm.display()
+        ),
+        (Master::GaussSeidel, Some(arm)) => format!(
+            "with arm FMU {}, Gauss-Seidel master (acceleration_timing = current)",
+            arm.display()
+        ),
+        _ => "in the tool's loop".into(),
+    };
     format!(
-        "{}: {} joints, {} s, FMU {}\n",
+        "{}: {} joints, {} s, FMU {} {coupling}\n",
         scenario.name,
         scenario.dof(),
         scenario.config.duration,
@@ -473,9 +523,11 @@ fn simulate(scenario_path: &Path, fmu: Option<&Path>, out: &Path) -> Result<Stri
     let scenario = Scenario::load(scenario_path).map_err(|e| e.to_string())?;
     let folder = scenario_folder(out, scenario_path)?;
     let (fmu, fmu_path) = fmu_for(&scenario, fmu, &folder)?;
+    let arm = arm_fmu_for(&scenario, &folder)?;
     let bar = progress_bar(scenario.config.duration, 1);
     bar.set_message(CONTROLLERS[0]);
-    let trace = compare::through_fmu(&fmu, &scenario, &scenario.parameters, &mut |t| {
+    let arm_fmu = arm.as_ref().map(|(arm, _)| arm);
+    let trace = compare::law_run(&fmu, arm_fmu, &scenario, &scenario.parameters, &mut |t| {
         bar.set_position((t * 1000.0) as u64)
     });
     bar.finish_and_clear();
@@ -486,7 +538,11 @@ fn simulate(scenario_path: &Path, fmu: Option<&Path>, out: &Path) -> Result<Stri
     let plots = write_plots(&folder, "", &[(label, &trace)]);
     Ok(format!(
         "{}\n{}\nwrote to {}: trace.csv; {plots}\n",
-        describe(&scenario, &fmu_path),
+        describe(
+            &scenario,
+            &fmu_path,
+            arm.as_ref().map(|(_, path)| path.as_path())
+        ),
         report::summary_table(&[(label, Ok(trace.summary()))]),
         folder.display()
     ))
@@ -496,9 +552,11 @@ fn compare(scenario_path: &Path, fmu: Option<&Path>, out: &Path) -> Result<Strin
     let scenario = Scenario::load(scenario_path).map_err(|e| e.to_string())?;
     let folder = scenario_folder(out, scenario_path)?;
     let (fmu, fmu_path) = fmu_for(&scenario, fmu, &folder)?;
+    let arm = arm_fmu_for(&scenario, &folder)?;
     let duration = scenario.config.duration;
     let bar = progress_bar(duration, CONTROLLERS.len());
-    let runs: Vec<Run> = compare::compare(&fmu, &scenario, &mut |run, t| {
+    let arm_fmu = arm.as_ref().map(|(arm, _)| arm);
+    let runs: Vec<Run> = compare::compare(&fmu, arm_fmu, &scenario, &mut |run, t| {
         bar.set_message(CONTROLLERS[run]);
         bar.set_position(((run as f64 * duration + t) * 1000.0) as u64);
     });
@@ -534,7 +592,11 @@ fn compare(scenario_path: &Path, fmu: Option<&Path>, out: &Path) -> Result<Strin
         .collect();
     Ok(format!(
         "{}\n{table}\nwrote to {}: compare.md, {}; {plots}\n",
-        describe(&scenario, &fmu_path),
+        describe(
+            &scenario,
+            &fmu_path,
+            arm.as_ref().map(|(_, path)| path.as_path())
+        ),
         folder.display(),
         legend.join(", ")
     ))

@@ -1,10 +1,12 @@
-//! A scenario run through the FMU, and the same scenario with this law and
-//! every baseline controller side by side.
+//! A scenario run through the FMU (as the pair of FMUs, or in the tool's own
+//! loop), and the same scenario with this law and every baseline controller
+//! side by side.
 
+use crate::cosimulation::through_pair;
 use crate::fmu_controller::FmuController;
-use crate::scenario::Scenario;
-use ftc_law::{Discretization, Parameters};
-use ftc_master::Fmu;
+use crate::scenario::{Master, Scenario};
+use ftc_law::{AccelerationTiming, Discretization, Parameters};
+use ftc_master::{Coupling, Fmu};
 use ftc_sim::baselines::{BoundaryLayerSlidingMode, PdComputedTorque};
 use ftc_sim::bounds;
 use ftc_sim::{simulate_observed, Trace, TrackingController};
@@ -36,7 +38,31 @@ fn closed_loop(
     .map_err(|e| e.to_string())
 }
 
-/// The scenario with `parameters`, through an instance of `fmu`.
+/// The scenario's law as its `[cosimulation]` master runs it: the pair of
+/// `fmu` and `arm` (told the acceleration timing the coupling gives), or `fmu`
+/// in the tool's own loop.
+pub fn law_run(
+    fmu: &Fmu,
+    arm: Option<&Fmu>,
+    scenario: &Scenario,
+    parameters: &Parameters,
+    progress: Progress,
+) -> Result<Trace, String> {
+    let (coupling, timing) = match scenario.master {
+        Master::InProcess => return through_fmu(fmu, scenario, parameters, progress),
+        Master::Jacobi => (Coupling::Jacobi, AccelerationTiming::PreviousTorque),
+        Master::GaussSeidel => (Coupling::GaussSeidel, AccelerationTiming::Current),
+    };
+    let arm = arm.ok_or("a pair of FMUs needs the arm FMU")?;
+    let parameters = Parameters {
+        acceleration_timing: timing,
+        ..parameters.clone()
+    };
+    through_pair(fmu, arm, scenario, &parameters, coupling, progress)
+}
+
+/// The scenario with `parameters`, through an instance of `fmu` in the
+/// tool's own loop.
 pub fn through_fmu(
     fmu: &Fmu,
     scenario: &Scenario,
@@ -69,7 +95,12 @@ pub const CONTROLLERS: [&str; 4] = [
 /// rule), PD computed torque and a boundary-layer sliding mode. The baselines
 /// get the same inertia bounds as the law; the sliding mode's force bounds are
 /// sampled from the arm (margin 1.2) and its disturbance.
-pub fn compare(fmu: &Fmu, scenario: &Scenario, progress: &mut dyn FnMut(usize, f64)) -> Vec<Run> {
+pub fn compare(
+    fmu: &Fmu,
+    arm: Option<&Fmu>,
+    scenario: &Scenario,
+    progress: &mut dyn FnMut(usize, f64),
+) -> Vec<Run> {
     let parameters = &scenario.parameters;
     let explicit = Parameters {
         discretization: Discretization::Explicit,
@@ -94,8 +125,8 @@ pub fn compare(fmu: &Fmu, scenario: &Scenario, progress: &mut dyn FnMut(usize, f
             .magnitude_bound(scenario.config.duration),
     );
     let traces = [
-        through_fmu(fmu, scenario, parameters, &mut |t| progress(0, t)),
-        through_fmu(fmu, scenario, &explicit, &mut |t| progress(1, t)),
+        law_run(fmu, arm, scenario, parameters, &mut |t| progress(0, t)),
+        law_run(fmu, arm, scenario, &explicit, &mut |t| progress(1, t)),
         closed_loop(&mut pd, scenario, &mut |t| progress(2, t)),
         closed_loop(&mut smc, scenario, &mut |t| progress(3, t)),
     ];

@@ -90,7 +90,8 @@ pub fn through_pair(
     };
     if scenario.config.noise.position > 0.0 || scenario.config.noise.velocity > 0.0 {
         return Err(
-            "measurement noise is added by the in-process loop only; use master = \"in-process\"".into(),
+            "measurement noise is added by the in-process loop only; use master = \"in-process\""
+                .into(),
         );
     }
     if joints(controller_fmu) != n || arm_fmu.input_len("v") != n {
@@ -170,7 +171,9 @@ pub fn through_pair(
     let mut model_values = vec![0.0; n + n * n];
     for k in 0..=steps {
         let t = k as f64 * h;
-        let controller = system.component(CONTROLLER).expect("the pair has a controller");
+        let controller = system
+            .component(CONTROLLER)
+            .expect("the pair has a controller");
         let arm = system.component(ARM).expect("the pair has an arm");
         read(arm, &arm_state, &mut state)?;
         read(controller, &torque, &mut v)?;

@@ -79,12 +79,25 @@ fn torque_difference(a: &Trace, b: &Trace) -> f64 {
 fn two_joint_pair_under_a_jacobi_master() {
     let scenario = section7();
     let pair = pair(&scenario);
-    let naive = run(&pair, &scenario, AccelerationTiming::Current, Coupling::Jacobi);
-    let told = run(&pair, &scenario, AccelerationTiming::PreviousTorque, Coupling::Jacobi);
+    let naive = run(
+        &pair,
+        &scenario,
+        AccelerationTiming::Current,
+        Coupling::Jacobi,
+    );
+    let told = run(
+        &pair,
+        &scenario,
+        AccelerationTiming::PreviousTorque,
+        Coupling::Jacobi,
+    );
     let (naive_late, told_late) = (naive.max_error_after(3.0), told.max_error_after(3.0));
     println!("Jacobi, 2 joints: ||e|| on [3, 6] s {told_late:e} told, {naive_late:e} not told");
     assert!(told_late <= 1e-4, "||e|| on [3, 6] s: {told_late:e}");
-    assert!(told_late < naive_late, "{told_late:e} against {naive_late:e}");
+    assert!(
+        told_late < naive_late,
+        "{told_late:e} against {naive_late:e}"
+    );
     assert!(told.summary().max_torque_step <= 1.0);
 }
 
@@ -92,7 +105,12 @@ fn two_joint_pair_under_a_jacobi_master() {
 fn two_joint_pair_under_a_gauss_seidel_master() {
     let scenario = section7();
     let pair = pair(&scenario);
-    let trace = run(&pair, &scenario, AccelerationTiming::Current, Coupling::GaussSeidel);
+    let trace = run(
+        &pair,
+        &scenario,
+        AccelerationTiming::Current,
+        Coupling::GaussSeidel,
+    );
     let late = trace.max_error_after(3.0);
     println!("Gauss-Seidel, 2 joints: ||e|| on [3, 6] s {late:e}");
     assert!(late <= 2e-5, "||e|| on [3, 6] s: {late:e}");
@@ -105,7 +123,12 @@ fn two_joint_pair_under_a_gauss_seidel_master() {
 fn the_pair_reproduces_the_in_process_loop() {
     let scenario = section7();
     let pair = pair(&scenario);
-    let through_pair = run(&pair, &scenario, AccelerationTiming::PreviousTorque, Coupling::Jacobi);
+    let through_pair = run(
+        &pair,
+        &scenario,
+        AccelerationTiming::PreviousTorque,
+        Coupling::Jacobi,
+    );
     let slave = pair.controller.instantiate("in-process", false).unwrap();
     let parameters = timed(&scenario.parameters, AccelerationTiming::PreviousTorque);
     let config = SimConfig {
@@ -119,7 +142,13 @@ fn the_pair_reproduces_the_in_process_loop() {
         &config.v0,
     )
     .unwrap();
-    let in_process = simulate(&mut controller, scenario.arm.plant(), &scenario.trajectory, &config).unwrap();
+    let in_process = simulate(
+        &mut controller,
+        scenario.arm.plant(),
+        &scenario.trajectory,
+        &config,
+    )
+    .unwrap();
     let difference = torque_difference(&through_pair, &in_process);
     println!("largest torque difference, pair against in-process: {difference:e} N m");
     assert!(difference <= 1e-9, "{difference:e} N m");
@@ -134,8 +163,18 @@ fn seven_joint_pair_under_both_masters() {
     let config = config_for(7, q0, 6.0, Hold::ZeroOrder);
     let scenario = planar_scenario(arm, reference, config, base);
     let pair = pair(&scenario);
-    let jacobi = run(&pair, &scenario, AccelerationTiming::PreviousTorque, Coupling::Jacobi);
-    let gauss_seidel = run(&pair, &scenario, AccelerationTiming::Current, Coupling::GaussSeidel);
+    let jacobi = run(
+        &pair,
+        &scenario,
+        AccelerationTiming::PreviousTorque,
+        Coupling::Jacobi,
+    );
+    let gauss_seidel = run(
+        &pair,
+        &scenario,
+        AccelerationTiming::Current,
+        Coupling::GaussSeidel,
+    );
     for (name, trace) in [("Jacobi", &jacobi), ("Gauss-Seidel", &gauss_seidel)] {
         let (late, step) = (trace.max_error_after(3.0), trace.summary().max_torque_step);
         println!("{name}, 7 joints: ||e|| on [3, 6] s {late:e}, largest torque step {step} N m");
@@ -185,7 +224,10 @@ fn connections_a_master_cannot_make_are_refused_with_their_names() {
             vec![connection("arm.q[9]", "controller.q[1]")],
             "component arm has no variable q[9]",
         ),
-        (vec![connection("arm.v[1]", "controller.q[1]")], "arm.v[1] is not an output"),
+        (
+            vec![connection("arm.v[1]", "controller.q[1]")],
+            "arm.v[1] is not an output",
+        ),
         (
             vec![connection("arm.q[1]", "controller.v[1]")],
             "controller.v[1] is not an input",
@@ -207,9 +249,56 @@ fn connections_a_master_cannot_make_are_refused_with_their_names() {
     let feedback = [connection("arm.qddot[1]", "arm.v[1]")];
     let message = refusal(&feedback, Coupling::GaussSeidel);
     assert!(
-        message.contains("a loop of direct feedthrough cannot be ordered: arm.qddot[1] -> arm.v[1]"),
+        message
+            .contains("a loop of direct feedthrough cannot be ordered: arm.qddot[1] -> arm.v[1]"),
         "{message}"
     );
     // A Jacobi master reads before it sets: the same connection is one step late, not a loop.
     assert!(build(&pair, &feedback, Coupling::Jacobi).is_ok());
+}
+
+/// fmpy validates the arm FMU, and a Jacobi loop written with fmpy gives the
+/// Rust master's torques.
+#[test]
+fn fmpy_couples_the_pair_as_the_rust_master_does() {
+    let scenario = section7();
+    let folder = tempfile::tempdir().unwrap();
+    let arm_path = folder.path().join("ArmPlant.fmu");
+    ftc_packaging::write_plant_fmu(&plant_package(&scenario), Path::new("."), &arm_path).unwrap();
+    let packaged = package(2);
+    let torques = folder.path().join("torques.csv");
+    let (ok, stdout, stderr) = python(
+        "fmpy_pair.py",
+        &[
+            packaged.path.as_os_str(),
+            arm_path.as_os_str(),
+            torques.as_os_str(),
+        ],
+    );
+    println!("{stdout}");
+    assert!(ok, "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("fmpy.validate_fmu (arm): no problems"),
+        "{stdout}"
+    );
+    let pair = pair(&scenario);
+    let rust = run(
+        &pair,
+        &scenario,
+        AccelerationTiming::PreviousTorque,
+        Coupling::Jacobi,
+    );
+    let text = std::fs::read_to_string(&torques).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .map(|line| line.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), rust.samples.len());
+    let difference = rows
+        .iter()
+        .zip(&rust.samples)
+        .flat_map(|(row, sample)| row[1..].iter().zip(sample.v()).map(|(a, b)| (a - b).abs()))
+        .fold(0.0, f64::max);
+    println!("largest torque difference, fmpy against the Rust master: {difference:e} N m");
+    assert!(difference <= 1e-10, "{difference:e} N m");
 }

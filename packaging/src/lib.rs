@@ -8,11 +8,11 @@ pub mod documentation;
 
 use binaries::PlatformBinary;
 use documentation::index_html;
-use ftc_fmi2::{library_extension, LIBRARY_EXTENSION, PLATFORM};
-use ftc_fmu::description::{model_description, MODEL_NAME};
 use ftc_arm_fmu::description::model_description as plant_description;
 use ftc_arm_fmu::variables::{MODEL_NAME as ARM_MODEL_NAME, PACKAGE_FILE};
 use ftc_arm_fmu::PlantPackage;
+use ftc_fmi2::{library_extension, LIBRARY_EXTENSION, PLATFORM};
+use ftc_fmu::description::{model_description, MODEL_NAME};
 use ftc_fmu::variables::check_dof;
 use ftc_sim::arm::ArmDefinition;
 use std::io::Write;
@@ -36,6 +36,11 @@ pub fn glibc_floor() -> Option<&'static str> {
 /// working folder).
 pub fn default_fmu_path() -> PathBuf {
     Path::new("out").join(format!("{MODEL_NAME}.fmu"))
+}
+
+/// Where the tool writes an arm FMU unless told otherwise.
+pub fn default_plant_path() -> PathBuf {
+    Path::new("out").join(format!("{ARM_MODEL_NAME}.fmu"))
 }
 
 /// Writes the FMU for `dof` joints around the embedded shared library to `out`.
@@ -92,7 +97,10 @@ pub fn write_plant_fmu(
     }
     let (description, _) = plant_description(&package);
     let json = serde_json::to_string_pretty(&package).expect("a package always serializes");
-    entries.push(Entry::file("modelDescription.xml", description.into_bytes()));
+    entries.push(Entry::file(
+        "modelDescription.xml",
+        description.into_bytes(),
+    ));
     entries.push(Entry::file(
         &format!("resources/{PACKAGE_FILE}"),
         json.into_bytes(),

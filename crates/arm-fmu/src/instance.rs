@@ -359,11 +359,7 @@ impl Model for ArmInstance {
         Ok(())
     }
 
-    fn refuse_untyped(
-        &self,
-        function: Function,
-        value_references: &[u32],
-    ) -> Result<(), FmiError> {
+    fn refuse_untyped(&self, function: Function, value_references: &[u32]) -> Result<(), FmiError> {
         let Some(&vr) = value_references.first() else {
             return Ok(());
         };

@@ -88,7 +88,10 @@ impl Block {
     }
 
     pub fn is_output(self) -> bool {
-        matches!(self, Block::Position | Block::Velocity | Block::Acceleration)
+        matches!(
+            self,
+            Block::Position | Block::Velocity | Block::Acceleration
+        )
     }
 
     /// The value reference of element `i` (0-based) for `n` joints.

@@ -204,7 +204,8 @@ fn output_dependencies(
                     Some(list) => Some(
                         list.split_whitespace()
                             .map(|d| {
-                                let d: usize = d.parse().map_err(|_| format!("dependency '{d}'"))?;
+                                let d: usize =
+                                    d.parse().map_err(|_| format!("dependency '{d}'"))?;
                                 Ok(by_index(d)?.value_reference)
                             })
                             .collect::<Result<Vec<u32>, String>>()?,

@@ -163,8 +163,10 @@ impl<'fmu> System<'fmu> {
                     connection.from, connection.to, connection.to
                 )));
             }
-            let (source_kind, target_kind) =
-                (kind_of(&connection.from, source)?, kind_of(&connection.to, target)?);
+            let (source_kind, target_kind) = (
+                kind_of(&connection.from, source)?,
+                kind_of(&connection.to, target)?,
+            );
             if source_kind != target_kind {
                 return Err(SystemError::Build(format!(
                     "connection {} -> {}: {:?} output into {:?} input",

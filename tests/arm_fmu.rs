@@ -1,0 +1,164 @@
+//! The arm FMU on its own: what it refuses and why, its direct feedthrough,
+//! and its FMU state.
+
+use finite_time_controller::cosimulation::plant_package;
+use finite_time_controller::scenario::Scenario;
+use ftc_master::{Fmu, Slave};
+use std::path::Path;
+
+fn arm_fmu(folder: &Path) -> Fmu {
+    let scenario_path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios/two_link_sines.json");
+    let scenario = Scenario::load(&scenario_path).unwrap();
+    let path = folder.join("ArmPlant.fmu");
+    ftc_packaging::write_plant_fmu(&plant_package(&scenario), Path::new("."), &path).unwrap();
+    Fmu::load(&path).unwrap()
+}
+
+fn initialized<'f>(fmu: &'f Fmu) -> Slave<'f> {
+    let slave = fmu.instantiate("arm", false).unwrap();
+    slave.setup_experiment(0.0, None).unwrap();
+    slave.enter_initialization_mode().unwrap();
+    slave.exit_initialization_mode().unwrap();
+    slave
+}
+
+fn refusal(result: Result<ftc_fmi2::Status, ftc_master::CallError>) -> String {
+    result
+        .expect_err("the call should be refused")
+        .messages
+        .join("; ")
+}
+
+#[test]
+fn bad_values_are_refused_with_the_variable_and_the_value() {
+    let folder = tempfile::tempdir().unwrap();
+    let fmu = arm_fmu(folder.path());
+    let slave = initialized(&fmu);
+    let vr = |name: &str| fmu.value_reference(name).unwrap();
+    let cases = [
+        (
+            slave.set_real(&[vr("q[1]")], &[0.0]),
+            "q[1] is an output: it cannot be set",
+        ),
+        (
+            slave.set_real(&[vr("v[2]")], &[f64::NAN]),
+            "v[2] = NaN: expected a finite number",
+        ),
+        (
+            slave.set_real(&[vr("q_start[1]")], &[0.1]),
+            "q_start[1] is a fixed parameter: it can be set only before fmi2ExitInitializationMode",
+        ),
+        (
+            slave.set_real(&[999], &[0.0]),
+            "value reference 999 does not exist",
+        ),
+        (
+            slave.get_boolean(&[vr("qddot[1]")], &mut [false]),
+            "qddot[1] (value reference",
+        ),
+        (
+            slave.do_step(0.5, 1e-3),
+            "currentCommunicationPoint = 0.5: the FMU is at t = 0",
+        ),
+    ];
+    for (result, expected) in cases {
+        let message = refusal(result);
+        assert!(message.contains(expected), "{message}");
+    }
+    let fresh = fmu.instantiate("arm", false).unwrap();
+    fresh.enter_initialization_mode().unwrap();
+    let message = refusal(fresh.set_integer(&[vr("substeps")], &[0]));
+    assert!(
+        message.contains("substeps = 0: expected 1 to 10000"),
+        "{message}"
+    );
+}
+
+#[test]
+fn the_acceleration_follows_the_torque_at_once() {
+    let folder = tempfile::tempdir().unwrap();
+    let fmu = arm_fmu(folder.path());
+    let slave = initialized(&fmu);
+    let (v, qddot) = (
+        fmu.value_references(&["v[1]", "v[2]"]).unwrap(),
+        fmu.value_references(&["qddot[1]", "qddot[2]"]).unwrap(),
+    );
+    let mut before = [0.0; 2];
+    slave.get_real(&qddot, &mut before).unwrap();
+    slave.set_real(&v, &[10.0, 0.0]).unwrap();
+    let mut after = [0.0; 2];
+    slave.get_real(&qddot, &mut after).unwrap();
+    assert!(after[0] > before[0] + 1.0, "{before:?} -> {after:?}");
+    // The description says so, for masters that order their calls by it.
+    let depends_on = fmu.direct_inputs_of(qddot[0]).unwrap();
+    assert!(
+        depends_on.contains(&v[0]) && depends_on.contains(&v[1]),
+        "{depends_on:?}"
+    );
+    let q1 = fmu.value_reference("q[1]").unwrap();
+    assert_eq!(fmu.direct_inputs_of(q1), Some(vec![]));
+}
+
+#[test]
+fn a_diverging_step_is_refused_and_the_state_kept() {
+    let folder = tempfile::tempdir().unwrap();
+    let fmu = arm_fmu(folder.path());
+    let slave = initialized(&fmu);
+    let q = fmu
+        .value_references(&["q[1]", "q[2]", "qdot[1]", "qdot[2]"])
+        .unwrap();
+    let mut before = [0.0; 4];
+    slave.get_real(&q, &mut before).unwrap();
+    let v = fmu.value_reference("v[1]").unwrap();
+    slave.set_real(&[v], &[1e308]).unwrap();
+    let message = refusal(slave.do_step(0.0, 1e-3));
+    assert!(
+        message.contains("the arm's state is not finite after the step from t = 0"),
+        "{message}"
+    );
+    let mut after = [0.0; 4];
+    slave.get_real(&q, &mut after).unwrap();
+    assert_eq!(before, after);
+}
+
+#[test]
+fn a_restored_state_continues_bit_for_bit() {
+    let folder = tempfile::tempdir().unwrap();
+    let fmu = arm_fmu(folder.path());
+    let slave = initialized(&fmu);
+    let v = fmu.value_references(&["v[1]", "v[2]"]).unwrap();
+    let outputs = fmu
+        .value_references(&["q[1]", "q[2]", "qdot[1]", "qdot[2]", "qddot[1]", "qddot[2]"])
+        .unwrap();
+    let run = |from: usize, steps: usize| {
+        for k in from..from + steps {
+            let t = k as f64 * 1e-3;
+            slave
+                .set_real(&v, &[5.0 * t.sin(), -3.0 * t.cos()])
+                .unwrap();
+            slave.do_step(t, 1e-3).unwrap();
+        }
+        let mut values = [0.0; 6];
+        slave.get_real(&outputs, &mut values).unwrap();
+        values
+    };
+    run(0, 500);
+    let state = slave.get_state().unwrap();
+    let bytes = slave.serialize_state(&state).unwrap();
+    let first = run(500, 500);
+    slave.set_state(&state).unwrap();
+    assert_eq!(run(500, 500), first);
+    let restored = slave.deserialize_state(&bytes).unwrap();
+    slave.set_state(&restored).unwrap();
+    assert_eq!(run(500, 500), first);
+    let mut corrupted = bytes.clone();
+    corrupted[20] ^= 0xff;
+    let message = slave
+        .deserialize_state(&corrupted)
+        .err()
+        .unwrap()
+        .messages
+        .join("; ");
+    assert!(message.contains("checksum mismatch"), "{message}");
+}
