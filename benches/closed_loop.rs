@@ -1,13 +1,17 @@
 //! The 2-DOF reference scenario (docs/law.md), 6 s at 1 kHz, first-order
 //! hold, timed side by side in one run: the Rust master driving the FMU with the
 //! Rust arm (4 and 10 RK4 sub-steps), and fmpy driving the same FMU with a
-//! Python arm (4 sub-steps).
+//! Python arm (4 sub-steps); and the section 7 scenario file (zero-order
+//! hold, 10 sub-steps) as the pair of FMUs under the Jacobi master against the
+//! FMU in the tool's own loop.
 //!
 //!     cargo bench --bench closed_loop
 
+use finite_time_controller::cosimulation::{plant_package, through_pair};
 use finite_time_controller::fmu_controller::FmuController;
-use ftc_law::Parameters;
-use ftc_master::Fmu;
+use finite_time_controller::scenario::Scenario;
+use ftc_law::{AccelerationTiming, Parameters};
+use ftc_master::{Coupling, Fmu};
 use ftc_sim::plant::PlanarArm;
 use ftc_sim::reference::Sinusoids;
 use ftc_sim::{simulate, Hold, SimConfig};
@@ -43,6 +47,53 @@ fn rust_master(fmu: &Fmu, substeps: usize) -> f64 {
                 .unwrap();
                 let seconds = start.elapsed().as_secs_f64();
                 assert!(trace.summary().final_error < 1e-6);
+                seconds
+            })
+            .collect(),
+    )
+}
+
+/// The scenario through the pair of FMUs, or through the controller FMU with
+/// the arm in-process; seconds, median of [`REPEATS`].
+fn scenario_run(controller: &Fmu, arm: Option<&Fmu>, scenario: &Scenario) -> f64 {
+    let parameters = Parameters {
+        acceleration_timing: AccelerationTiming::PreviousTorque,
+        ..scenario.parameters.clone()
+    };
+    let config = SimConfig {
+        acceleration_timing: AccelerationTiming::PreviousTorque,
+        ..scenario.config.clone()
+    };
+    median(
+        (0..REPEATS)
+            .map(|_| {
+                let start = Instant::now();
+                let trace = match arm {
+                    Some(arm) => through_pair(
+                        controller,
+                        arm,
+                        scenario,
+                        &parameters,
+                        Coupling::Jacobi,
+                        &mut |_| {},
+                    )
+                    .unwrap(),
+                    None => {
+                        let slave = controller.instantiate("bench", false).unwrap();
+                        let mut law =
+                            FmuController::new(controller, &slave, &parameters, &config.v0)
+                                .unwrap();
+                        simulate(
+                            &mut law,
+                            scenario.arm.plant(),
+                            &scenario.trajectory,
+                            &config,
+                        )
+                        .unwrap()
+                    }
+                };
+                let seconds = start.elapsed().as_secs_f64();
+                assert!(trace.max_error_after(3.0) < 1e-4);
                 seconds
             })
             .collect(),
@@ -95,4 +146,24 @@ fn main() {
         None => println!("| fmpy + Python arm | not run: python3 with fmpy not found | |"),
     }
     println!("| Rust master + Rust arm, 10 RK4 sub-steps | {rust_10:.4} | |");
+
+    let scenario = Scenario::load(&root.join("examples/scenarios/two_link_sines.json")).unwrap();
+    let arm_path = folder.path().join("ArmPlant.fmu");
+    ftc_packaging::write_plant_fmu(&plant_package(&scenario), Path::new("."), &arm_path).unwrap();
+    let arm = Fmu::load(&arm_path).unwrap();
+    let in_process = scenario_run(&fmu, None, &scenario);
+    let pair = scenario_run(&fmu, Some(&arm), &scenario);
+    println!();
+    println!("section 7 scenario file, zero-order hold, 10 RK4 sub-steps; median of {REPEATS}");
+    println!("| run | seconds | per step | against the tool's loop |");
+    println!("|---|---|---|---|");
+    println!(
+        "| controller FMU, arm in the tool's loop | {in_process:.4} | {:.2} us | 1 |",
+        in_process / 6e-3
+    );
+    println!(
+        "| pair of FMUs, Jacobi master | {pair:.4} | {:.2} us | {:.2}x |",
+        pair / 6e-3,
+        pair / in_process
+    );
 }

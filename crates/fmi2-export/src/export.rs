@@ -1,4 +1,4 @@
-//! The C functions of an FMU, generic over its [`Model`]; [`export_fmi2!`]
+//! The C functions of an FMU, generic over its [`Model`]; [`export_fmi2!`](crate::export_fmi2)
 //! gives them their FMI names in the FMU's library. Each turns its pointers
 //! into slices (refusing NULL where data is needed), runs the safe model code
 //! inside `catch_unwind` after the state check, and returns the status.
