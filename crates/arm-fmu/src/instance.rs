@@ -3,7 +3,7 @@
 use crate::description::model_description;
 use crate::variables::{Block, PlantPackage, Variable, MAX_SUBSTEPS, PACKAGE_FILE};
 use ftc_fmi2_export::description::path_from_file_uri;
-use ftc_fmi2_export::{FmiError, Function, MachineState, Model, Session, StateFormat};
+use ftc_fmi2_export::{FmiError, MachineState, Model, Session, StateFormat};
 use ftc_sim::integrate;
 use ftc_sim::plant::Plant;
 use serde::{Deserialize, Serialize};
@@ -359,25 +359,14 @@ impl Model for ArmInstance {
         Ok(())
     }
 
-    fn refuse_untyped(&self, function: Function, value_references: &[u32]) -> Result<(), FmiError> {
-        let Some(&vr) = value_references.first() else {
-            return Ok(());
-        };
-        let kind = if matches!(function, Function::GetBoolean | Function::SetBoolean) {
-            "Boolean"
+    fn name_and_type(&self, value_reference: u32) -> Result<(String, &'static str), FmiError> {
+        let variable = self.variable(value_reference)?;
+        let type_name = if variable == Variable::Substeps {
+            "Integer"
         } else {
-            "String"
+            "Real"
         };
-        let variable = self.variable(vr)?;
-        Err(FmiError::error(format!(
-            "{} (value reference {vr}) is {}; this FMU has no {kind} variables",
-            variable.name(),
-            if variable == Variable::Substeps {
-                "Integer"
-            } else {
-                "Real"
-            }
-        )))
+        Ok((variable.name(), type_name))
     }
 
     fn snapshot(&self) -> Values {

@@ -4,7 +4,9 @@
 //! inside `catch_unwind` after the state check, and returns the status.
 #![allow(unsafe_code, non_snake_case, clippy::missing_safety_doc)]
 
-use crate::{status, Category, FmiError, FmuStates, Function, Logger, MachineState, Model};
+use crate::{
+    refuse_untyped, status, Category, FmiError, FmuStates, Function, Logger, MachineState, Model,
+};
 use crate::{Session, Status, StatusValue};
 /// The C types, for the functions [`export_fmi2!`](crate::export_fmi2) writes.
 pub use ftc_fmi2 as ffi;
@@ -314,7 +316,7 @@ pub unsafe fn untyped<M: Model>(
 ) -> fmi2Status {
     unsafe {
         with_model(c, function, |model: &mut M| {
-            model.refuse_untyped(function, slice(vr, nvr, "vr[]")?)
+            refuse_untyped(model, function, slice(vr, nvr, "vr[]")?)
         })
     }
 }

@@ -48,9 +48,9 @@ pub trait Model: Sized {
         -> Result<(), FmiError>;
     fn set_real(&mut self, value_references: &[u32], values: &[f64]) -> Result<(), FmiError>;
     fn set_integer(&mut self, value_references: &[u32], values: &[i32]) -> Result<(), FmiError>;
-    /// A Boolean or String access: these FMUs have none, so a reference is
-    /// refused with the name and type of what it does refer to.
-    fn refuse_untyped(&self, function: Function, value_references: &[u32]) -> Result<(), FmiError>;
+    /// The name and the type (`Real` or `Integer`) of the variable a value
+    /// reference refers to, or the refusal of an unknown reference.
+    fn name_and_type(&self, value_reference: u32) -> Result<(String, &'static str), FmiError>;
 
     fn set_real_input_derivatives(
         &mut self,
@@ -89,6 +89,27 @@ pub enum StatusValue {
     Status(Status),
     Real(f64),
     Boolean(bool),
+}
+
+/// A Boolean or String access: these FMUs have none, so the first reference
+/// is refused with the name and type of what it does refer to.
+pub fn refuse_untyped(
+    model: &impl Model,
+    function: Function,
+    value_references: &[u32],
+) -> Result<(), FmiError> {
+    let Some(&vr) = value_references.first() else {
+        return Ok(());
+    };
+    let kind = if matches!(function, Function::GetBoolean | Function::SetBoolean) {
+        "Boolean"
+    } else {
+        "String"
+    };
+    let (name, type_name) = model.name_and_type(vr)?;
+    Err(FmiError::error(format!(
+        "{name} (value reference {vr}) is {type_name}; this FMU has no {kind} variables"
+    )))
 }
 
 /// What the status queries answer: `fmi2DoStep` completes synchronously, so

@@ -15,7 +15,7 @@ use super::parameters::Value;
 use super::variables::{
     variables, Causality, InputKind, Location, OutputKind, ScalarType, Variable,
 };
-use ftc_fmi2_export::{Category, FmiError, Function, MachineState, Session, Status};
+use ftc_fmi2_export::{Category, FmiError, MachineState, Session, Status};
 use ftc_law::estimation::Differentiator;
 use ftc_law::DivergenceWatch;
 use ftc_law::{

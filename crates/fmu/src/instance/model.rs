@@ -74,8 +74,8 @@ impl Model for Instance {
         Instance::set_integer(self, value_references, values)
     }
 
-    fn refuse_untyped(&self, function: Function, value_references: &[u32]) -> Result<(), FmiError> {
-        Instance::refuse_untyped(self, function, value_references)
+    fn name_and_type(&self, value_reference: u32) -> Result<(String, &'static str), FmiError> {
+        Instance::name_and_type(self, value_reference)
     }
 
     fn set_real_input_derivatives(

@@ -207,27 +207,14 @@ impl Instance {
         })
     }
 
-    /// This FMU has no Boolean or String variables: any value reference is refused.
-    pub fn refuse_untyped(
-        &self,
-        function: Function,
-        value_references: &[u32],
-    ) -> Result<(), FmiError> {
-        match value_references.first() {
-            None => Ok(()),
-            Some(&vr) => {
-                let kind = if matches!(function, Function::GetBoolean | Function::SetBoolean) {
-                    "Boolean"
-                } else {
-                    "String"
-                };
-                let variable = self.variable(vr)?;
-                Err(FmiError::error(format!(
-                    "{} (value reference {vr}) is {:?}; this FMU has no {kind} variables",
-                    variable.name, variable.scalar_type
-                )))
-            }
-        }
+    /// The name and the type of the variable `value_reference` refers to.
+    pub fn name_and_type(&self, value_reference: u32) -> Result<(String, &'static str), FmiError> {
+        let variable = self.variable(value_reference)?;
+        let type_name = match variable.scalar_type {
+            ScalarType::Real => "Real",
+            ScalarType::Integer => "Integer",
+        };
+        Ok((variable.name.clone(), type_name))
     }
 
     fn check_settable(&self, value_reference: u32, access: PackedVariable) -> Result<(), FmiError> {
