@@ -26,12 +26,24 @@ pub struct ArmInstance {
     /// `v + tau_ext`, and the zero torque rate of a held torque.
     torque: Vec<f64>,
     zeros: Vec<f64>,
+    /// `q''` at the current state under the current torques, filled by the
+    /// reads that ask for it.
+    qddot: Vec<f64>,
+    /// The state a step computes, kept only if it is finite.
+    q_next: Vec<f64>,
+    qdot_next: Vec<f64>,
 }
 
-/// Everything that changes: what a rollback restores.
+/// What a rollback restores.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Snapshot {
+    machine: MachineState,
+    values: Values,
+}
+
+/// Everything that changes but the state-machine state.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Values {
-    machine: MachineState,
     time: f64,
     q: Vec<f64>,
     qdot: Vec<f64>,
@@ -47,7 +59,6 @@ impl ArmInstance {
     fn start_values(package: &PlantPackage) -> Values {
         let n = package.q_start.len();
         Values {
-            machine: MachineState::Instantiated,
             time: 0.0,
             q: package.q_start.clone(),
             qdot: package.qdot_start.clone(),
@@ -95,7 +106,7 @@ impl ArmInstance {
         Ok(())
     }
 
-    fn real_value(&mut self, variable: Variable) -> Result<f64, FmiError> {
+    fn real_value(&self, variable: Variable) -> Result<f64, FmiError> {
         let starting = self.before_initialization_ends();
         let values = &self.values;
         Ok(match variable {
@@ -108,7 +119,7 @@ impl ArmInstance {
             Variable::Element(Block::PositionStart, i) => values.q_start[i],
             Variable::Element(Block::VelocityStart, i) => values.qdot_start[i],
             Variable::DisturbanceGain => values.disturbance_gain,
-            Variable::Element(Block::Acceleration, i) => self.accelerations()?[i],
+            Variable::Element(Block::Acceleration, i) => self.qddot[i],
             Variable::Substeps => {
                 return Err(FmiError::error(
                     "substeps is Integer: read it with fmi2GetInteger",
@@ -117,18 +128,16 @@ impl ArmInstance {
         })
     }
 
-    /// `q''` at the current state under the torques set now.
-    fn accelerations(&mut self) -> Result<Vec<f64>, FmiError> {
+    /// `q''` at the current state under the torques set now, into `qddot`.
+    fn update_accelerations(&mut self) {
         self.torque_into();
         let (q, qdot) = if self.before_initialization_ends() {
             (&self.values.q_start, &self.values.qdot_start)
         } else {
             (&self.values.q, &self.values.qdot)
         };
-        let mut qddot = vec![0.0; self.n];
         self.plant
-            .acceleration_into(self.values.time, q, qdot, &self.torque, &mut qddot);
-        Ok(qddot)
+            .acceleration_into(self.values.time, q, qdot, &self.torque, &mut self.qddot);
     }
 
     fn check_real(&self, variable: Variable, value: f64) -> Result<(), FmiError> {
@@ -162,7 +171,7 @@ impl ArmInstance {
 }
 
 impl Model for ArmInstance {
-    type Snapshot = Values;
+    type Snapshot = Snapshot;
 
     fn instantiate(guid: &str, resource_location: &str, session: Session) -> Result<Self, String> {
         let resources = path_from_file_uri(resource_location)?;
@@ -205,6 +214,9 @@ impl Model for ArmInstance {
             plant_gain: 1.0,
             torque: vec![0.0; n],
             zeros: vec![0.0; n],
+            qddot: vec![0.0; n],
+            q_next: vec![0.0; n],
+            qdot_next: vec![0.0; n],
         })
     }
 
@@ -261,31 +273,47 @@ impl Model for ArmInstance {
             )));
         }
         self.torque_into();
-        let (mut q, mut qdot) = (self.values.q.clone(), self.values.qdot.clone());
+        self.q_next.copy_from_slice(&self.values.q);
+        self.qdot_next.copy_from_slice(&self.values.qdot);
         integrate(
             self.plant.as_ref(),
             t,
             h,
             self.values.substeps,
-            &mut q,
-            &mut qdot,
+            &mut self.q_next,
+            &mut self.qdot_next,
             &self.torque,
             &self.zeros,
             None,
         );
-        if !q.iter().chain(&qdot).all(|x| x.is_finite()) {
+        if !self
+            .q_next
+            .iter()
+            .chain(&self.qdot_next)
+            .all(|x| x.is_finite())
+        {
             return Err(FmiError::error(format!(
                 "the arm's state is not finite after the step from t = {t} under the torque {:?} N m; the state at t is kept",
                 self.torque
             )));
         }
-        self.values.q = q;
-        self.values.qdot = qdot;
+        std::mem::swap(&mut self.values.q, &mut self.q_next);
+        std::mem::swap(&mut self.values.qdot, &mut self.qdot_next);
         self.values.time = t + h;
         Ok(())
     }
 
     fn get_real(&mut self, value_references: &[u32], values: &mut [f64]) -> Result<(), FmiError> {
+        let n = self.n;
+        let reads_acceleration = value_references.iter().any(|&vr| {
+            matches!(
+                Variable::of_reference(n, vr),
+                Some(Variable::Element(Block::Acceleration, _))
+            )
+        });
+        if reads_acceleration {
+            self.update_accelerations();
+        }
         for (&vr, value) in value_references.iter().zip(values.iter_mut()) {
             let variable = self.variable(vr)?;
             *value = self.real_value(variable)?;
@@ -369,50 +397,51 @@ impl Model for ArmInstance {
         Ok((variable.name(), type_name))
     }
 
-    fn snapshot(&self) -> Values {
-        Values {
+    fn snapshot(&self) -> Snapshot {
+        Snapshot {
             machine: self.session.machine,
-            ..self.values.clone()
+            values: self.values.clone(),
         }
     }
 
-    fn validate(&self, snapshot: &Values) -> Result<(), FmiError> {
+    fn validate(&self, snapshot: &Snapshot) -> Result<(), FmiError> {
         let n = self.n;
+        let values = &snapshot.values;
         let lengths = [
-            snapshot.q.len(),
-            snapshot.qdot.len(),
-            snapshot.q_start.len(),
-            snapshot.qdot_start.len(),
+            values.q.len(),
+            values.qdot.len(),
+            values.q_start.len(),
+            values.qdot_start.len(),
         ];
-        if lengths.iter().any(|&l| l != n) || snapshot.inputs.len() != 2 * n {
+        if lengths.iter().any(|&l| l != n) || values.inputs.len() != 2 * n {
             return Err(FmiError::error(format!(
                 "FMU state refused: it is not for this {n}-joint arm"
             )));
         }
-        if snapshot.substeps == 0 || snapshot.substeps > MAX_SUBSTEPS as usize {
+        if values.substeps == 0 || values.substeps > MAX_SUBSTEPS as usize {
             return Err(FmiError::error(format!(
                 "FMU state refused: substeps = {}",
-                snapshot.substeps
+                values.substeps
             )));
         }
         Ok(())
     }
 
-    fn restore(&mut self, snapshot: &Values) -> Result<(), FmiError> {
+    fn restore(&mut self, snapshot: &Snapshot) -> Result<(), FmiError> {
         self.validate(snapshot)?;
-        self.rebuild_plant(snapshot.disturbance_gain)?;
-        self.values.clone_from(snapshot);
+        self.rebuild_plant(snapshot.values.disturbance_gain)?;
+        self.values.clone_from(&snapshot.values);
         self.session.machine = snapshot.machine;
         Ok(())
     }
 
-    fn serialize(snapshot: &Values) -> Vec<u8> {
-        FORMAT.serialize(snapshot.q.len(), snapshot)
+    fn serialize(snapshot: &Snapshot) -> Vec<u8> {
+        FORMAT.serialize(snapshot.values.q.len(), snapshot)
     }
 
-    fn deserialize(bytes: &[u8]) -> Result<Values, FmiError> {
-        let (n, snapshot): (usize, Values) = FORMAT.deserialize(bytes)?;
-        if snapshot.q.len() != n {
+    fn deserialize(bytes: &[u8]) -> Result<Snapshot, FmiError> {
+        let (n, snapshot): (usize, Snapshot) = FORMAT.deserialize(bytes)?;
+        if snapshot.values.q.len() != n {
             return Err(FmiError::error(
                 "serialized FMU state refused: header and payload disagree on the number of joints",
             ));
