@@ -4,7 +4,7 @@
 //! reported `q, q', q''`) is set on the controller before every step, as a
 //! signal source would.
 
-use crate::fmu_controller::{initialize, joints};
+use crate::fmu_controller::{initialize, joints, m_hat_references};
 use crate::scenario::Scenario;
 use ftc_arm_fmu::PlantPackage;
 use ftc_fmu::variables::InputKind;
@@ -51,12 +51,6 @@ pub fn pair_connections(n: usize) -> Vec<Connection> {
         });
     }
     connections
-}
-
-fn references(fmu: &Fmu, base: &str, n: usize) -> Result<Vec<u32>, String> {
-    (1..=n)
-        .map(|i| fmu.value_reference(&format!("{base}[{i}]")))
-        .collect()
 }
 
 /// Reads `references` of `slave` into `values`.
@@ -118,25 +112,22 @@ pub fn through_pair(
         InputKind::DesiredJerk,
     ]
     .iter()
-    .map(|kind| references(controller_fmu, kind.name(), n))
+    .map(|kind| controller_fmu.element_references(kind.name(), n))
     .collect::<Result<Vec<_>, _>>()?
     .concat();
-    let model_inputs: Vec<u32> = references(controller_fmu, InputKind::FHat.name(), n)?
-        .into_iter()
-        .chain(
-            (1..=n)
-                .flat_map(|i| (1..=n).map(move |j| (i, j)))
-                .map(|(i, j)| controller_fmu.value_reference(&format!("M_hat[{i},{j}]")))
-                .collect::<Result<Vec<_>, _>>()?,
-        )
-        .collect();
+    let model_inputs: Vec<u32> = [
+        controller_fmu.element_references(InputKind::FHat.name(), n)?,
+        m_hat_references(controller_fmu, n)?,
+    ]
+    .concat();
     let arm_state: Vec<u32> = ["q", "qdot", "qddot"]
         .iter()
-        .map(|base| references(arm_fmu, base, n))
+        .map(|base| arm_fmu.element_references(base, n))
         .collect::<Result<Vec<_>, _>>()?
         .concat();
-    let torque = references(controller_fmu, "v", n)?;
-    let sliding: Vec<u32> = references(controller_fmu, "s", n)?
+    let torque = controller_fmu.element_references("v", n)?;
+    let sliding: Vec<u32> = controller_fmu
+        .element_references("s", n)?
         .into_iter()
         .chain([controller_fmu.value_reference("kappa")?])
         .collect();

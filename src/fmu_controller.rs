@@ -29,9 +29,11 @@ pub fn joints(fmu: &Fmu) -> usize {
     fmu.input_len(InputKind::Position.name())
 }
 
-fn references(fmu: &Fmu, base: &str, n: usize) -> Result<Vec<u32>, String> {
+/// The value references of `M_hat[i,j]`, row by row.
+pub fn m_hat_references(fmu: &Fmu, n: usize) -> Result<Vec<u32>, String> {
     (1..=n)
-        .map(|i| fmu.value_reference(&format!("{base}[{i}]")))
+        .flat_map(|i| (1..=n).map(move |j| (i, j)))
+        .map(|(i, j)| fmu.value_reference(&format!("M_hat[{i},{j}]")))
         .collect()
 }
 
@@ -55,7 +57,7 @@ pub fn initialize(
         .map_err(text)?;
     }
     slave
-        .set_real(&references(fmu, "v_start", v_start.len())?, v_start)
+        .set_real(&fmu.element_references("v_start", v_start.len())?, v_start)
         .map_err(text)?;
     slave.exit_initialization_mode().map_err(text)?;
     Ok(())
@@ -78,15 +80,11 @@ impl<'s, 'fmu> FmuController<'s, 'fmu> {
         }
         let mut input_references = Vec::with_capacity(8 * n + n * n);
         for kind in InputKind::MOTION.iter().chain(&[InputKind::FHat]) {
-            input_references.extend(references(fmu, kind.name(), n)?);
+            input_references.extend(fmu.element_references(kind.name(), n)?);
         }
-        for i in 1..=n {
-            for j in 1..=n {
-                input_references.push(fmu.value_reference(&format!("M_hat[{i},{j}]"))?);
-            }
-        }
+        input_references.extend(m_hat_references(fmu, n)?);
         initialize(fmu, slave, parameters, v_start)?;
-        let v_references = references(fmu, "v", n)?;
+        let v_references = fmu.element_references("v", n)?;
         let mut v_now = vec![0.0; n];
         slave
             .get_real(&v_references, &mut v_now)
@@ -97,7 +95,8 @@ impl<'s, 'fmu> FmuController<'s, 'fmu> {
             inputs: vec![0.0; input_references.len()],
             input_references,
             v_references,
-            sliding_references: references(fmu, "s", n)?
+            sliding_references: fmu
+                .element_references("s", n)?
                 .into_iter()
                 .chain([fmu.value_reference("kappa")?])
                 .collect(),

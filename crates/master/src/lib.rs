@@ -112,6 +112,13 @@ impl Fmu {
             .collect()
     }
 
+    /// The value references of `base[1]` to `base[n]`.
+    pub fn element_references(&self, base: &str, n: usize) -> Result<Vec<u32>, String> {
+        (1..=n)
+            .map(|i| self.value_reference(&format!("{base}[{i}]")))
+            .collect()
+    }
+
     /// How many input variables are elements of the array-style variable `base`
     /// (`base[1]`, `base[2]`, ...): the length of a vector input.
     pub fn input_len(&self, base: &str) -> usize {
