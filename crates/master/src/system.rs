@@ -60,6 +60,12 @@ enum Kind {
     Integer,
 }
 
+#[derive(Debug, Clone, Copy)]
+enum Value {
+    Real(f64),
+    Integer(i32),
+}
+
 #[derive(Debug, Clone)]
 struct Link {
     from: usize,
@@ -76,8 +82,8 @@ pub struct System<'fmu> {
     components: Vec<Component<'fmu>>,
     links: Vec<Link>,
     coupling: Coupling,
-    real_buffer: Vec<f64>,
-    integer_buffer: Vec<i32>,
+    /// The outputs a Jacobi exchange read, one per link.
+    values: Vec<Value>,
 }
 
 #[derive(Debug)]
@@ -220,8 +226,7 @@ impl<'fmu> System<'fmu> {
             components,
             links,
             coupling,
-            real_buffer: Vec::new(),
-            integer_buffer: Vec::new(),
+            values: Vec::new(),
         })
     }
 
@@ -243,24 +248,35 @@ impl<'fmu> System<'fmu> {
         })
     }
 
-    fn transfer(&self, link: &Link) -> Result<(), SystemError> {
-        let (source, target) = (
-            &self.components[link.from].slave,
-            &self.components[link.to].slave,
-        );
-        match link.kind {
+    fn read(&self, link: &Link) -> Result<Value, SystemError> {
+        let source = &self.components[link.from].slave;
+        let vr = [link.from_vr];
+        Ok(match link.kind {
             Kind::Real => {
                 let mut value = [0.0];
-                self.call(link.from, source.get_real(&[link.from_vr], &mut value))?;
-                self.call(link.to, target.set_real(&[link.to_vr], &value))?;
+                self.call(link.from, source.get_real(&vr, &mut value))?;
+                Value::Real(value[0])
             }
             Kind::Integer => {
                 let mut value = [0];
-                self.call(link.from, source.get_integer(&[link.from_vr], &mut value))?;
-                self.call(link.to, target.set_integer(&[link.to_vr], &value))?;
+                self.call(link.from, source.get_integer(&vr, &mut value))?;
+                Value::Integer(value[0])
             }
-        }
-        Ok(())
+        })
+    }
+
+    fn write(&self, link: &Link, value: Value) -> Result<(), SystemError> {
+        let target = &self.components[link.to].slave;
+        let vr = [link.to_vr];
+        let result = match value {
+            Value::Real(x) => target.set_real(&vr, &[x]),
+            Value::Integer(i) => target.set_integer(&vr, &[i]),
+        };
+        self.call(link.to, result).map(|_| ())
+    }
+
+    fn transfer(&self, link: &Link) -> Result<(), SystemError> {
+        self.write(link, self.read(link)?)
     }
 
     /// Sets the input of link `k` from its producer's output, after bringing
@@ -282,46 +298,18 @@ impl<'fmu> System<'fmu> {
     }
 
     fn jacobi_exchange(&mut self) -> Result<(), SystemError> {
-        let (mut reals, mut integers) = (
-            std::mem::take(&mut self.real_buffer),
-            std::mem::take(&mut self.integer_buffer),
-        );
-        reals.clear();
-        integers.clear();
+        let mut values = std::mem::take(&mut self.values);
+        values.clear();
         let outcome = (|| {
             for link in &self.links {
-                let source = &self.components[link.from].slave;
-                match link.kind {
-                    Kind::Real => {
-                        let mut value = [0.0];
-                        self.call(link.from, source.get_real(&[link.from_vr], &mut value))?;
-                        reals.push(value[0]);
-                    }
-                    Kind::Integer => {
-                        let mut value = [0];
-                        self.call(link.from, source.get_integer(&[link.from_vr], &mut value))?;
-                        integers.push(value[0]);
-                    }
-                }
+                values.push(self.read(link)?);
             }
-            let (mut real, mut integer) = (reals.iter(), integers.iter());
-            for link in &self.links {
-                let target = &self.components[link.to].slave;
-                match link.kind {
-                    Kind::Real => {
-                        let value = [*real.next().expect("one value per Real link")];
-                        self.call(link.to, target.set_real(&[link.to_vr], &value))?;
-                    }
-                    Kind::Integer => {
-                        let value = [*integer.next().expect("one value per Integer link")];
-                        self.call(link.to, target.set_integer(&[link.to_vr], &value))?;
-                    }
-                }
+            for (link, &value) in self.links.iter().zip(&values) {
+                self.write(link, value)?;
             }
             Ok(())
         })();
-        self.real_buffer = reals;
-        self.integer_buffer = integers;
+        self.values = values;
         outcome
     }
 
