@@ -233,11 +233,6 @@ impl Model for ArmInstance {
     }
 
     fn setup_experiment(&mut self, start_time: f64) -> Result<(), FmiError> {
-        if !start_time.is_finite() {
-            return Err(FmiError::error(format!(
-                "startTime = {start_time}: must be a finite number"
-            )));
-        }
         self.values.time = start_time;
         Ok(())
     }
@@ -260,18 +255,6 @@ impl Model for ArmInstance {
 
     fn do_step(&mut self, point: f64, step: f64) -> Result<(), FmiError> {
         let (t, h) = (point, step);
-        if !(h.is_finite() && h > 0.0) {
-            return Err(FmiError::error(format!(
-                "communicationStepSize = {h}: must be a finite number > 0"
-            )));
-        }
-        let time = self.values.time;
-        let tolerance = 1e-9 * (1.0 + time.abs()) + 1e-6 * h;
-        if !t.is_finite() || (t - time).abs() > tolerance {
-            return Err(FmiError::error(format!(
-                "currentCommunicationPoint = {t}: the FMU is at t = {time} (restore an FMU state to go back)"
-            )));
-        }
         self.torque_into();
         self.q_next.copy_from_slice(&self.values.q);
         self.qdot_next.copy_from_slice(&self.values.qdot);

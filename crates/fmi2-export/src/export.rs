@@ -4,10 +4,10 @@
 //! inside `catch_unwind` after the state check, and returns the status.
 #![allow(unsafe_code, non_snake_case, clippy::missing_safety_doc)]
 
+use crate::{check_step, Session, Status, StatusValue};
 use crate::{
     refuse_untyped, status, Category, FmiError, FmuStates, Function, Logger, MachineState, Model,
 };
-use crate::{Session, Status, StatusValue};
 /// The C types, for the functions [`export_fmi2!`](crate::export_fmi2) writes.
 pub use ftc_fmi2 as ffi;
 use ftc_fmi2::*;
@@ -265,6 +265,11 @@ pub unsafe fn set_debug_logging<M: Model>(
 pub unsafe fn setup_experiment<M: Model>(c: fmi2Component, start_time: fmi2Real) -> fmi2Status {
     unsafe {
         with_model(c, Function::SetupExperiment, |model: &mut M| {
+            if !start_time.is_finite() {
+                return Err(FmiError::error(format!(
+                    "startTime = {start_time}: must be a finite number"
+                )));
+            }
             model.setup_experiment(start_time)
         })
     }
@@ -540,6 +545,7 @@ pub unsafe fn get_real_output_derivatives<M: Model>(
 pub unsafe fn do_step<M: Model>(c: fmi2Component, point: fmi2Real, step: fmi2Real) -> fmi2Status {
     unsafe {
         with_model(c, Function::DoStep, |model: &mut M| {
+            check_step(model.time(), point, step)?;
             model.do_step(point, step)
         })
     }

@@ -36,11 +36,13 @@ pub trait Model: Sized {
     /// The communication point the instance is at.
     fn time(&self) -> f64;
 
+    /// Called with a finite start time.
     fn setup_experiment(&mut self, start_time: f64) -> Result<(), FmiError>;
     fn enter_initialization_mode(&mut self) -> Result<(), FmiError>;
     fn exit_initialization_mode(&mut self) -> Result<(), FmiError>;
     /// Back to the start values (the glue then sets the state to instantiated).
     fn reset(&mut self) -> Result<(), FmiError>;
+    /// Called with a finite step `> 0` from the instance's own time.
     fn do_step(&mut self, current_communication_point: f64, step: f64) -> Result<(), FmiError>;
 
     fn get_real(&mut self, value_references: &[u32], values: &mut [f64]) -> Result<(), FmiError>;
@@ -89,6 +91,24 @@ pub enum StatusValue {
     Status(Status),
     Real(f64),
     Boolean(bool),
+}
+
+/// Refuses a step the instance cannot take from where it is: a step size that
+/// is not a finite number `> 0`, or a communication point other than its time
+/// (to rounding of the sum of earlier steps).
+pub fn check_step(time: f64, point: f64, step: f64) -> Result<(), FmiError> {
+    if !(step.is_finite() && step > 0.0) {
+        return Err(FmiError::error(format!(
+            "communicationStepSize = {step}: must be a finite number > 0"
+        )));
+    }
+    let tolerance = 1e-9 * (1.0 + time.abs()) + 1e-6 * step;
+    if !point.is_finite() || (point - time).abs() > tolerance {
+        return Err(FmiError::error(format!(
+            "currentCommunicationPoint = {point}: the FMU is at t = {time} (restore an FMU state to go back)"
+        )));
+    }
+    Ok(())
 }
 
 /// A Boolean or String access: these FMUs have none, so the first reference

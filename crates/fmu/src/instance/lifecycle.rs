@@ -4,16 +4,6 @@
 use super::*;
 
 impl Instance {
-    pub fn setup_experiment(&mut self, start_time: f64) -> Result<(), FmiError> {
-        if !start_time.is_finite() {
-            return Err(FmiError::error(format!(
-                "startTime = {start_time}: must be a finite number"
-            )));
-        }
-        self.time = start_time;
-        Ok(())
-    }
-
     /// Checks the parameters as a whole and starts the law at `v = v_start`.
     pub fn exit_initialization_mode(&mut self) -> Result<(), FmiError> {
         let again = |e: ftc_law::ParameterError| {
@@ -56,18 +46,6 @@ impl Instance {
         communication_step_size: f64,
     ) -> Result<(), FmiError> {
         let (t, h) = (current_communication_point, communication_step_size);
-        if !(h.is_finite() && h > 0.0) {
-            return Err(FmiError::error(format!(
-                "communicationStepSize = {h}: must be a finite number > 0"
-            )));
-        }
-        let tolerance = 1e-9 * (1.0 + self.time.abs()) + 1e-6 * h;
-        if !t.is_finite() || (t - self.time).abs() > tolerance {
-            return Err(FmiError::error(format!(
-                "currentCommunicationPoint = {t}: the FMU is at t = {} (restore an FMU state to go back)",
-                self.time
-            )));
-        }
         let n = self.n;
         let inputs = &self.inputs;
         let input = |kind: InputKind| &inputs[kind.offset(n)..kind.offset(n) + kind.len(n)];

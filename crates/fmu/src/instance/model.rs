@@ -34,7 +34,8 @@ impl Model for Instance {
     }
 
     fn setup_experiment(&mut self, start_time: f64) -> Result<(), FmiError> {
-        Instance::setup_experiment(self, start_time)
+        self.time = start_time;
+        Ok(())
     }
 
     fn enter_initialization_mode(&mut self) -> Result<(), FmiError> {
