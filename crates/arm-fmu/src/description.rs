@@ -26,38 +26,33 @@ pub fn model_description(package: &PlantPackage) -> (String, String) {
         .into_iter()
         .flat_map(|block| (0..n).map(move |i| index(Variable::Element(block, i))))
         .collect();
-    let outputs: Vec<(Variable, Option<Vec<usize>>)> = [Block::Position, Block::Velocity]
-        .into_iter()
-        .flat_map(|block| (0..n).map(move |i| (Variable::Element(block, i), Some(Vec::new()))))
-        .chain((0..n).map(|i| {
-            (
-                Variable::Element(Block::Acceleration, i),
-                Some(torques.clone()),
-            )
-        }))
-        .collect();
-    let initial_unknowns: Vec<Unknown> = outputs
-        .iter()
-        .map(|(variable, _)| Unknown {
-            index: index(*variable),
-            dependencies: match variable {
-                Variable::Element(Block::Position, i) => {
-                    Some(vec![index(Variable::Element(Block::PositionStart, *i))])
-                }
-                Variable::Element(Block::Velocity, i) => {
-                    Some(vec![index(Variable::Element(Block::VelocityStart, *i))])
-                }
-                _ => None,
-            },
-        })
-        .collect();
-    let outputs: Vec<Unknown> = outputs
-        .into_iter()
-        .map(|(variable, dependencies)| Unknown {
-            index: index(variable),
-            dependencies,
-        })
-        .collect();
+    // q and q' depend on no input, q'' on every torque; at the start, q and q'
+    // are their start values.
+    let (mut outputs, mut initial_unknowns) = (Vec::new(), Vec::new());
+    for block in [Block::Position, Block::Velocity, Block::Acceleration] {
+        for i in 0..n {
+            let (direct, initial) = match block {
+                Block::Position => (
+                    vec![],
+                    Some(vec![index(Variable::Element(Block::PositionStart, i))]),
+                ),
+                Block::Velocity => (
+                    vec![],
+                    Some(vec![index(Variable::Element(Block::VelocityStart, i))]),
+                ),
+                _ => (torques.clone(), None),
+            };
+            let output = index(Variable::Element(block, i));
+            outputs.push(Unknown {
+                index: output,
+                dependencies: Some(direct),
+            });
+            initial_unknowns.push(Unknown {
+                index: output,
+                dependencies: initial,
+            });
+        }
+    }
     let info = ModelInfo {
         name: MODEL_NAME,
         description: "A robot arm: joint torques in, joint positions, velocities and accelerations out (RK4 inside the step)",
