@@ -1,9 +1,12 @@
 //! The arm FMU on its own: what it refuses and why, its direct feedthrough,
 //! and its FMU state.
 
+mod common;
+
+use common::initialized;
 use finite_time_controller::cosimulation::plant_package;
 use finite_time_controller::scenario::Scenario;
-use ftc_master::{Fmu, Slave};
+use ftc_master::Fmu;
 use std::path::Path;
 
 fn arm_fmu(folder: &Path) -> Fmu {
@@ -13,14 +16,6 @@ fn arm_fmu(folder: &Path) -> Fmu {
     let path = folder.join("ArmPlant.fmu");
     ftc_packaging::write_plant_fmu(&plant_package(&scenario), Path::new("."), &path).unwrap();
     Fmu::load(&path).unwrap()
-}
-
-fn initialized<'f>(fmu: &'f Fmu) -> Slave<'f> {
-    let slave = fmu.instantiate("arm", false).unwrap();
-    slave.setup_experiment(0.0, None).unwrap();
-    slave.enter_initialization_mode().unwrap();
-    slave.exit_initialization_mode().unwrap();
-    slave
 }
 
 fn refusal(result: Result<ftc_fmi2::Status, ftc_master::CallError>) -> String {

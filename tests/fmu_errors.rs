@@ -4,6 +4,8 @@
 
 mod common;
 
+use common::initialized;
+
 use ftc_fmi2::Status;
 use ftc_master::{CallError, Fmu, Slave};
 
@@ -23,14 +25,6 @@ fn fixture() -> Fixture {
 
 fn vr(fmu: &Fmu, name: &str) -> u32 {
     fmu.value_reference(name).unwrap()
-}
-
-fn initialized<'f>(fmu: &'f Fmu) -> Slave<'f> {
-    let slave = fmu.instantiate("under test", false).unwrap();
-    slave.setup_experiment(0.0, None).unwrap();
-    slave.enter_initialization_mode().unwrap();
-    slave.exit_initialization_mode().unwrap();
-    slave
 }
 
 /// Inputs of a plausible step: q = (0.3, -0.4), the rest 0.

@@ -131,3 +131,13 @@ pub fn planar_scenario(
         baselines: Default::default(),
     }
 }
+
+/// An instance of `fmu` set up at t = 0 and through initialization, with its
+/// start values.
+pub fn initialized<'f>(fmu: &'f ftc_master::Fmu) -> ftc_master::Slave<'f> {
+    let slave = fmu.instantiate("under test", false).unwrap();
+    slave.setup_experiment(0.0, None).unwrap();
+    slave.enter_initialization_mode().unwrap();
+    slave.exit_initialization_mode().unwrap();
+    slave
+}
