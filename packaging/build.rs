@@ -1,5 +1,5 @@
-//! Builds the FMUs' shared libraries (the `ftc-fmu` and `ftc-arm-fmu`
-//! cdylibs) in release, stripped, for the target being compiled, so that the
+//! Builds the FMUs' shared libraries (the `ftc-fmu`, `ftc-arm-fmu` and
+//! `ftc-trajectory-fmu` cdylibs) in release, stripped, for the target being compiled, so that the
 //! packaging library can embed them: a packaging tool then needs neither cargo
 //! nor the source tree.
 //!
@@ -29,6 +29,7 @@ fn main() {
     for input in [
         "crates/fmu",
         "crates/arm-fmu",
+        "crates/trajectory-fmu",
         "crates/law",
         "crates/fmi2",
         "crates/fmi2-export",
@@ -69,8 +70,10 @@ fn main() {
             "ftc-fmu",
             "-p",
             "ftc-arm-fmu",
+            "-p",
+            "ftc-trajectory-fmu",
             "--features",
-            "ftc-arm-fmu/exports",
+            "ftc-arm-fmu/exports,ftc-trajectory-fmu/exports",
             "--target",
             &build_target,
         ])
@@ -99,6 +102,7 @@ fn main() {
     for (library, variable) in [
         ("ftc_fmu", "FTC_FMU_BINARY"),
         ("ftc_arm_fmu", "FTC_ARM_BINARY"),
+        ("ftc_trajectory_fmu", "FTC_TRAJECTORY_BINARY"),
     ] {
         let binary = target_dir
             .join(&target)

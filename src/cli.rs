@@ -2,7 +2,7 @@
 //! `compare`, `bounds`. Each command returns the text to print.
 
 use crate::compare::{self, Run, CONTROLLERS};
-use crate::cosimulation::plant_package;
+use crate::cosimulation::{plant_package, write_system};
 use crate::demo;
 use crate::report::{self, Quantity};
 use crate::scenario::{Arm, Master, Scenario};
@@ -36,20 +36,25 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Write the controller FMU for N joints, or with --plant the arm FMU of a
-    /// scenario's arm.
+    /// Write the controller FMU for N joints, with --plant the arm FMU of a
+    /// scenario's arm, or with --system the SSP file of a scenario.
     Package {
         /// Number of joints.
         #[arg(long, default_value_t = 2)]
         dof: usize,
         /// Where to write the .fmu [default: out/FiniteTimeController.fmu, or
-        /// out/ArmPlant.fmu with --plant].
+        /// out/ArmPlant.fmu with --plant, or out/SCENARIO.ssp with --system].
         #[arg(long, value_name = "PATH")]
         out: Option<PathBuf>,
         /// Write the arm FMU (ArmPlant) of this scenario's arm, initial state
         /// and sub-steps instead of the controller.
         #[arg(long, value_name = "SCENARIO", conflicts_with_all = ["dof", "binaries"])]
         plant: Option<PathBuf>,
+        /// Write the SSP file of this scenario instead: the controller, arm and
+        /// trajectory FMUs, their connections, and the controller's parameters
+        /// for the scenario's master (Jacobi unless it says Gauss-Seidel).
+        #[arg(long, value_name = "SCENARIO", conflicts_with_all = ["dof", "binaries", "plant"])]
+        system: Option<PathBuf>,
         /// A binary of the controller built on another platform, added beside
         /// this platform's: win64=PATH (a .dll) or darwin64=PATH (a .dylib).
         /// Repeat for each.
@@ -137,6 +142,24 @@ pub fn run(cli: Cli) -> Result<String, String> {
         None => demo::run(&cli.out),
         Some(Command::Package {
             out,
+            system: Some(scenario_path),
+            ..
+        }) => {
+            let scenario = Scenario::load(&scenario_path).map_err(|e| e.to_string())?;
+            let out = out.unwrap_or_else(|| {
+                let stem = scenario_path.file_stem().unwrap_or_default();
+                Path::new("out").join(stem).with_extension("ssp")
+            });
+            write_system(&scenario, Path::new("."), &out)?;
+            Ok(format!(
+                "wrote {} (controller, arm and trajectory FMUs of {}, {} joints)\n",
+                out.display(),
+                scenario_path.display(),
+                scenario.dof()
+            ))
+        }
+        Some(Command::Package {
+            out,
             plant: Some(scenario_path),
             ..
         }) => {
@@ -155,6 +178,7 @@ pub fn run(cli: Cli) -> Result<String, String> {
             out,
             binaries,
             plant: None,
+            system: None,
         }) => {
             let out = out.unwrap_or_else(ftc_packaging::default_fmu_path);
             let others = binaries

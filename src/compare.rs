@@ -4,9 +4,9 @@
 
 use crate::cosimulation::through_pair;
 use crate::fmu_controller::FmuController;
-use crate::scenario::{Master, Scenario};
-use ftc_law::{AccelerationTiming, Discretization, Parameters};
-use ftc_master::{Coupling, Fmu};
+use crate::scenario::Scenario;
+use ftc_law::{Discretization, Parameters};
+use ftc_master::Fmu;
 use ftc_sim::baselines::{BoundaryLayerSlidingMode, PdComputedTorque};
 use ftc_sim::bounds;
 use ftc_sim::{simulate_observed, Trace, TrackingController};
@@ -48,10 +48,8 @@ pub fn law_run(
     parameters: &Parameters,
     progress: Progress,
 ) -> Result<Trace, String> {
-    let (coupling, timing) = match scenario.master {
-        Master::InProcess => return through_fmu(fmu, scenario, parameters, progress),
-        Master::Jacobi => (Coupling::Jacobi, AccelerationTiming::PreviousTorque),
-        Master::GaussSeidel => (Coupling::GaussSeidel, AccelerationTiming::Current),
+    let Some((coupling, timing)) = scenario.master.coupling() else {
+        return through_fmu(fmu, scenario, parameters, progress);
     };
     let arm = arm.ok_or("a pair of FMUs needs the arm FMU")?;
     let parameters = Parameters {

@@ -3,19 +3,29 @@
 //! reference (and, with a nominal model, `M_hat` and `F_hat` from the arm's
 //! reported `q, q', q''`) is set on the controller before every step, as a
 //! signal source would.
+//!
+//! The same scenario as a closed system of three FMUs (the trajectory FMU in
+//! place of the signal source) is an SSP file: [`write_system`] writes it,
+//! [`through_ssp`] runs one.
 
 use crate::fmu_controller::{initialize, joints, m_hat_references};
 use crate::scenario::Scenario;
 use ftc_arm_fmu::PlantPackage;
+use ftc_fmu::parameters::{self, Field, Value};
 use ftc_fmu::variables::InputKind;
-use ftc_law::{InertiaEstimate, Parameters};
+use ftc_law::{AccelerationTiming, InertiaEstimate, Parameters};
+use ftc_master::ssp::{
+    identifier, ComponentSource, Parameter, ParameterValue, SspFile, SystemStructure,
+};
 use ftc_master::{Component, Connection, Coupling, Fmu, Port, Slave, System};
 use ftc_sim::reference::{Reference, ReferenceSample};
 use ftc_sim::{Sample, StepSchedule, Trace};
+use std::path::Path;
 
-/// The names the pair's components have in connections and SSP files.
+/// The names the components have in connections and SSP files.
 pub const CONTROLLER: &str = "controller";
 pub const ARM: &str = "arm";
+pub const TRAJECTORY: &str = "trajectory";
 
 /// The arm FMU's package for a scenario: its arm, initial state and sub-steps.
 pub fn plant_package(scenario: &Scenario) -> PlantPackage {
@@ -51,6 +61,179 @@ pub fn pair_connections(n: usize) -> Vec<Connection> {
         });
     }
     connections
+}
+
+/// The connections of the closed system: the pair's, and the trajectory's
+/// `q_d, q_d_dot, q_d_ddot, q_d_dddot` into the controller's inputs of the
+/// same names.
+pub fn system_connections(n: usize) -> Vec<Connection> {
+    let mut connections = pair_connections(n);
+    for kind in REFERENCE_INPUTS {
+        for i in 1..=n {
+            connections.push(Connection {
+                from: port(TRAJECTORY, kind.name(), i),
+                to: port(CONTROLLER, kind.name(), i),
+            });
+        }
+    }
+    connections
+}
+
+const REFERENCE_INPUTS: [InputKind; 4] = [
+    InputKind::DesiredPosition,
+    InputKind::DesiredVelocity,
+    InputKind::DesiredAcceleration,
+    InputKind::DesiredJerk,
+];
+
+/// The system structure of `scenario`, named `name` (an identifier), with
+/// the controller's `parameters` (every one, and `v_start`), its FMUs under
+/// `resources/`.
+pub fn system_structure(
+    scenario: &Scenario,
+    name: &str,
+    parameters: &Parameters,
+) -> SystemStructure {
+    let n = scenario.dof();
+    let source = |name: &str, model: &str| ComponentSource {
+        name: name.into(),
+        source: format!("resources/{model}.fmu"),
+    };
+    let at = |variable: String| Port {
+        component: CONTROLLER.into(),
+        variable,
+    };
+    let mut values: Vec<Parameter> = Field::all()
+        .map(|field| Parameter {
+            at: at(field.name().into()),
+            value: match parameters::get(parameters, field) {
+                Value::Real(x) => ParameterValue::Real(x),
+                Value::Integer(i) => ParameterValue::Integer(i),
+            },
+        })
+        .collect();
+    values.extend(
+        scenario
+            .config
+            .v0
+            .iter()
+            .enumerate()
+            .map(|(i, &v)| Parameter {
+                at: at(format!("v_start[{}]", i + 1)),
+                value: ParameterValue::Real(v),
+            }),
+    );
+    SystemStructure {
+        name: name.into(),
+        description: scenario.name.clone(),
+        components: vec![
+            source(CONTROLLER, ftc_fmu::description::MODEL_NAME),
+            source(ARM, ftc_arm_fmu::variables::MODEL_NAME),
+            source(TRAJECTORY, ftc_trajectory_fmu::MODEL_NAME),
+        ],
+        connections: system_connections(n),
+        parameters: values,
+        start_time: 0.0,
+        stop_time: scenario.config.duration,
+    }
+}
+
+/// Writes `scenario` as an SSP file whose system is named after the file's
+/// stem: the controller, arm and trajectory FMUs, their connections, and the
+/// controller's parameters with the `acceleration_timing` of the scenario's
+/// master (Jacobi unless it says Gauss-Seidel). A URDF arm's file is read
+/// relative to `urdf_folder`.
+pub fn write_system(scenario: &Scenario, urdf_folder: &Path, out: &Path) -> Result<(), String> {
+    let (_, timing) = scenario
+        .master
+        .coupling()
+        .unwrap_or((Coupling::Jacobi, AccelerationTiming::PreviousTorque));
+    if scenario.nominal.is_some() && scenario.parameters.inertia_estimate == InertiaEstimate::Model
+    {
+        return Err(
+            "a nominal model's M_hat and F_hat come from a signal source the SSP file does not have; \
+             use inertia_estimate = \"scalar\" for a system file"
+                .into(),
+        );
+    }
+    let parameters = Parameters {
+        acceleration_timing: timing,
+        ..scenario.parameters.clone()
+    };
+    let stem = out.file_stem().unwrap_or_default().to_string_lossy();
+    let structure = system_structure(scenario, &identifier(&stem), &parameters);
+    let fmus = vec![
+        ftc_packaging::controller_fmu(scenario.dof(), &[])?,
+        ftc_packaging::plant_fmu(&plant_package(scenario), urdf_folder)?,
+        ftc_packaging::trajectory_fmu(&scenario.trajectory)?,
+    ];
+    let files: Vec<(String, Vec<u8>)> = structure
+        .components
+        .iter()
+        .map(|c| c.source.clone())
+        .zip(fmus)
+        .collect();
+    ftc_packaging::ssp::write_ssp(&structure.to_ssd(), &files, out)
+}
+
+/// Runs an SSP file written by [`write_system`] with the Rust master, in
+/// `coupling` order at the step `h` from its start to its stop time, and
+/// records the arm's `q, q'`, the trajectory's `q_d` and the controller's
+/// `v, s, kappa`.
+pub fn through_ssp(path: &Path, coupling: Coupling, h: f64) -> Result<Trace, String> {
+    let ssp = SspFile::open(path)?;
+    let fmus = ssp.load_fmus()?;
+    let mut system = ssp.system(&fmus, coupling)?;
+    let structure = &ssp.structure;
+    let fmu_of = |name: &str| {
+        structure
+            .components
+            .iter()
+            .position(|c| c.name == name)
+            .map(|i| &fmus[i])
+            .ok_or_else(|| format!("{}: no component named {name}", path.display()))
+    };
+    let (controller_fmu, arm_fmu, trajectory_fmu) =
+        (fmu_of(CONTROLLER)?, fmu_of(ARM)?, fmu_of(TRAJECTORY)?);
+    let n = joints(controller_fmu);
+    let arm_state: Vec<u32> = ["q", "qdot"]
+        .iter()
+        .map(|base| arm_fmu.element_references(base, n))
+        .collect::<Result<Vec<_>, _>>()?
+        .concat();
+    let desired = trajectory_fmu.element_references(InputKind::DesiredPosition.name(), n)?;
+    let controller_outputs: Vec<u32> = [
+        controller_fmu.element_references("v", n)?,
+        controller_fmu.element_references("s", n)?,
+        vec![controller_fmu.value_reference("kappa")?],
+    ]
+    .concat();
+    let steps = ((structure.stop_time - structure.start_time) / h).round() as usize;
+    let mut samples = Vec::with_capacity(steps + 1);
+    let (mut state, mut q_d, mut outputs) = (vec![0.0; 2 * n], vec![0.0; n], vec![0.0; 2 * n + 1]);
+    for k in 0..=steps {
+        let t = structure.start_time + k as f64 * h;
+        let component = |name| system.component(name).expect("checked above");
+        read(component(ARM), &arm_state, &mut state)?;
+        read(component(TRAJECTORY), &desired, &mut q_d)?;
+        read(component(CONTROLLER), &controller_outputs, &mut outputs)?;
+        let (q, qdot) = state.split_at(n);
+        let (v, rest) = outputs.split_at(n);
+        samples.push(Sample::new(
+            t,
+            q,
+            qdot,
+            &q_d,
+            v,
+            Some(&rest[..n]),
+            Some(rest[n]),
+        ));
+        if k == steps {
+            break;
+        }
+        system.step(t, h).map_err(|e| format!("at t = {t}: {e}"))?;
+    }
+    Ok(Trace { samples })
 }
 
 /// Reads `references` of `slave` into `values`.
@@ -105,16 +288,11 @@ pub fn through_pair(
     arm.enter_initialization_mode().map_err(text)?;
     arm.exit_initialization_mode().map_err(text)?;
 
-    let reference_inputs: Vec<u32> = [
-        InputKind::DesiredPosition,
-        InputKind::DesiredVelocity,
-        InputKind::DesiredAcceleration,
-        InputKind::DesiredJerk,
-    ]
-    .iter()
-    .map(|kind| controller_fmu.element_references(kind.name(), n))
-    .collect::<Result<Vec<_>, _>>()?
-    .concat();
+    let reference_inputs: Vec<u32> = REFERENCE_INPUTS
+        .iter()
+        .map(|kind| controller_fmu.element_references(kind.name(), n))
+        .collect::<Result<Vec<_>, _>>()?
+        .concat();
     let model_inputs: Vec<u32> = [
         controller_fmu.element_references(InputKind::FHat.name(), n)?,
         m_hat_references(controller_fmu, n)?,

@@ -4,12 +4,13 @@
 
 use ftc_dynamics::Model;
 use ftc_fmu::parameters::{self, Field, Value};
-use ftc_law::Parameters;
+use ftc_law::{AccelerationTiming, Parameters};
+use ftc_master::Coupling;
 use ftc_sim::arm::ArmDefinition;
 use ftc_sim::bounds;
 use ftc_sim::bounds::random_scales;
 use ftc_sim::plant::{Disturbance, Link, PlanarArm, Plant};
-use ftc_sim::reference::{PointToPoint, Profile, Reference, ReferenceSample, Sampled, Sinusoids};
+use ftc_sim::reference::{PointToPoint, Profile, Reference, Sampled, Sinusoids, Trajectory};
 use ftc_sim::urdf::UrdfArm;
 use ftc_sim::{Hold, MeasurementNoise, SimConfig, StepSchedule};
 use serde::Deserialize;
@@ -256,6 +257,18 @@ pub enum Master {
     InProcess,
 }
 
+impl Master {
+    /// The coupling order of a pair of FMUs, and the `acceleration_timing`
+    /// it gives the controller; `None` for the in-process loop.
+    pub fn coupling(self) -> Option<(Coupling, AccelerationTiming)> {
+        match self {
+            Master::Jacobi => Some((Coupling::Jacobi, AccelerationTiming::PreviousTorque)),
+            Master::GaussSeidel => Some((Coupling::GaussSeidel, AccelerationTiming::Current)),
+            Master::InProcess => None,
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct CosimulationSpec {
@@ -286,32 +299,6 @@ fn default_pd_bandwidth() -> f64 {
 }
 fn default_boundary_layer() -> f64 {
     0.05
-}
-
-/// The trajectories a scenario can name.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Trajectory {
-    Sines(Sinusoids),
-    PointToPoint(PointToPoint),
-    Sampled(Sampled),
-}
-
-impl Reference for Trajectory {
-    fn dof(&self) -> usize {
-        match self {
-            Trajectory::Sines(r) => r.dof(),
-            Trajectory::PointToPoint(r) => r.dof(),
-            Trajectory::Sampled(r) => r.dof(),
-        }
-    }
-
-    fn sample_into(&self, t: f64, out: &mut ReferenceSample) {
-        match self {
-            Trajectory::Sines(r) => r.sample_into(t, out),
-            Trajectory::PointToPoint(r) => r.sample_into(t, out),
-            Trajectory::Sampled(r) => r.sample_into(t, out),
-        }
-    }
 }
 
 /// The arm of a scenario.

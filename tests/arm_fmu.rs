@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::initialized;
+use common::{assert_corrupted_state_refused, assert_refused, initialized, refusal};
 use finite_time_controller::cosimulation::plant_package;
 use finite_time_controller::scenario::Scenario;
 use ftc_master::Fmu;
@@ -18,20 +18,13 @@ fn arm_fmu(folder: &Path) -> Fmu {
     Fmu::load(&path).unwrap()
 }
 
-fn refusal(result: Result<ftc_fmi2::Status, ftc_master::CallError>) -> String {
-    result
-        .expect_err("the call should be refused")
-        .messages
-        .join("; ")
-}
-
 #[test]
 fn bad_values_are_refused_with_the_variable_and_the_value() {
     let folder = tempfile::tempdir().unwrap();
     let fmu = arm_fmu(folder.path());
     let slave = initialized(&fmu);
     let vr = |name: &str| fmu.value_reference(name).unwrap();
-    let cases = [
+    assert_refused(vec![
         (
             slave.set_real(&[vr("q[1]")], &[0.0]),
             "q[1] is an output: it cannot be set",
@@ -56,11 +49,7 @@ fn bad_values_are_refused_with_the_variable_and_the_value() {
             slave.do_step(0.5, 1e-3),
             "currentCommunicationPoint = 0.5: the FMU is at t = 0",
         ),
-    ];
-    for (result, expected) in cases {
-        let message = refusal(result);
-        assert!(message.contains(expected), "{message}");
-    }
+    ]);
     let fresh = fmu.instantiate("arm", false).unwrap();
     fresh.enter_initialization_mode().unwrap();
     let message = refusal(fresh.set_integer(&[vr("substeps")], &[0]));
@@ -147,13 +136,5 @@ fn a_restored_state_continues_bit_for_bit() {
     let restored = slave.deserialize_state(&bytes).unwrap();
     slave.set_state(&restored).unwrap();
     assert_eq!(run(500, 500), first);
-    let mut corrupted = bytes.clone();
-    corrupted[20] ^= 0xff;
-    let message = slave
-        .deserialize_state(&corrupted)
-        .err()
-        .unwrap()
-        .messages
-        .join("; ");
-    assert!(message.contains("checksum mismatch"), "{message}");
+    assert_corrupted_state_refused(&slave, &bytes, 20);
 }

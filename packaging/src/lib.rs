@@ -1,10 +1,13 @@
 //! Writes the FMUs: `FiniteTimeController.fmu` (the description and
 //! documentation for `n` joints and the one shared library that serves every
-//! `n`) and `ArmPlant.fmu` (an arm's package in its resources), around the
-//! shared libraries embedded in this crate when it is compiled.
+//! `n`), `ArmPlant.fmu` (an arm's package in its resources) and
+//! `JointTrajectory.fmu` (a trajectory in its resources), around the shared
+//! libraries embedded in this crate when it is compiled; and SSP files of a
+//! system of them ([`ssp`]).
 
 pub mod binaries;
 pub mod documentation;
+pub mod ssp;
 
 use binaries::PlatformBinary;
 use documentation::index_html;
@@ -15,6 +18,11 @@ use ftc_fmi2::{library_extension, LIBRARY_EXTENSION, PLATFORM};
 use ftc_fmu::description::{model_description, MODEL_NAME};
 use ftc_fmu::variables::check_dof;
 use ftc_sim::arm::ArmDefinition;
+use ftc_sim::reference::Trajectory;
+use ftc_trajectory_fmu::{
+    model_description as trajectory_description, MODEL_NAME as TRAJECTORY_MODEL_NAME,
+    TRAJECTORY_FILE,
+};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use zip::write::SimpleFileOptions;
@@ -25,6 +33,9 @@ pub const SHARED_LIBRARY: &[u8] = include_bytes!(env!("FTC_FMU_BINARY"));
 
 /// The arm FMU's shared library, built the same way.
 pub const ARM_SHARED_LIBRARY: &[u8] = include_bytes!(env!("FTC_ARM_BINARY"));
+
+/// The trajectory FMU's shared library, built the same way.
+pub const TRAJECTORY_SHARED_LIBRARY: &[u8] = include_bytes!(env!("FTC_TRAJECTORY_BINARY"));
 
 /// The oldest glibc [`SHARED_LIBRARY`] was linked for, where the build linked
 /// it for one (Linux, with cargo-zigbuild).
@@ -50,6 +61,12 @@ pub fn write_fmu(dof: usize, out: &Path) -> Result<(), String> {
 
 /// As [`write_fmu`], with binaries for other platforms beside the embedded one.
 pub fn write_fmu_with(dof: usize, out: &Path, others: &[PlatformBinary]) -> Result<(), String> {
+    write_file(out, &controller_fmu(dof, others)?)
+}
+
+/// The controller FMU for `dof` joints, as the bytes of its archive, with
+/// binaries for other platforms beside the embedded one.
+pub fn controller_fmu(dof: usize, others: &[PlatformBinary]) -> Result<Vec<u8>, String> {
     check_dof(dof)?;
     for (i, other) in others.iter().enumerate() {
         if other.platform == PLATFORM || others[..i].iter().any(|o| o.platform == other.platform) {
@@ -71,17 +88,22 @@ pub fn write_fmu_with(dof: usize, out: &Path, others: &[PlatformBinary]) -> Resu
             .iter()
             .map(|o| Entry::binary(MODEL_NAME, &o.platform, &o.bytes)),
     );
-    write_archive(out, &entries)
+    archive(&entries)
 }
 
-/// An arm FMU for `package`: its description, the embedded arm library, and
-/// the package in `resources/` with the URDF file it names, read from
-/// `urdf_folder`.
+/// Writes the arm FMU of `package` to `out` (see [`plant_fmu`]).
 pub fn write_plant_fmu(
     package: &PlantPackage,
     urdf_folder: &Path,
     out: &Path,
 ) -> Result<(), String> {
+    write_file(out, &plant_fmu(package, urdf_folder)?)
+}
+
+/// An arm FMU for `package`: its description, the embedded arm library, and
+/// the package in `resources/` with the URDF file it names, read from
+/// `urdf_folder`.
+pub fn plant_fmu(package: &PlantPackage, urdf_folder: &Path) -> Result<Vec<u8>, String> {
     let mut package = package.clone();
     let mut entries = vec![Entry::binary(ARM_MODEL_NAME, PLATFORM, ARM_SHARED_LIBRARY)];
     if let ArmDefinition::Urdf { file, .. } = &mut package.arm {
@@ -105,10 +127,29 @@ pub fn write_plant_fmu(
         &format!("resources/{PACKAGE_FILE}"),
         json.into_bytes(),
     ));
-    write_archive(out, &entries)
+    archive(&entries)
 }
 
-/// One file of an FMU archive.
+/// Writes the trajectory FMU of `trajectory` to `out`.
+pub fn write_trajectory_fmu(trajectory: &Trajectory, out: &Path) -> Result<(), String> {
+    write_file(out, &trajectory_fmu(trajectory)?)
+}
+
+/// A trajectory FMU: its description, the embedded trajectory library, and
+/// the trajectory in `resources/`.
+pub fn trajectory_fmu(trajectory: &Trajectory) -> Result<Vec<u8>, String> {
+    use ftc_sim::reference::Reference;
+    check_dof(trajectory.dof())?;
+    let (description, _) = trajectory_description(trajectory.dof());
+    let json = serde_json::to_string_pretty(trajectory).expect("a trajectory always serializes");
+    archive(&[
+        Entry::file("modelDescription.xml", description.into_bytes()),
+        Entry::binary(TRAJECTORY_MODEL_NAME, PLATFORM, TRAJECTORY_SHARED_LIBRARY),
+        Entry::file(&format!("resources/{TRAJECTORY_FILE}"), json.into_bytes()),
+    ])
+}
+
+/// One file of an FMU or SSP archive.
 struct Entry<'a> {
     name: String,
     bytes: std::borrow::Cow<'a, [u8]>,
@@ -134,16 +175,20 @@ impl<'a> Entry<'a> {
     }
 }
 
-fn write_archive(out: &Path, entries: &[Entry]) -> Result<(), String> {
+/// Writes `bytes` to `out`, creating its folder.
+fn write_file(out: &Path, bytes: &[u8]) -> Result<(), String> {
     if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent)
             .map_err(|e| format!("cannot create {}: {e}", parent.display()))?;
     }
-    let file =
-        std::fs::File::create(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let mut zip = zip::ZipWriter::new(file);
+    std::fs::write(out, bytes).map_err(|e| format!("cannot write {}: {e}", out.display()))
+}
+
+/// A zip archive of `entries`, in memory.
+fn archive(entries: &[Entry]) -> Result<Vec<u8>, String> {
+    let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
     let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-    let fail = |e: &dyn std::fmt::Display| format!("writing {}: {e}", out.display());
+    let fail = |e: &dyn std::fmt::Display| format!("writing an archive: {e}");
     for entry in entries {
         let options = if entry.executable {
             options.unix_permissions(0o755)
@@ -159,6 +204,5 @@ fn write_archive(out: &Path, entries: &[Entry]) -> Result<(), String> {
         zip.add_directory("resources/", options)
             .map_err(|e| fail(&e))?;
     }
-    zip.finish().map_err(|e| fail(&e))?;
-    Ok(())
+    Ok(zip.finish().map_err(|e| fail(&e))?.into_inner())
 }

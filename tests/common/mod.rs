@@ -118,7 +118,8 @@ pub fn planar_scenario(
     config: ftc_sim::SimConfig,
     parameters: Parameters,
 ) -> finite_time_controller::scenario::Scenario {
-    use finite_time_controller::scenario::{Arm, Master, Scenario, Trajectory};
+    use finite_time_controller::scenario::{Arm, Master, Scenario};
+    use ftc_sim::reference::Trajectory;
     Scenario {
         name: "planar".into(),
         arm_definition: ftc_sim::arm::ArmDefinition::Planar(arm.clone()),
@@ -140,4 +141,36 @@ pub fn initialized<'f>(fmu: &'f ftc_master::Fmu) -> ftc_master::Slave<'f> {
     slave.enter_initialization_mode().unwrap();
     slave.exit_initialization_mode().unwrap();
     slave
+}
+
+/// The messages of a call that must be refused.
+pub fn refusal(result: Result<ftc_fmi2::Status, ftc_master::CallError>) -> String {
+    result
+        .expect_err("the call should be refused")
+        .messages
+        .join("; ")
+}
+
+/// Each call refused with a message that contains its expected text.
+pub fn assert_refused(cases: Vec<(Result<ftc_fmi2::Status, ftc_master::CallError>, &str)>) {
+    for (result, expected) in cases {
+        let message = refusal(result);
+        assert!(
+            message.contains(expected),
+            "expected '{expected}' in: {message}"
+        );
+    }
+}
+
+/// Serialized FMU state `bytes` with byte `at` flipped: refused for its checksum.
+pub fn assert_corrupted_state_refused(slave: &ftc_master::Slave, bytes: &[u8], at: usize) {
+    let mut corrupted = bytes.to_vec();
+    corrupted[at] ^= 0xff;
+    let message = slave
+        .deserialize_state(&corrupted)
+        .err()
+        .expect("corrupted state bytes should be refused")
+        .messages
+        .join("; ");
+    assert!(message.contains("checksum mismatch"), "{message}");
 }

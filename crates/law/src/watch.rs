@@ -11,12 +11,18 @@ use crate::StepReport;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
-/// How far `||e||` may grow past `max(||e(t0)||, ERROR_FLOOR)` before a warning.
+/// How far `||e||` may grow past `max(||e||, ERROR_FLOOR)` of the first
+/// steps before a warning.
 const ERROR_GROWTH: f64 = 10.0;
 /// rad: an error this small at the start is not a scale to grow from.
 const ERROR_FLOOR: f64 = 0.01;
-/// How far `kappa` may grow past its first value before a warning.
+/// How far `kappa` may grow past its largest value in the first steps before
+/// a warning.
 const GAIN_GROWTH: f64 = 1e4;
+/// The steps whose largest `||e||` and `kappa` set the scales. More than one:
+/// a master that starts its connections at 0 (fmpy's SSP runner) hands the
+/// first step zeros for every input, so the first step alone sets no scale.
+const FIRST_STEPS: u32 = 10;
 
 /// What the watch saw.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -51,21 +57,25 @@ impl fmt::Display for Symptom {
 /// Watches the steps of one run and reports the first symptom once.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct DivergenceWatch {
-    /// `(||e||, kappa)` of the first step.
-    first: Option<(f64, f64)>,
+    /// The steps observed, counted up to [`FIRST_STEPS`].
+    steps: u32,
+    /// The largest `(||e||, kappa)` of the first steps.
+    first: (f64, f64),
     warned: bool,
 }
 
 impl DivergenceWatch {
     pub fn observe(&mut self, report: &StepReport) -> Option<Symptom> {
         let (e, kappa) = (report.e_norm, report.kappa);
-        let Some((first_e, first_kappa)) = self.first else {
-            self.first = Some((e, kappa));
+        if self.steps < FIRST_STEPS {
+            self.steps += 1;
+            self.first = (self.first.0.max(e), self.first.1.max(kappa));
             return None;
-        };
+        }
         if self.warned {
             return None;
         }
+        let (first_e, first_kappa) = self.first;
         let error_scale = first_e.max(ERROR_FLOOR);
         let symptom = if e > ERROR_GROWTH * error_scale {
             Some(Symptom::ErrorGrew {

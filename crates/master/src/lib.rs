@@ -1,8 +1,10 @@
 //! A co-simulation master for FMI 2.0 FMUs: unpacks an `.fmu`, reads its
-//! description (fmi-schema), loads its binary and instantiates it.
+//! description (fmi-schema), loads its binary and instantiates it; couples
+//! several ([`system`]), also as an SSP file describes them ([`ssp`]).
 
 pub mod ffi;
 mod slave;
+pub mod ssp;
 pub mod system;
 
 pub use slave::{CallError, FmuState, LogRecord, Slave};
@@ -26,11 +28,7 @@ pub struct Fmu {
 
 impl Fmu {
     pub fn load(path: &Path) -> Result<Fmu, String> {
-        let root = tempfile::Builder::new()
-            .prefix("fmu-")
-            .tempdir()
-            .map_err(|e| format!("cannot make a folder to unpack into: {e}"))?;
-        unpack(path, root.path())?;
+        let root = unpacked(path, "fmu-")?;
         let description_path = root.path().join("modelDescription.xml");
         let text = std::fs::read_to_string(&description_path)
             .map_err(|e| format!("{}: no modelDescription.xml: {e}", path.display()))?;
@@ -138,6 +136,16 @@ impl Fmu {
     ) -> Result<Slave<'_>, CallError> {
         Slave::instantiate(self, instance_name, logging_on)
     }
+}
+
+/// `archive` unpacked into a new temporary folder named with `prefix`.
+fn unpacked(archive: &Path, prefix: &str) -> Result<tempfile::TempDir, String> {
+    let folder = tempfile::Builder::new()
+        .prefix(prefix)
+        .tempdir()
+        .map_err(|e| format!("cannot make a folder to unpack into: {e}"))?;
+    unpack(archive, folder.path())?;
+    Ok(folder)
 }
 
 fn unpack(archive: &Path, into: &Path) -> Result<(), String> {

@@ -145,13 +145,39 @@ impl Reference for PointToPoint {
 /// joint, so `q_d` is C^2 and its third derivative is piecewise constant (it
 /// jumps at the samples, which makes `v'` jump and leaves `v` continuous).
 /// Held at the end values outside the sampled span.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "Samples", into = "Samples")]
 pub struct Sampled {
     times: Vec<f64>,
     /// `values[k][i]`: joint `i` at `times[k]`.
     values: Vec<Vec<f64>>,
     /// The spline's second derivatives at the samples, same layout.
     curvatures: Vec<Vec<f64>>,
+}
+
+/// The samples a [`Sampled`] reference is made from, as it is stored.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Samples {
+    times: Vec<f64>,
+    values: Vec<Vec<f64>>,
+}
+
+impl TryFrom<Samples> for Sampled {
+    type Error = String;
+
+    fn try_from(samples: Samples) -> Result<Self, String> {
+        Sampled::new(samples.times, samples.values)
+    }
+}
+
+impl From<Sampled> for Samples {
+    fn from(sampled: Sampled) -> Self {
+        Samples {
+            times: sampled.times,
+            values: sampled.values,
+        }
+    }
 }
 
 impl Sampled {
@@ -247,6 +273,33 @@ impl Reference for Sampled {
             ];
             let [qdot, qddot, qdddot] = if inside { derivatives } else { [0.0; 3] };
             (out.qdot[i], out.qddot[i], out.qdddot[i]) = (qdot, qddot, qdddot);
+        }
+    }
+}
+
+/// The trajectories a scenario can name, as data (a trajectory FMU packages one).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "kebab-case")]
+pub enum Trajectory {
+    Sines(Sinusoids),
+    PointToPoint(PointToPoint),
+    Sampled(Sampled),
+}
+
+impl Reference for Trajectory {
+    fn dof(&self) -> usize {
+        match self {
+            Trajectory::Sines(r) => r.dof(),
+            Trajectory::PointToPoint(r) => r.dof(),
+            Trajectory::Sampled(r) => r.dof(),
+        }
+    }
+
+    fn sample_into(&self, t: f64, out: &mut ReferenceSample) {
+        match self {
+            Trajectory::Sines(r) => r.sample_into(t, out),
+            Trajectory::PointToPoint(r) => r.sample_into(t, out),
+            Trajectory::Sampled(r) => r.sample_into(t, out),
         }
     }
 }

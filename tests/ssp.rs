@@ -1,0 +1,288 @@
+//! The scenario as an SSP file (`package --system`): the controller, arm and
+//! trajectory FMUs with their connections and parameter set, run by the Rust
+//! master and by fmpy's SSP runner; and the refusals of files a master cannot run.
+
+mod common;
+
+use common::python;
+use finite_time_controller::cosimulation::{through_pair, through_ssp, write_system};
+use finite_time_controller::scenario::Scenario;
+use ftc_law::AccelerationTiming;
+use ftc_master::ssp::{SspFile, SystemStructure};
+use ftc_master::{Coupling, Fmu};
+use std::path::{Path, PathBuf};
+
+fn section7() -> Scenario {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios/two_link_sines.json");
+    Scenario::load(&path).unwrap()
+}
+
+fn system_file(scenario: &Scenario, folder: &Path) -> PathBuf {
+    let path = folder.join("system.ssp");
+    write_system(scenario, Path::new("."), &path).unwrap();
+    path
+}
+
+#[test]
+fn the_rust_master_runs_the_file_as_it_runs_the_pair() {
+    let scenario = section7();
+    let folder = tempfile::tempdir().unwrap();
+    let path = system_file(&scenario, folder.path());
+    let from_file = through_ssp(&path, Coupling::Jacobi, 1e-3).unwrap();
+
+    let ssp = SspFile::open(&path).unwrap();
+    let fmus = ssp.load_fmus().unwrap();
+    let parameters = ftc_law::Parameters {
+        acceleration_timing: AccelerationTiming::PreviousTorque,
+        ..scenario.parameters.clone()
+    };
+    let pair = through_pair(
+        &fmus[0],
+        &fmus[1],
+        &scenario,
+        &parameters,
+        Coupling::Jacobi,
+        &mut |_| {},
+    )
+    .unwrap();
+    assert_eq!(from_file.samples.len(), pair.samples.len());
+    let difference = from_file
+        .samples
+        .iter()
+        .zip(&pair.samples)
+        .flat_map(|(a, b)| a.v().iter().zip(b.v()).map(|(x, y)| (x - y).abs()))
+        .fold(0.0, f64::max);
+    // The trajectory FMU samples at point + step, the signal source at (k + 1) h.
+    assert!(difference <= 1e-10, "{difference:e} N m");
+    let late = from_file.max_error_after(3.0);
+    println!("SSP file, Rust master, Jacobi: ||e|| on [3, 6] s {late:e}");
+    assert!(late <= 2e-5, "{late:e}");
+    assert!(from_file.summary().max_torque_step <= 0.3);
+}
+
+#[test]
+fn a_gauss_seidel_scenario_writes_a_file_for_gauss_seidel_masters() {
+    let mut scenario = section7();
+    scenario.master = finite_time_controller::scenario::Master::GaussSeidel;
+    let folder = tempfile::tempdir().unwrap();
+    let path = system_file(&scenario, folder.path());
+    let timing = SspFile::open(&path)
+        .unwrap()
+        .structure
+        .parameters
+        .iter()
+        .find(|p| p.at.variable == "acceleration_timing")
+        .map(|p| p.value);
+    assert_eq!(timing, Some(ftc_master::ssp::ParameterValue::Integer(0)));
+    let trace = through_ssp(&path, Coupling::GaussSeidel, 1e-3).unwrap();
+    let late = trace.max_error_after(3.0);
+    println!("SSP file, Rust master, Gauss-Seidel: ||e|| on [3, 6] s {late:e}");
+    assert!(late <= 2e-5, "{late:e}");
+}
+
+/// fmpy validates the schema and every FMU, and its SSP runner (Jacobi, its
+/// connections starting at 0) keeps the loop within the Rust master's bounds.
+#[test]
+fn fmpy_runs_the_file_with_its_ssp_runner() {
+    let scenario = section7();
+    let folder = tempfile::tempdir().unwrap();
+    let path = system_file(&scenario, folder.path());
+    let (ok, stdout, stderr) = python("fmpy_ssp.py", &[path.as_os_str()]);
+    println!("{stdout}");
+    assert!(ok, "{stdout}\n{stderr}");
+    for component in ["controller", "arm", "trajectory"] {
+        assert!(
+            stdout.contains(&format!("fmpy.validate_fmu ({component}): no problems")),
+            "{stdout}"
+        );
+    }
+    let figure = |label: &str| -> f64 {
+        stdout
+            .lines()
+            .find_map(|line| line.strip_prefix(label))
+            .unwrap_or_else(|| panic!("no '{label}' in {stdout}"))
+            .trim()
+            .parse()
+            .unwrap()
+    };
+    let late = figure("largest ||e|| on [3, 6] s:");
+    assert!(late <= 2e-5, "{late:e}");
+    assert!(figure("largest torque step:") <= 1.0);
+    assert!(
+        !stdout.contains("WARNING") && !stderr.contains("WARNING"),
+        "no divergence warning expected: {stdout}{stderr}"
+    );
+}
+
+/// Reads `ssd`, with `ssv` as the text of any parameter file it names.
+fn parse(ssd: &str, ssv: Option<&str>) -> Result<SystemStructure, String> {
+    SystemStructure::parse(ssd, &mut |source| {
+        ssv.map(str::to_owned)
+            .ok_or_else(|| format!("no {source} here"))
+    })
+}
+
+/// The controller's inline parameter set of `structure`, moved into an
+/// `.ssv` file bound to the system, with qualified names (as OMSimulator
+/// writes it).
+fn with_system_parameter_file(structure: &SystemStructure) -> (String, String) {
+    let ssd = structure.to_ssd();
+    let start = ssd.find("        <ssd:ParameterBindings>").unwrap();
+    let end = ssd.find("</ssd:ParameterBindings>\n").unwrap() + "</ssd:ParameterBindings>\n".len();
+    let inline = &ssd[start..end];
+    let parameters: String = inline
+        .lines()
+        .filter(|line| line.contains("<ssv:Parameter "))
+        .map(|line| line.replace("name=\"", "name=\"controller."))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let ssv = format!(
+        "<ssv:ParameterSet xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" name=\"p\"><ssv:Parameters>\n{parameters}\n</ssv:Parameters></ssv:ParameterSet>"
+    );
+    let ssd = ssd.replace(inline, "").replace(
+        "<ssd:Elements>",
+        "<ssd:ParameterBindings><ssd:ParameterBinding source=\"resources/p.ssv\"/></ssd:ParameterBindings><ssd:Elements>",
+    );
+    (ssd, ssv)
+}
+
+fn written_structure() -> SystemStructure {
+    let scenario = section7();
+    finite_time_controller::cosimulation::system_structure(
+        &scenario,
+        "two_link_sines",
+        &scenario.parameters,
+    )
+}
+
+#[test]
+fn system_names_are_identifiers() {
+    use ftc_master::ssp::identifier;
+    assert_eq!(identifier("two_link sines.v2"), "two_link_sines_v2");
+    assert_eq!(identifier("7-joint arm"), "_7_joint_arm");
+    assert_eq!(identifier("--"), "system");
+}
+
+#[test]
+fn the_structure_reads_back_as_written_and_from_a_parameter_file() {
+    let structure = written_structure();
+    assert_eq!(parse(&structure.to_ssd(), None).unwrap(), structure);
+    let (ssd, ssv) = with_system_parameter_file(&structure);
+    assert_eq!(parse(&ssd, Some(&ssv)).unwrap(), structure);
+}
+
+#[test]
+fn files_a_master_cannot_run_are_refused_with_what_is_wrong() {
+    let structure = written_structure();
+    let ssd = structure.to_ssd();
+    let cases = [
+        (
+            ssd.replace("startElement=\"arm\" startConnector=\"q[1]\"", "startElement=\"robot\" startConnector=\"q[1]\""),
+            "robot.q[1]: the system has no component robot (it has controller, arm, trajectory)",
+        ),
+        (
+            ssd.replace("<ssd:Component name=\"trajectory\"", "<ssd:Component name=\"arm\""),
+            "component arm is named twice",
+        ),
+        (
+            ssd.replace("<ssd:Elements>", "<ssd:Elements><ssd:System name=\"inner\"/>"),
+            "a nested System",
+        ),
+        (
+            ssd.replace(
+                "<ssd:Component name=\"arm\" type=\"application/x-fmu-sharedlibrary\"",
+                "<ssd:Component name=\"arm\" type=\"application/x-ssp-definition\"",
+            ),
+            "component arm: type application/x-ssp-definition; only FMUs are read",
+        ),
+        (
+            ssd.replace("</ssd:Connections>", "<ssd:Connection startElement=\"arm\" startConnector=\"q[1]\" endElement=\"controller\" endConnector=\"q[2]\"><ssd:LinearTransformation factor=\"2\"/></ssd:Connection></ssd:Connections>"),
+            "LinearTransformation is not read",
+        ),
+        (
+            ssd.replace("<ssv:Real value=\"125.0\"/>", "<ssv:Real value=\"fast\"/>"),
+            "controller.k1 = fast: expected a number",
+        ),
+        (
+            ssd.replace("<ssv:Integer value=\"7\"/>", "<ssv:Boolean value=\"true\"/>"),
+            "parameter a: Boolean values are not read",
+        ),
+    ];
+    for (text, expected) in cases {
+        let error = parse(&text, None).unwrap_err();
+        assert!(
+            error.contains(expected),
+            "expected '{expected}' in: {error}"
+        );
+    }
+    let (ssd, ssv) = with_system_parameter_file(&structure);
+    let error = parse(&ssd, Some(&ssv.replace("controller.k1", "k1"))).unwrap_err();
+    assert!(
+        error.contains("parameter k1: expected component.variable"),
+        "{error}"
+    );
+    let error = parse(&ssd, None).unwrap_err();
+    assert!(error.contains("no resources/p.ssv here"), "{error}");
+}
+
+/// A file whose connections or parameters name variables the FMUs lack: the
+/// master refuses it when it couples the FMUs, naming the variable.
+#[test]
+fn unknown_variables_are_refused_when_the_fmus_are_coupled() {
+    let scenario = section7();
+    let folder = tempfile::tempdir().unwrap();
+    let path = system_file(&scenario, folder.path());
+    let ssp = SspFile::open(&path).unwrap();
+    let fmus: Vec<Fmu> = ssp.load_fmus().unwrap();
+    let mut wrong = SspFile::open(&path).unwrap();
+    wrong.structure.connections[0].to.variable = "position[1]".into();
+    let error = wrong.system(&fmus, Coupling::Jacobi).err().unwrap();
+    assert!(
+        error.contains("component controller has no variable position[1]"),
+        "{error}"
+    );
+    let mut wrong = SspFile::open(&path).unwrap();
+    wrong.structure.parameters[0].at.variable = "gain".into();
+    let error = wrong.system(&fmus, Coupling::Jacobi).err().unwrap();
+    assert!(
+        error.contains("parameter controller.gain: the FMU has no variable gain"),
+        "{error}"
+    );
+    drop(ssp);
+}
+
+/// libcosim loads the file itself (components, connections, the parameter
+/// bindings) and steps it in its fixed-step algorithm: the torques are the
+/// Rust master's.
+#[test]
+fn libcosim_runs_the_file_as_the_rust_master_does() {
+    let scenario = section7();
+    let folder = tempfile::tempdir().unwrap();
+    let path = system_file(&scenario, folder.path());
+    let torques = folder.path().join("torques.csv");
+    let rust = through_ssp(&path, Coupling::Jacobi, 1e-3).unwrap();
+    let steps = (rust.samples.len() - 1).to_string();
+    let (ok, stdout, stderr) = python(
+        "libcosim_ssp.py",
+        &[path.as_os_str(), torques.as_os_str(), steps.as_ref()],
+    );
+    println!("{stdout}");
+    assert!(ok, "{stdout}\n{stderr}");
+    assert!(
+        stdout.contains("acceleration_timing = 1"),
+        "the binding should be applied: {stdout}"
+    );
+    let text = std::fs::read_to_string(&torques).unwrap();
+    let rows: Vec<Vec<f64>> = text
+        .lines()
+        .map(|line| line.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    assert_eq!(rows.len(), rust.samples.len() - 1);
+    let difference = rows
+        .iter()
+        .zip(&rust.samples[1..])
+        .flat_map(|(row, sample)| row[1..].iter().zip(sample.v()).map(|(a, b)| (a - b).abs()))
+        .fold(0.0, f64::max);
+    println!("largest torque difference, libcosim against the Rust master: {difference:e} N m");
+    assert!(difference <= 1e-10, "{difference:e} N m");
+}
