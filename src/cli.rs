@@ -150,7 +150,8 @@ pub fn run(cli: Cli) -> Result<String, String> {
                 let stem = scenario_path.file_stem().unwrap_or_default();
                 Path::new("out").join(stem).with_extension("ssp")
             });
-            write_system(&scenario, Path::new("."), &out)?;
+            write_system(&scenario, Path::new("."), &out)
+                .map_err(|e| format!("{}: {e}", scenario_path.display()))?;
             Ok(format!(
                 "wrote {} (controller, arm and trajectory FMUs of {}, {} joints)\n",
                 out.display(),

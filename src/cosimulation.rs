@@ -151,8 +151,8 @@ pub fn write_system(scenario: &Scenario, urdf_folder: &Path, out: &Path) -> Resu
     if scenario.nominal.is_some() && scenario.parameters.inertia_estimate == InertiaEstimate::Model
     {
         return Err(
-            "a nominal model's M_hat and F_hat come from a signal source the SSP file does not have; \
-             use inertia_estimate = \"scalar\" for a system file"
+            "controller.inertia_estimate = \"model\" takes M_hat and F_hat from a signal source, \
+             which an SSP file does not have; set inertia_estimate = \"scalar\" to write one"
                 .into(),
         );
     }

@@ -236,6 +236,45 @@ fn mistakes_exit_with_a_message() {
     }
 }
 
+/// `package --system` writes a scenario's SSP file named after its stem, and
+/// refuses a scenario whose `M_hat` would come from a signal source.
+#[test]
+fn package_system_writes_the_scenarios_ssp_file() {
+    let folder = tempfile::tempdir().unwrap();
+    let scenario = folder.path().join("my arm.toml");
+    std::fs::write(&scenario, THREE_JOINTS).unwrap();
+    let out = folder.path().join("my arm.ssp");
+    let output = run(&[
+        "package",
+        "--system",
+        scenario.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let (stdout, stderr) = text(&output);
+    assert!(output.status.success(), "{stdout}{stderr}");
+    assert!(stdout.contains("3 joints"), "{stdout}");
+    let ssp = ftc_master::ssp::SspFile::open(&out).unwrap();
+    assert_eq!(ssp.structure.name, "my_arm");
+    assert_eq!(ssp.structure.description, "my 3-joint arm");
+    assert_eq!(ssp.structure.components.len(), 3);
+    assert_eq!(ssp.structure.stop_time, 3.0);
+
+    let nominal = folder.path().join("nominal.toml");
+    std::fs::write(
+        &nominal,
+        format!("{THREE_JOINTS}\n[model]\nmass_scale = 0.9\n[controller]\ninertia_estimate = \"model\"\n"),
+    )
+    .unwrap();
+    let output = run(&["package", "--system", nominal.to_str().unwrap()]);
+    let (_, stderr) = text(&output);
+    assert!(!output.status.success());
+    assert!(
+        stderr.contains("nominal.toml: controller.inertia_estimate = \"model\" takes M_hat and F_hat from a signal source"),
+        "{stderr}"
+    );
+}
+
 /// The binary copied out of the build tree, run from an empty folder with no
 /// cargo on the PATH and no CARGO_* variables: what `cargo install` gives a user.
 #[test]
