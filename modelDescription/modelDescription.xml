@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FiniteTimeController" guid="{103bf074-98cf-51e9-2f88-71055a79a546}" description="Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque" version="0.1.0" generationTool="finite-time-controller 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FiniteTimeController" guid="{c7b3a96d-2898-5caf-419b-8d4e1498f157}" description="Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque" version="0.1.0" generationTool="finite-time-controller 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FiniteTimeController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -88,17 +88,17 @@
     <ScalarVariable name="discretization" valueReference="15" description="0: implicit unit vector (no chattering); 1: explicit sign (for comparison)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="reaching_steps" valueReference="16" description="implicit step: u1 = -min(kappa, ||s|| / (reaching_steps h)) s/||s||; 1 for measured qddot, about 10 when it is estimated" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="reaching_steps" valueReference="16" description="implicit step: u1 = -min(kappa, ||s|| / (reaching_steps h)) s/||s||; 1 for a measured qddot or the step means, about 10 with the differentiator" causality="parameter" variability="fixed" initial="exact">
       <Real start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="acceleration_source" valueReference="17" description="0: q&apos;&apos; from the qddot input; 1: estimated from qdot (order-1 robust exact differentiator)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="acceleration_source" valueReference="17" description="0: q&apos;&apos; from the qddot input; 1: estimated from qdot by an order-1 robust exact differentiator; 2: estimated from qdot&apos;s change over each step and the law&apos;s own torque changes (no timing: acceleration_timing then does not apply)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>
     </ScalarVariable>
     <ScalarVariable name="reference_derivatives" valueReference="18" description="0: the q_d_dot, q_d_ddot, q_d_dddot inputs; 1: estimated from q_d (order-4 robust exact differentiator)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="acceleration_timing" valueReference="19" description="0: qddot is the acceleration under the torque acting from this instant on; 1: under the torque of the step that just ended (an arm FMU&apos;s output in a Jacobi master), to which the law adds Mh^-1 (v_k - v_(k-1))" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="0"/>
+    <ScalarVariable name="acceleration_timing" valueReference="19" description="0: the qddot input is the acceleration under the torque acting from this instant on; 1: under the torque of the step that just ended (an arm FMU&apos;s output in a Jacobi master), to which the law adds Mh^-1 (v_k - v_(k-1))" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1"/>
     </ScalarVariable>
     <ScalarVariable name="lipschitz_acceleration" valueReference="20" description="bound on the jerk |q&apos;&apos;&apos;|, for the differentiator of qdot" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s3" start="1000.0"/>

@@ -1048,7 +1048,8 @@ fn choices(field: Field) -> &'static [&'static str] {
     match field {
         Field::InertiaEstimate => &["scalar", "model"],
         Field::Discretization => &["implicit", "explicit"],
-        Field::AccelerationSource | Field::ReferenceDerivatives => &["input", "estimated"],
+        Field::AccelerationSource => &["input", "differentiator", "step-means"],
+        Field::ReferenceDerivatives => &["input", "estimated"],
         Field::AccelerationTiming => &["current", "previous-torque"],
         _ => &[],
     }

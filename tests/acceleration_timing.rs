@@ -79,25 +79,68 @@ fn two_joint_arm_under_a_jacobi_master() {
     assert!(told.summary().max_torque_step <= 0.3);
 }
 
-#[test]
-fn seven_joint_arm_under_a_jacobi_master() {
+/// One run of the tests' 7-joint arm: largest torque step, `||e||` on
+/// [3 s, end], and the warnings the FMU logged.
+struct SevenJointRun {
+    torque_step: f64,
+    late: f64,
+    warnings: Vec<String>,
+}
+
+/// The 7-joint arm through its FMU, told `acceleration_timing = 0` and then
+/// 1, with the arm reporting its `q''` under the torque `reported` says.
+fn seven_joint_runs(reported: AccelerationTiming) -> [SevenJointRun; 2] {
     let packaged = package(7);
     let fmu = Fmu::load(&packaged.path).unwrap();
     let arm = seven_link_arm();
     let (base, _) = parameters_for(&arm, 6.0);
     let reference = joint_sinusoids(7, 0.3, 0.2);
     let q0: Vec<f64> = reference.sample(0.0).q.iter().map(|q| q + 0.1).collect();
-    let config = reported_after_the_step(config_for(7, q0, 6.0, Hold::ZeroOrder));
-    let run = |timing| {
-        let (trace, log) = through_fmu(&fmu, &timed(&base, timing), &arm, &reference, &config);
-        assert!(warnings(&log).is_empty(), "{log:?}");
-        trace.unwrap().summary_and_late()
+    let config = SimConfig {
+        acceleration_timing: reported,
+        ..config_for(7, q0, 6.0, Hold::ZeroOrder)
     };
-    let (naive_step, _) = run(AccelerationTiming::Current);
-    let (told_step, told_late) = run(AccelerationTiming::PreviousTorque);
-    assert!(naive_step > 10.0, "the uncorrected torque should chatter");
-    assert!(told_step <= 1.0, "largest torque step {told_step} N m");
-    assert!(told_late <= 5e-3, "||e|| on [3, 6] s: {told_late:e}");
+    [
+        AccelerationTiming::Current,
+        AccelerationTiming::PreviousTorque,
+    ]
+    .map(|timing| {
+        let (trace, log) = through_fmu(&fmu, &timed(&base, timing), &arm, &reference, &config);
+        let (torque_step, late) = trace.unwrap().summary_and_late();
+        SevenJointRun {
+            torque_step,
+            late,
+            warnings: warnings(&log).into_iter().map(String::from).collect(),
+        }
+    })
+}
+
+#[test]
+fn seven_joint_arm_under_a_jacobi_master() {
+    let [naive, told] = seven_joint_runs(AccelerationTiming::PreviousTorque);
+    assert!(
+        naive.torque_step > 10.0,
+        "the uncorrected torque should chatter"
+    );
+    assert_chatter_announced(&naive.warnings);
+    assert!(told.warnings.is_empty(), "{:?}", told.warnings);
+    assert!(
+        told.torque_step <= 1.0,
+        "largest torque step {} N m",
+        told.torque_step
+    );
+    assert!(told.late <= 5e-3, "||e|| on [3, 6] s: {:e}", told.late);
+}
+
+/// One warning, that the torque chatters, naming acceleration_timing among
+/// the causes.
+fn assert_chatter_announced(warned: &[String]) {
+    assert_eq!(warned.len(), 1, "one warning, not {warned:?}");
+    assert!(
+        warned[0].contains("the torque chatters") && warned[0].contains("acceleration_timing"),
+        "{}",
+        warned[0]
+    );
 }
 
 trait SummaryAndLate {
@@ -152,5 +195,51 @@ fn a_diverging_loop_is_announced_before_it_fails() {
     assert!(
         t_warned + 1.0 < t_failed,
         "warned at {t_warned} s, failed at {t_failed} s"
+    );
+}
+
+/// The FMU starts with `acceleration_timing = 1`, the meaning a Jacobi master
+/// with an arm FMU needs; a loop that hands the acceleration under the torque
+/// acting from now on must set 0, or it pays for it.
+#[test]
+fn the_default_serves_jacobi_masters_and_the_other_loops_set_0() {
+    let packaged = package(2);
+    let fmu = Fmu::load(&packaged.path).unwrap();
+    let fresh = fmu.instantiate("fresh", false).unwrap();
+    fresh.setup_experiment(0.0, None).unwrap();
+    fresh.enter_initialization_mode().unwrap();
+    let mut timing = [0];
+    fresh
+        .get_integer(
+            &[fmu.value_reference("acceleration_timing").unwrap()],
+            &mut timing,
+        )
+        .unwrap();
+    assert_eq!(timing, [1]);
+
+    let config = SimConfig::section7(Hold::ZeroOrder);
+    let run = |timing| {
+        let parameters = timed(&Parameters::default(), timing);
+        let arm = PlanarArm::section7();
+        let (trace, _) = through_fmu(&fmu, &parameters, &arm, &Sinusoids::section7(), &config);
+        trace.unwrap().summary_and_late()
+    };
+    let (_, right) = run(AccelerationTiming::Current);
+    let (_, wrong) = run(AccelerationTiming::PreviousTorque);
+    println!("current q'', 2 joints: {right:e} told 0, {wrong:e} told 1");
+    assert!(wrong > 5.0 * right, "{wrong:e} against {right:e}");
+
+    let [right, wrong] = seven_joint_runs(AccelerationTiming::Current);
+    println!(
+        "current q'', 7 joints: {:e} ({} N m) told 0, {:e} ({} N m) told 1",
+        right.late, right.torque_step, wrong.late, wrong.torque_step
+    );
+    assert!(right.warnings.is_empty(), "{:?}", right.warnings);
+    assert!(right.late <= 1e-4 && right.torque_step <= 1.0);
+    assert_chatter_announced(&wrong.warnings);
+    assert!(
+        wrong.torque_step > 10.0,
+        "the torque should chatter: {} N m",
+        wrong.torque_step
     );
 }

@@ -8,7 +8,7 @@ mod common;
 use common::*;
 use finite_time_controller::cosimulation::{plant_package, through_pair, ARM, CONTROLLER};
 use finite_time_controller::scenario::Scenario;
-use ftc_law::{AccelerationTiming, Parameters};
+use ftc_law::{AccelerationSource, AccelerationTiming, Parameters};
 use ftc_master::{Component, Connection, Coupling, Fmu, Port, System};
 use ftc_sim::reference::Reference;
 use ftc_sim::{simulate, Hold, SimConfig, Trace};
@@ -115,6 +115,43 @@ fn two_joint_pair_under_a_gauss_seidel_master() {
     println!("Gauss-Seidel, 2 joints: ||e|| on [3, 6] s {late:e}");
     assert!(late <= 2e-5, "||e|| on [3, 6] s: {late:e}");
     assert!(trace.summary().max_torque_step <= 1.0);
+}
+
+/// Most arms measure no acceleration: the controller estimates it from `qdot`
+/// in the coupling users build. The step means (`acceleration_source = 2`)
+/// track to the measured figures; the differentiator stays near 5e-3.
+#[test]
+fn two_joint_pair_with_estimated_acceleration_under_both_masters() {
+    let mut scenario = section7();
+    let pair = pair(&scenario);
+    let mut late = |source, timing, coupling| {
+        scenario.parameters.estimation.acceleration = source;
+        let trace = run(&pair, &scenario, timing, coupling);
+        assert!(
+            trace.summary().max_torque_step <= 1.0,
+            "{source:?}, {coupling:?}"
+        );
+        trace.max_error_after(3.0)
+    };
+    let jacobi = (AccelerationTiming::PreviousTorque, Coupling::Jacobi);
+    let gauss_seidel = (AccelerationTiming::Current, Coupling::GaussSeidel);
+    let means = late(AccelerationSource::StepMeans, jacobi.0, jacobi.1);
+    let differentiated = late(AccelerationSource::Differentiator, jacobi.0, jacobi.1);
+    let means_gs = late(
+        AccelerationSource::StepMeans,
+        gauss_seidel.0,
+        gauss_seidel.1,
+    );
+    println!(
+        "estimated acceleration, 2 joints, ||e|| on [3, 6] s: step means {means:e} (Jacobi), \
+         {means_gs:e} (Gauss-Seidel); differentiator {differentiated:e} (Jacobi)"
+    );
+    assert!(means <= 5e-5, "Jacobi: {means:e}");
+    assert!(means_gs <= 5e-4, "Gauss-Seidel: {means_gs:e}");
+    assert!(
+        means * 100.0 <= differentiated,
+        "{means:e} against {differentiated:e}"
+    );
 }
 
 /// The pair under a Jacobi master is the tool's own loop with the arm's

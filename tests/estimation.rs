@@ -5,13 +5,13 @@
 mod common;
 
 use finite_time_controller::fmu_controller::FmuController;
-use ftc_law::{Estimation, Parameters, Source};
+use ftc_law::{AccelerationSource, Estimation, Parameters, Source};
 use ftc_master::Fmu;
 use ftc_sim::plant::PlanarArm;
 use ftc_sim::reference::{Reference, Sinusoids};
-use ftc_sim::{simulate, Hold, SimConfig, StepSchedule, Trace};
+use ftc_sim::{simulate, Hold, MeasurementNoise, SimConfig, StepSchedule, Trace};
 
-fn parameters(acceleration: Source, reference: Source) -> Parameters {
+fn parameters(acceleration: AccelerationSource, reference: Source) -> Parameters {
     Parameters {
         estimation: Estimation {
             acceleration,
@@ -57,13 +57,13 @@ fn estimated_reference_derivatives_are_as_good_as_exact_ones() {
     let mut used = Vec::new();
     let estimated = run(
         &fmu,
-        &parameters(Source::Input, Source::Estimated),
+        &parameters(AccelerationSource::Input, Source::Estimated),
         1e-3,
         &mut used,
     );
     let exact = run(
         &fmu,
-        &parameters(Source::Input, Source::Input),
+        &parameters(AccelerationSource::Input, Source::Input),
         1e-3,
         &mut used,
     );
@@ -104,7 +104,7 @@ fn estimated_acceleration_tracks_with_an_error_that_shrinks_with_h() {
     let packaged = common::package(2);
     let fmu = Fmu::load(&packaged.path).unwrap();
     let mut used = Vec::new();
-    let both = parameters(Source::Estimated, Source::Estimated);
+    let both = parameters(AccelerationSource::Differentiator, Source::Estimated);
     let coarse = run(&fmu, &both, 1e-3, &mut used).max_error_after(4.0);
     let fine = run(&fmu, &both, 2.5e-4, &mut used).max_error_after(4.0);
     assert!(
@@ -122,14 +122,23 @@ fn estimated_acceleration_tracks_with_an_error_that_shrinks_with_h() {
 }
 
 #[test]
-fn rollback_with_differentiators_is_bit_identical() {
+fn rollback_with_estimators_is_bit_identical() {
     let packaged = common::package(2);
     let fmu = Fmu::load(&packaged.path).unwrap();
+    for acceleration in [
+        AccelerationSource::Differentiator,
+        AccelerationSource::StepMeans,
+    ] {
+        rollback(&fmu, acceleration);
+    }
+}
+
+fn rollback(fmu: &Fmu, acceleration: AccelerationSource) {
     let slave = fmu.instantiate("rollback", false).unwrap();
     let _controller = FmuController::new(
-        &fmu,
+        fmu,
         &slave,
-        &parameters(Source::Estimated, Source::Estimated),
+        &parameters(acceleration, Source::Estimated),
         &[0.0, 0.0],
     )
     .unwrap();
@@ -151,4 +160,81 @@ fn rollback_with_differentiators_is_bit_identical() {
     let again: Vec<f64> = (100..200).map(step).collect();
     assert_eq!(first, again);
     assert!(first.iter().any(|x| *x != 0.0), "the estimate moves");
+}
+
+/// The closed loop with uniform noise of amplitude `eps` on the measured `q`
+/// and `q'`, h = 1 ms.
+fn noisy_run(fmu: &Fmu, acceleration: AccelerationSource, eps: f64) -> Trace {
+    let slave = fmu.instantiate("noisy", false).unwrap();
+    let parameters = parameters(acceleration, Source::Input);
+    let mut controller = FmuController::new(fmu, &slave, &parameters, &[0.0, 0.0]).unwrap();
+    let config = SimConfig {
+        steps: StepSchedule::Fixed(1e-3),
+        substeps: 4,
+        noise: MeasurementNoise {
+            position: eps,
+            velocity: eps,
+            seed: 7,
+        },
+        ..SimConfig::section7(Hold::FirstOrder)
+    };
+    simulate(
+        &mut controller,
+        &PlanarArm::section7(),
+        &Sinusoids::section7(),
+        &config,
+    )
+    .unwrap()
+}
+
+/// The mean acceleration over each step, carried to its end with the law's
+/// own torque changes, tracks almost as well as a measured `q''`, far better
+/// than the differentiator, and its error shrinks with `h`.
+#[test]
+fn step_means_track_almost_as_well_as_a_measured_acceleration() {
+    let packaged = common::package(2);
+    let fmu = Fmu::load(&packaged.path).unwrap();
+    let mut used = Vec::new();
+    let means = parameters(AccelerationSource::StepMeans, Source::Input);
+    let differentiator = parameters(AccelerationSource::Differentiator, Source::Input);
+    let coarse = run(&fmu, &means, 1e-3, &mut used).max_error_after(4.0);
+    let fine = run(&fmu, &means, 2.5e-4, &mut used).max_error_after(4.0);
+    let differentiated = run(&fmu, &differentiator, 1e-3, &mut used).max_error_after(4.0);
+    println!(
+        "step means: h = 1 ms {coarse:e}, h = 0.25 ms {fine:e}; differentiator {differentiated:e}"
+    );
+    assert!(
+        coarse <= 2e-5,
+        "h = 1 ms: ||e|| on [4, 6] s reaches {coarse:e}"
+    );
+    assert!(
+        coarse * 100.0 <= differentiated,
+        "{coarse:e} against the differentiator's {differentiated:e}"
+    );
+    assert!(fine <= 3e-6, "h = 0.25 ms: {fine:e}");
+    assert!(coarse / fine > 4.0, "{coarse:e} -> {fine:e}");
+}
+
+/// Velocity noise enters the step means as about `3 eps / h`: the error stays
+/// small, the torque's total variation grows with the noise.
+#[test]
+fn with_noise_step_means_keep_the_error_small() {
+    let packaged = common::package(2);
+    let fmu = Fmu::load(&packaged.path).unwrap();
+    for (eps, bound, variation) in [(1e-5, 2e-5, 500.0), (1e-4, 1e-4, 2000.0)] {
+        let means = noisy_run(&fmu, AccelerationSource::StepMeans, eps);
+        let differentiated = noisy_run(&fmu, AccelerationSource::Differentiator, eps);
+        let (late, total) = (means.max_error_after(4.0), means.summary().total_variation);
+        println!(
+            "eps {eps:e}: step means {late:e} ({total:.0} N m), differentiator {:e} ({:.0} N m)",
+            differentiated.max_error_after(4.0),
+            differentiated.summary().total_variation
+        );
+        assert!(late <= bound, "eps {eps:e}: {late:e}");
+        assert!(late < differentiated.max_error_after(4.0));
+        assert!(
+            total <= variation,
+            "eps {eps:e}: total variation {total} N m"
+        );
+    }
 }

@@ -207,8 +207,8 @@ fn estimation_parameters_have_their_rules() {
         );
     }
     assert_eq!(
-        set_refused(Field::AccelerationSource, Value::Integer(2)),
-        "acceleration_source = 2: must be 0 (the qddot input) or 1 (estimated from qdot)"
+        set_refused(Field::AccelerationSource, Value::Integer(3)),
+        "acceleration_source = 3: must be 0 (the qddot input), 1 (estimated from qdot by a differentiator) or 2 (estimated from qdot's change over each step)"
     );
     assert_eq!(
         set_refused(Field::ReferenceDerivatives, Value::Integer(-1)),

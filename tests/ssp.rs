@@ -81,37 +81,44 @@ fn a_gauss_seidel_scenario_writes_a_file_for_gauss_seidel_masters() {
 }
 
 /// fmpy validates the schema and every FMU, and its SSP runner (Jacobi, its
-/// connections starting at 0) keeps the loop within the Rust master's bounds.
+/// connections starting at 0) keeps the loop within the Rust master's
+/// bounds, with the acceleration measured and estimated from `qdot`.
 #[test]
 fn fmpy_runs_the_file_with_its_ssp_runner() {
-    let scenario = section7();
-    let folder = tempfile::tempdir().unwrap();
-    let path = system_file(&scenario, folder.path());
-    let (ok, stdout, stderr) = python("fmpy_ssp.py", &[path.as_os_str()]);
-    println!("{stdout}");
-    assert!(ok, "{stdout}\n{stderr}");
-    for component in ["controller", "arm", "trajectory"] {
+    for (source, bound) in [
+        (ftc_law::AccelerationSource::Input, 2e-5),
+        (ftc_law::AccelerationSource::StepMeans, 5e-5),
+    ] {
+        let mut scenario = section7();
+        scenario.parameters.estimation.acceleration = source;
+        let folder = tempfile::tempdir().unwrap();
+        let path = system_file(&scenario, folder.path());
+        let (ok, stdout, stderr) = python("fmpy_ssp.py", &[path.as_os_str()]);
+        println!("{source:?}:\n{stdout}");
+        assert!(ok, "{stdout}\n{stderr}");
+        for component in ["controller", "arm", "trajectory"] {
+            assert!(
+                stdout.contains(&format!("fmpy.validate_fmu ({component}): no problems")),
+                "{stdout}"
+            );
+        }
+        let figure = |label: &str| -> f64 {
+            stdout
+                .lines()
+                .find_map(|line| line.strip_prefix(label))
+                .unwrap_or_else(|| panic!("no '{label}' in {stdout}"))
+                .trim()
+                .parse()
+                .unwrap()
+        };
+        let late = figure("largest ||e|| on [3, 6] s:");
+        assert!(late <= bound, "{source:?}: {late:e}");
+        assert!(figure("largest torque step:") <= 1.0);
         assert!(
-            stdout.contains(&format!("fmpy.validate_fmu ({component}): no problems")),
-            "{stdout}"
+            !stdout.contains("WARNING") && !stderr.contains("WARNING"),
+            "no divergence warning expected: {stdout}{stderr}"
         );
     }
-    let figure = |label: &str| -> f64 {
-        stdout
-            .lines()
-            .find_map(|line| line.strip_prefix(label))
-            .unwrap_or_else(|| panic!("no '{label}' in {stdout}"))
-            .trim()
-            .parse()
-            .unwrap()
-    };
-    let late = figure("largest ||e|| on [3, 6] s:");
-    assert!(late <= 2e-5, "{late:e}");
-    assert!(figure("largest torque step:") <= 1.0);
-    assert!(
-        !stdout.contains("WARNING") && !stderr.contains("WARNING"),
-        "no divergence warning expected: {stdout}{stderr}"
-    );
 }
 
 /// Reads `ssd`, with `ssv` as the text of any parameter file it names.

@@ -94,6 +94,8 @@ def cosimulate(fmu_bytes, spec, controller, duration, messages):
         fmu.setupExperiment(startTime=0.0)
         fmu.enterInitializationMode()
         fmu.setReal([vr[name] for name in controller], list(controller.values()))
+        # The Python arm's q'' is taken under the torque acting from t on.
+        fmu.setInteger([vr["acceleration_timing"]], [0])
         fmu.exitInitializationMode()
         inputs = [vr[f"{b}[{i}]"] for b in ("q", "qdot", "qddot", "q_d", "q_d_dot", "q_d_ddot", "q_d_dddot") for i in (1, 2)]
         v_ref = [vr["v[1]"], vr["v[2]"]]

@@ -4,7 +4,6 @@
 use ftc_fmu::description::MODEL_NAME;
 use ftc_fmu::parameters::{self, Value};
 use ftc_fmu::variables::{variables, Location, Variable};
-use ftc_law::Parameters;
 
 /// One row per group: `q[1..n]` stands for the vector, `M_hat[1..n,1..n]` for the matrix.
 struct Row {
@@ -16,7 +15,7 @@ struct Row {
 }
 
 fn rows(n: usize) -> Vec<Row> {
-    let defaults = Parameters::default();
+    let defaults = ftc_fmu::parameters::start_parameters();
     let list = variables(n);
     let mut rows: Vec<Row> = Vec::new();
     let mut last_base = String::new();
@@ -163,18 +162,33 @@ figures):</p>
 <h2>Actuator limits</h2>
 <p><code>torque_limit[i]</code> &gt; 0 holds <code>|v[i]|</code> at that limit: the torque
 state itself is held (no wind-up) and <code>dv/dt</code> is the rate actually applied.
-The Integer output <code>saturated</code> counts the joints at their limit after the
-last step.</p>
+The output <code>saturated</code> (Real, discrete) counts the joints at their limit
+after the last step.</p>
+
+<h2>When qddot comes from an arm FMU: acceleration_timing</h2>
+<p>A master that steps an arm FMU and this FMU side by side (Jacobi: fmpy's SSP
+runner, libcosim, OMSimulator's weakly coupled systems) hands the controller the
+arm's <code>qddot</code> of the step that just ended, under the torque held over it.
+<code>acceleration_timing = 1</code>, the default, tells the law so, and it adds
+<code>Mh^-1 (v_k - v_(k-1))</code>, the change its own last step made. A master or
+loop that hands <code>qddot</code> under the torque acting from now on (Gauss-Seidel,
+the controller first; a hand-written loop that evaluates the arm after setting the
+torque) sets 0. Either wrong choice costs accuracy and can make the torque chatter;
+the FMU then logs a warning that names this parameter among the causes.</p>
 
 <h2>When q'' or the reference's derivatives are not measured</h2>
-<p><code>acceleration_source = 1</code> estimates <code>q''</code> from <code>qdot</code>
-(order-1 robust exact differentiator; <code>lipschitz_acceleration</code> bounds the
-jerk), <code>reference_derivatives = 1</code> estimates <code>q_d', q_d'', q_d'''</code>
-from <code>q_d</code> (order 4; <code>lipschitz_reference</code> bounds the fifth
-derivative). The <code>*_used</code> outputs show what the law used. Estimated
-reference derivatives cost no accuracy; an estimated acceleration costs an error of
-order <code>lipschitz_acceleration h / k1</code> and more torque variation, which
-<code>reaching_steps</code> &gt; 1 trades against accuracy.</p>
+<p><code>acceleration_source = 2</code> estimates <code>q''</code> from <code>qdot</code>
+as the step means: the change of <code>qdot</code> over a step is the mean of
+<code>q''</code> over it, carried to the step's end with the torque changes the law
+made; without noise it tracks within a few times the measured figures (8.7e-6
+against 1.4e-7 on [4, 6] s at h = 1 ms), and velocity noise enters as about
+<code>3 eps / h</code>. <code>acceleration_source = 1</code> uses an order-1 robust
+exact differentiator instead (<code>lipschitz_acceleration</code> bounds the jerk),
+with an error of order <code>lipschitz_acceleration h / k1</code> (3.3e-3) and more
+torque variation. <code>reference_derivatives = 1</code> estimates
+<code>q_d', q_d'', q_d'''</code> from <code>q_d</code> (order 4;
+<code>lipschitz_reference</code> bounds the fifth derivative) at no cost in
+accuracy. The <code>*_used</code> outputs show what the law used.</p>
 
 <h2>Variables</h2>
 <table><tr><th>variable</th><th>causality</th><th>unit</th><th>default</th><th>meaning</th></tr>

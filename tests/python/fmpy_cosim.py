@@ -46,6 +46,8 @@ def main(path):
     fmu.instantiate(callbacks=callbacks)
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
+    # This loop hands q'' under the torque acting from t on.
+    fmu.setInteger([vr["acceleration_timing"]], [0])
     fmu.exitInitializationMode()
 
     inputs = [vr[f"{b}[{i}]"] for b in ("q", "qdot", "qddot", "q_d", "q_d_dot", "q_d_ddot", "q_d_dddot") for i in (1, 2)]
@@ -126,6 +128,7 @@ def benchmark(path, substeps=4):
     fmu.instantiate()
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
+    fmu.setInteger([vr["acceleration_timing"]], [0])
     fmu.exitInitializationMode()
     inputs = [vr[f"{b}[{i}]"] for b in ("q", "qdot", "qddot", "q_d", "q_d_dot", "q_d_ddot", "q_d_dddot") for i in (1, 2)]
     v_ref = [vr["v[1]"], vr["v[2]"]]

@@ -17,7 +17,7 @@ pub const MODEL_NAME: &str = "FiniteTimeController";
 /// The description for `n` joints, and its GUID.
 pub fn model_description(n: usize) -> (String, String) {
     let list = variables(n);
-    let defaults = Parameters::default();
+    let defaults = parameters::start_parameters();
     let info = ModelInfo {
         name: MODEL_NAME,
         description: "Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque",

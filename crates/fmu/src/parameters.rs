@@ -3,10 +3,23 @@
 //! codes, 0 the default.
 
 use ftc_law::{
-    AccelerationTiming, Discretization, InertiaEstimate, Parameter, ParameterError, Parameters,
-    Source,
+    AccelerationSource, AccelerationTiming, Discretization, InertiaEstimate, Parameter,
+    ParameterError, Parameters, Source,
 };
 use std::fmt;
+
+/// The parameters an instance starts with (the description's start values):
+/// the law's defaults, with `acceleration_timing = 1`. Most masters step the
+/// FMUs of a system side by side (Jacobi: fmpy's SSP runner, libcosim,
+/// OMSimulator's weakly coupled systems), and an arm FMU there reports the
+/// acceleration of the step that just ended; a master or loop that hands the
+/// acceleration under the torque acting from now on sets 0.
+pub fn start_parameters() -> Parameters {
+    Parameters {
+        acceleration_timing: AccelerationTiming::PreviousTorque,
+        ..Parameters::default()
+    }
+}
 
 /// One parameter variable of the FMU.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -60,7 +73,9 @@ impl Field {
                 "must be 0 (scalar mu I from the eigenvalue bounds) or 1 (the M_hat input)"
             }
             Field::Discretization => "must be 0 (implicit) or 1 (explicit)",
-            Field::AccelerationSource => "must be 0 (the qddot input) or 1 (estimated from qdot)",
+            Field::AccelerationSource => {
+                "must be 0 (the qddot input), 1 (estimated from qdot by a differentiator) or 2 (estimated from qdot's change over each step)"
+            }
             Field::ReferenceDerivatives => {
                 "must be 0 (the q_d_dot, q_d_ddot, q_d_dddot inputs) or 1 (estimated from q_d)"
             }
@@ -117,7 +132,11 @@ pub fn get(parameters: &Parameters, field: Field) -> Value {
             Discretization::Implicit => 0,
             Discretization::Explicit => 1,
         },
-        Field::AccelerationSource => source_code(parameters.estimation.acceleration),
+        Field::AccelerationSource => match parameters.estimation.acceleration {
+            AccelerationSource::Input => 0,
+            AccelerationSource::Differentiator => 1,
+            AccelerationSource::StepMeans => 2,
+        },
         Field::ReferenceDerivatives => source_code(parameters.estimation.reference),
         Field::AccelerationTiming => match parameters.acceleration_timing {
             AccelerationTiming::Current => 0,
@@ -143,7 +162,12 @@ pub fn set(parameters: &mut Parameters, field: Field, value: Value) -> Result<()
     if let Field::Law(parameter) = field {
         return parameters.set(parameter, value.number());
     }
-    if !(0..=1).contains(&code) {
+    let largest = if field == Field::AccelerationSource {
+        2
+    } else {
+        1
+    };
+    if !(0..=largest).contains(&code) {
         return Err(refuse(field.codes()));
     }
     let source = if code == 0 {
@@ -166,7 +190,13 @@ pub fn set(parameters: &mut Parameters, field: Field, value: Value) -> Result<()
                 Discretization::Explicit
             }
         }
-        Field::AccelerationSource => parameters.estimation.acceleration = source,
+        Field::AccelerationSource => {
+            parameters.estimation.acceleration = match code {
+                0 => AccelerationSource::Input,
+                1 => AccelerationSource::Differentiator,
+                _ => AccelerationSource::StepMeans,
+            }
+        }
         Field::ReferenceDerivatives => parameters.estimation.reference = source,
         Field::AccelerationTiming => {
             parameters.acceleration_timing = if code == 0 {

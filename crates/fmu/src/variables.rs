@@ -324,12 +324,12 @@ const ROWS: &[Row] = &[
     parameter(
         Field::Law(Parameter::ReachingSteps),
         None,
-        "implicit step: u1 = -min(kappa, ||s|| / (reaching_steps h)) s/||s||; 1 for measured qddot, about 10 when it is estimated",
+        "implicit step: u1 = -min(kappa, ||s|| / (reaching_steps h)) s/||s||; 1 for a measured qddot or the step means, about 10 with the differentiator",
     ),
     parameter(
         Field::AccelerationSource,
         None,
-        "0: q'' from the qddot input; 1: estimated from qdot (order-1 robust exact differentiator)",
+        "0: q'' from the qddot input; 1: estimated from qdot by an order-1 robust exact differentiator; 2: estimated from qdot's change over each step and the law's own torque changes (no timing: acceleration_timing then does not apply)",
     ),
     parameter(
         Field::ReferenceDerivatives,
@@ -339,7 +339,7 @@ const ROWS: &[Row] = &[
     parameter(
         Field::AccelerationTiming,
         None,
-        "0: qddot is the acceleration under the torque acting from this instant on; 1: under the torque of the step that just ended (an arm FMU's output in a Jacobi master), to which the law adds Mh^-1 (v_k - v_(k-1))",
+        "0: the qddot input is the acceleration under the torque acting from this instant on; 1: under the torque of the step that just ended (an arm FMU's output in a Jacobi master), to which the law adds Mh^-1 (v_k - v_(k-1))",
     ),
     parameter(
         Field::Law(Parameter::LipschitzAcceleration),

@@ -1,7 +1,8 @@
 //! The sampled law of docs/law.md section 6, one communication step at a time.
 
 use super::parameters::{
-    AccelerationTiming, Discretization, Exponents, InertiaEstimate, ParameterError, Parameters,
+    AccelerationSource, AccelerationTiming, Discretization, Exponents, InertiaEstimate,
+    ParameterError, Parameters,
 };
 use super::power::signed_powers;
 use serde::{Deserialize, Serialize};
@@ -73,10 +74,16 @@ pub struct ControllerState {
 /// The law's quantities at the start of the last accepted step.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct StepReport {
-    /// The `q''` the law used: the measured one, or for
-    /// [`AccelerationTiming::PreviousTorque`] the measured one plus
-    /// `Mh^-1 (v_k - v_(k-1))`.
+    /// The `q''` the law used: the one given, or for
+    /// [`AccelerationTiming::PreviousTorque`] with the `qddot` input the one
+    /// given plus [`StepReport::qddot_jump`].
     pub qddot: Vec<f64>,
+    /// `Mh^-1 (v_k - v_(k-1))`: the change of `q''` the torque's change at the
+    /// step's start makes, as the law estimates it. Computed for
+    /// [`AccelerationTiming::PreviousTorque`] with the `qddot` input, and for
+    /// [`AccelerationSource::StepMeans`] (whose next estimate needs it); 0
+    /// otherwise.
+    pub qddot_jump: Vec<f64>,
     pub e: Vec<f64>,
     pub e_dot: Vec<f64>,
     pub e_ddot: Vec<f64>,
@@ -103,6 +110,7 @@ impl StepReport {
     fn zeros(n: usize) -> Self {
         StepReport {
             qddot: vec![0.0; n],
+            qddot_jump: vec![0.0; n],
             e: vec![0.0; n],
             e_dot: vec![0.0; n],
             e_ddot: vec![0.0; n],
@@ -360,18 +368,27 @@ impl Controller {
         };
         let used_qddot = &mut r.qddot[..n];
         used_qddot.copy_from_slice(&m.qddot[..n]);
-        if p.acceleration_timing == AccelerationTiming::PreviousTorque && state.started {
+        // An acceleration estimated from q' has no timing: it is the one
+        // before the torque's change, whatever acceleration_timing says.
+        let source = p.estimation.acceleration;
+        let corrects = p.acceleration_timing == AccelerationTiming::PreviousTorque
+            && source == AccelerationSource::Input;
+        let jump = &mut r.qddot_jump[..n];
+        if state.started && (corrects || source == AccelerationSource::StepMeans) {
             // The torque changed by v_k - v_(k-1) at this instant; the arm's
             // acceleration by M^-1 of that, estimated with Mh^-1.
-            let change = &mut r.u[..n];
-            for ((c, v), v_before) in change.iter_mut().zip(&state.v).zip(&last.v_start) {
+            for ((c, v), v_before) in jump.iter_mut().zip(&state.v).zip(&last.v_start) {
                 *c = v - v_before;
             }
             match m_hat {
-                None => change.iter_mut().for_each(|c| *c /= self.mu),
-                Some(_) => cholesky_solve(&self.cholesky_scratch, n, change),
+                None => jump.iter_mut().for_each(|c| *c /= self.mu),
+                Some(_) => cholesky_solve(&self.cholesky_scratch, n, jump),
             }
-            for (a, c) in used_qddot.iter_mut().zip(change.iter()) {
+        } else {
+            jump.fill(0.0);
+        }
+        if corrects {
+            for (a, c) in used_qddot.iter_mut().zip(jump.iter()) {
                 *a += c;
             }
         }

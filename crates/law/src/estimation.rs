@@ -12,7 +12,12 @@
 //! with constant `L` (`|f^(K+1)| <= L`). Without noise the estimates are exact
 //! after a finite time up to `O(L h^(K+1-j))`; with noise of size `eps` their
 //! error is `O(L^(j/(K+1)) eps^((K+1-j)/(K+1)))`, the best possible order.
+//!
+//! And [`StepMeans`]: `q''` from the change of `q'` over each step, which
+//! uses what the differentiator cannot know: the torque is held over a step
+//! and changes only at communication points, by amounts the law knows.
 
+use crate::parameters::AccelerationSource;
 use crate::signed_power;
 use serde::{Deserialize, Serialize};
 
@@ -119,6 +124,143 @@ impl Differentiator {
                 // Ascending j: the z[j + m] read above are still the values at t.
                 z[j] = taylor - h * self.gains[j] * shape;
             }
+        }
+    }
+}
+
+/// `q''` at a communication point, just before the torque changes there, from
+/// the velocities at the communication points.
+///
+/// Over the step `t_(k-1) -> t_k` the torque is held (or ramped), and
+/// `b_k = (q'_k - q'_(k-1)) / h_(k-1)` is the mean of `q''` over it: its value
+/// at the step's middle to `O(h^2)`. Between two such means `q''` jumps once,
+/// at `t_(k-1)`, by `J_(k-1) = M^-1 (v_(k-1) - v_(k-2))`, which the law
+/// estimates as `Mh^-1 (v_(k-1) - v_(k-2))` (its report's `qddot_jump`). The
+/// means without that jump lie on a smooth curve, carried to the step's end:
+///
+/// ```text
+/// q''(t_k-) = b_k + (h_(k-1) / 2) (b_k - b_(k-1) - J_(k-1)) / ((h_(k-1) + h_(k-2)) / 2)
+/// ```
+///
+/// to `O(h^2)` and to the error of `Mh` times half the torque's change. Noise
+/// `eps` on `q'` enters as about `3 eps / h`. The first point gives 0, the
+/// second the mean alone.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StepMeans {
+    /// `q'` at the last communication point.
+    velocity: Vec<f64>,
+    /// The mean of `q''` over the step that ended there.
+    mean: Vec<f64>,
+    /// The step taken from the last point, then the one before it.
+    steps: [f64; 2],
+    /// Communication points recorded, counted up to 2.
+    seen: u8,
+}
+
+impl StepMeans {
+    pub fn new(channels: usize) -> Self {
+        StepMeans {
+            velocity: vec![0.0; channels],
+            mean: vec![0.0; channels],
+            steps: [0.0; 2],
+            seen: 0,
+        }
+    }
+
+    pub fn channels(&self) -> usize {
+        self.velocity.len()
+    }
+
+    /// The estimate at the communication point where `q'` is `qdot`, into
+    /// `out`; `last_jump` is the jump of `q''` the law assumed at the last
+    /// point (its report's `qddot_jump`).
+    pub fn estimate_into(&self, qdot: &[f64], last_jump: &[f64], out: &mut [f64]) {
+        let [last, before] = self.steps;
+        for (i, a) in out.iter_mut().enumerate() {
+            *a = match self.seen {
+                0 => 0.0,
+                _ => {
+                    let mean = (qdot[i] - self.velocity[i]) / last;
+                    if self.seen == 1 {
+                        mean
+                    } else {
+                        let slope = (mean - self.mean[i] - last_jump[i]) / (0.5 * (last + before));
+                        mean + 0.5 * last * slope
+                    }
+                }
+            };
+        }
+    }
+
+    /// Records `q'` at this communication point and the step `h` taken from it.
+    pub fn advance(&mut self, qdot: &[f64], h: f64) {
+        assert_eq!(qdot.len(), self.channels(), "one velocity per channel");
+        if self.seen > 0 {
+            for ((mean, v), v_before) in self.mean.iter_mut().zip(qdot).zip(&self.velocity) {
+                *mean = (v - v_before) / self.steps[0];
+            }
+        }
+        self.velocity.copy_from_slice(qdot);
+        self.steps = [h, self.steps[0]];
+        self.seen = (self.seen + 1).min(2);
+    }
+}
+
+/// The estimator of `q''` an [`AccelerationSource`] other than the input asks for.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum AccelerationEstimator {
+    /// Order 1 on `q'` (its derivative is `q''`; the third derivative jumps
+    /// every step, so no higher order is exact).
+    Differentiator(Differentiator),
+    StepMeans(StepMeans),
+}
+
+impl AccelerationEstimator {
+    /// The estimator for `source` over `channels` joints (`None` for the
+    /// input); `lipschitz` bounds the jerk, for the differentiator.
+    pub fn new(
+        source: AccelerationSource,
+        lipschitz: f64,
+        channels: usize,
+    ) -> Result<Option<Self>, String> {
+        Ok(match source {
+            AccelerationSource::Input => None,
+            AccelerationSource::Differentiator => Some(AccelerationEstimator::Differentiator(
+                Differentiator::new(1, lipschitz, channels)?,
+            )),
+            AccelerationSource::StepMeans => {
+                Some(AccelerationEstimator::StepMeans(StepMeans::new(channels)))
+            }
+        })
+    }
+
+    pub fn source(&self) -> AccelerationSource {
+        match self {
+            AccelerationEstimator::Differentiator(_) => AccelerationSource::Differentiator,
+            AccelerationEstimator::StepMeans(_) => AccelerationSource::StepMeans,
+        }
+    }
+
+    pub fn channels(&self) -> usize {
+        match self {
+            AccelerationEstimator::Differentiator(d) => d.channels(),
+            AccelerationEstimator::StepMeans(m) => m.channels(),
+        }
+    }
+
+    /// `q''` now, into `out`, from `q'` now and the law's `last_jump`.
+    pub fn estimate_into(&self, qdot: &[f64], last_jump: &[f64], out: &mut [f64]) {
+        match self {
+            AccelerationEstimator::Differentiator(d) => d.estimates_into(1, out),
+            AccelerationEstimator::StepMeans(m) => m.estimate_into(qdot, last_jump, out),
+        }
+    }
+
+    /// Reads `q'` now and moves on by the step `h`.
+    pub fn advance(&mut self, qdot: &[f64], h: f64) {
+        match self {
+            AccelerationEstimator::Differentiator(d) => d.advance(qdot, h),
+            AccelerationEstimator::StepMeans(m) => m.advance(qdot, h),
         }
     }
 }

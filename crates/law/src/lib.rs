@@ -12,8 +12,8 @@ pub use controller::{
     StepError, StepReport,
 };
 pub use parameters::{
-    AccelerationTiming, Discretization, Estimation, Exponents, InertiaEstimate, Parameter,
-    ParameterError, Parameters, Source,
+    AccelerationSource, AccelerationTiming, Discretization, Estimation, Exponents, InertiaEstimate,
+    Parameter, ParameterError, Parameters, Source,
 };
 pub use power::{signed_power, signed_powers};
 pub use watch::{DivergenceWatch, Symptom};

@@ -60,7 +60,7 @@ pub struct Parameters {
     pub discretization: Discretization,
     /// The implicit step reaches `s = 0` over this many steps:
     /// `u1 = -min(kappa, ||s|| / (reaching_steps h)) s/||s||`. 1 is docs/law.md's
-    /// rule; an estimated `q''` lags, and needs more (see the README).
+    /// rule; the differentiator's estimate of `q''` lags, and needs more.
     pub reaching_steps: f64,
     /// Where `q''` and the reference's derivatives come from (read by the FMU;
     /// the law itself takes whatever it is given).
@@ -76,15 +76,28 @@ pub enum Source {
     Estimated,
 }
 
+/// Where `q''` comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum AccelerationSource {
+    /// The `qddot` input.
+    Input,
+    /// An order-1 robust exact differentiator of `q'`
+    /// ([`crate::estimation::Differentiator`]).
+    Differentiator,
+    /// The mean of `q''` over each step from the change of `q'`, carried to
+    /// the step's end with the torque changes the law made
+    /// ([`crate::estimation::StepMeans`]).
+    StepMeans,
+}
+
 /// The sources of `q''` and of `q_d', q_d'', q_d'''`, and the Lipschitz
 /// constants of the differentiators that estimate them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Estimation {
-    /// `q''` from the input, or from an order-1 differentiator of `q'`.
-    pub acceleration: Source,
+    pub acceleration: AccelerationSource,
     /// The reference's derivatives from the inputs, or from an order-4 differentiator of `q_d`.
     pub reference: Source,
-    /// Bound on the jerk `|q'''|`. Not on `q''''`: `v` is piecewise linear, so
+    /// Bound on the jerk `|q'''|`, for the differentiator. Not on `q''''`: `v` is piecewise linear, so
     /// `q'''` jumps every step and only an order-1 differentiator of `q'` is exact.
     pub lipschitz_acceleration: f64,
     /// Bound on `|d^5 q_d/dt^5|`.
@@ -94,7 +107,7 @@ pub struct Estimation {
 impl Default for Estimation {
     fn default() -> Self {
         Estimation {
-            acceleration: Source::Input,
+            acceleration: AccelerationSource::Input,
             reference: Source::Input,
             lipschitz_acceleration: 1000.0,
             lipschitz_reference: 10.0,

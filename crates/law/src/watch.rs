@@ -1,11 +1,13 @@
-//! Telling a loop that is about to diverge before it does.
+//! Telling a loop that is about to diverge, or whose torque chatters, before
+//! it fails.
 //!
 //! While the declared bounds hold, the law never lets the tracking error grow
-//! far beyond where it started, and its robust gain stays within a few orders
-//! of magnitude of its first value. A run that breaks either has lost the
-//! sliding condition: the bounds are too small for the arm, the acceleration
-//! is read at the wrong instant, or `rho` is so close to 1 that the gain
-//! `1 / (1 - rho)` swamps the sampled loop.
+//! far beyond where it started, its robust gain stays within a few orders of
+//! magnitude of its first value, and its torque changes smoothly from step to
+//! step. A run that breaks one of these has lost the sliding condition: the
+//! bounds are too small for the arm, the acceleration is read at the wrong
+//! instant, or `rho` is so close to 1 that the gain `1 / (1 - rho)` swamps the
+//! sampled loop.
 
 use crate::StepReport;
 use serde::{Deserialize, Serialize};
@@ -23,12 +25,33 @@ const GAIN_GROWTH: f64 = 1e4;
 /// a master that starts its connections at 0 (fmpy's SSP runner) hands the
 /// first step zeros for every input, so the first step alone sets no scale.
 const FIRST_STEPS: u32 = 10;
+/// The torque chatters when, over a window of `CHATTER_WINDOW` steps, a
+/// joint's torque travels (the sum of its changes' sizes) more than the
+/// largest torque seen and more than `CHATTER_RATIO` times its net change. A
+/// smooth torque travels little more than its net change, and in a window of
+/// this length only a fraction of its size.
+const CHATTER_WINDOW: u32 = 50;
+const CHATTER_RATIO: f64 = 4.0;
 
 /// What the watch saw.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Symptom {
-    ErrorGrew { from: f64, to: f64 },
-    GainGrew { from: f64, to: f64 },
+    ErrorGrew {
+        from: f64,
+        to: f64,
+    },
+    GainGrew {
+        from: f64,
+        to: f64,
+    },
+    /// In one window, joint `joint`'s torque travelled `travel` for a net
+    /// change of `net`, while the torque reached `peak`.
+    TorqueChatters {
+        joint: usize,
+        travel: f64,
+        net: f64,
+        peak: f64,
+    },
 }
 
 impl fmt::Display for Symptom {
@@ -41,6 +64,18 @@ impl fmt::Display for Symptom {
             Symptom::GainGrew { from, to } => {
                 write!(f, "the robust gain kappa grew from {from:.3e} to {to:.3e}")
             }
+            Symptom::TorqueChatters {
+                joint,
+                travel,
+                net,
+                peak,
+            } => write!(
+                f,
+                "the torque chatters: over the last {CHATTER_WINDOW} steps v[{}] went back and \
+                 forth by {travel:.3e} in all for a net change of {net:.3e} (its largest value \
+                 so far: {peak:.3e})",
+                joint + 1
+            ),
         }?;
         write!(
             f,
@@ -48,24 +83,52 @@ impl fmt::Display for Symptom {
              declared bounds too small for this arm (lambda_min_invM, lambda_max_invM, c3, c4, \
              c5, alpha1_0, alpha1_1: sample them over the workspace and widen them), \
              acceleration_timing not matching the master (1 when the arm's qddot is from the \
-             step that just ended, as in a Jacobi master), or rho near 1 (a badly conditioned \
-             arm: supply a nominal M_hat with inertia_estimate = 1)"
+             step that just ended, as in a Jacobi master; 0 when it is under the torque acting \
+             from now on), or rho near 1 (a badly conditioned arm: supply a nominal M_hat with \
+             inertia_estimate = 1)"
         )
     }
 }
 
 /// Watches the steps of one run and reports the first symptom once.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct DivergenceWatch {
     /// The steps observed, counted up to [`FIRST_STEPS`].
     steps: u32,
     /// The largest `(||e||, kappa)` of the first steps.
     first: (f64, f64),
+    /// The torque at the start of the last step and of the current window,
+    /// each joint's travel in the window, and the largest `|v_i|` seen.
+    torque: Vec<f64>,
+    window_start: Vec<f64>,
+    travel: Vec<f64>,
+    window_steps: u32,
+    peak: f64,
     warned: bool,
 }
 
 impl DivergenceWatch {
+    /// A watch for `n` joints (it allocates here, not per step).
+    pub fn new(n: usize) -> Self {
+        DivergenceWatch {
+            steps: 0,
+            first: (0.0, 0.0),
+            torque: vec![0.0; n],
+            window_start: vec![0.0; n],
+            travel: vec![0.0; n],
+            window_steps: 0,
+            peak: 0.0,
+            warned: false,
+        }
+    }
+
+    /// The number of joints it watches.
+    pub fn dof(&self) -> usize {
+        self.torque.len()
+    }
+
     pub fn observe(&mut self, report: &StepReport) -> Option<Symptom> {
+        let chatter = self.watch_torque(&report.v_start);
         let (e, kappa) = (report.e_norm, report.kappa);
         if self.steps < FIRST_STEPS {
             self.steps += 1;
@@ -88,9 +151,45 @@ impl DivergenceWatch {
                 to: kappa,
             })
         } else {
-            None
+            chatter
         };
         self.warned = symptom.is_some();
+        symptom
+    }
+
+    /// Follows the torque at the start of each step; the chattering symptom
+    /// at the end of a window in which a joint's torque went back and forth.
+    fn watch_torque(&mut self, torque: &[f64]) -> Option<Symptom> {
+        if self.steps == 0 {
+            self.torque.copy_from_slice(torque);
+            self.window_start.copy_from_slice(torque);
+        }
+        for ((v, before), travel) in torque.iter().zip(&mut self.torque).zip(&mut self.travel) {
+            *travel += (v - *before).abs();
+            *before = *v;
+            self.peak = self.peak.max(v.abs());
+        }
+        self.window_steps += 1;
+        if self.window_steps < CHATTER_WINDOW {
+            return None;
+        }
+        let symptom = self
+            .travel
+            .iter()
+            .zip(torque.iter().zip(&self.window_start))
+            .enumerate()
+            .find(|(_, (&travel, (v, start)))| {
+                travel > self.peak && travel > CHATTER_RATIO * (*v - *start).abs()
+            })
+            .map(|(joint, (&travel, (v, start)))| Symptom::TorqueChatters {
+                joint,
+                travel,
+                net: v - start,
+                peak: self.peak,
+            });
+        self.window_start.copy_from_slice(torque);
+        self.travel.fill(0.0);
+        self.window_steps = 0;
         symptom
     }
 }

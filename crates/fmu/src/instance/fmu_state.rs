@@ -13,7 +13,7 @@ pub struct Snapshot {
     pub torque_limits: Vec<f64>,
     pub inputs: Vec<f64>,
     pub law: Option<(ControllerState, StepReport)>,
-    pub acceleration_estimator: Option<Differentiator>,
+    pub acceleration_estimator: Option<AccelerationEstimator>,
     pub reference_estimator: Option<Differentiator>,
     pub used: Vec<f64>,
     pub watch: DivergenceWatch,
@@ -54,6 +54,7 @@ impl Instance {
             || snapshot.torque_limits.len() != n
             || snapshot.used.len() != 4 * n
             || snapshot.inputs.len() != input_count(n)
+            || snapshot.watch.dof() != n
         {
             return refuse("its vectors have the wrong lengths".into());
         }
@@ -94,15 +95,15 @@ impl Instance {
                 return refuse(format!("its parameters break a rule: {e}"));
             }
             let e = &snapshot.parameters.estimation;
-            for (estimator, source) in [
-                (&snapshot.acceleration_estimator, e.acceleration),
-                (&snapshot.reference_estimator, e.reference),
-            ] {
-                if estimator.is_some() != (source == Source::Estimated)
-                    || estimator.as_ref().is_some_and(|d| d.channels() != n)
-                {
-                    return refuse("its differentiators do not fit its parameters".into());
-                }
+            let acceleration = &snapshot.acceleration_estimator;
+            let reference = &snapshot.reference_estimator;
+            if acceleration.as_ref().map(AccelerationEstimator::source)
+                != (e.acceleration != AccelerationSource::Input).then_some(e.acceleration)
+                || acceleration.as_ref().is_some_and(|a| a.channels() != n)
+                || reference.is_some() != (e.reference == Source::Estimated)
+                || reference.as_ref().is_some_and(|d| d.channels() != n)
+            {
+                return refuse("its estimators do not fit its parameters".into());
             }
         }
         Ok(())

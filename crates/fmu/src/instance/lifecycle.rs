@@ -19,25 +19,26 @@ impl Instance {
         self.acceleration_estimator = acceleration_estimator;
         self.reference_estimator = reference_estimator;
         self.controller = Some(controller);
-        self.watch = DivergenceWatch::default();
+        self.watch = DivergenceWatch::new(self.n);
         Ok(())
     }
 
-    /// The differentiators the parameters ask for: order 1 on `q'` (its
-    /// derivative is `q''`; `q'''` jumps every step, so no higher order is exact),
-    /// order 4 on `q_d` (its derivatives 1 to 3).
-    fn estimators(&self) -> Result<(Option<Differentiator>, Option<Differentiator>), FmiError> {
+    /// The estimators the parameters ask for: of `q''` from `q'`, and an
+    /// order-4 differentiator of `q_d` (its derivatives 1 to 3).
+    fn estimators(
+        &self,
+    ) -> Result<(Option<AccelerationEstimator>, Option<Differentiator>), FmiError> {
         let e = &self.parameters.estimation;
-        let build = |source: Source, order: usize, lipschitz: f64| match source {
-            Source::Input => Ok(None),
-            Source::Estimated => Differentiator::new(order, lipschitz, self.n)
-                .map(Some)
-                .map_err(FmiError::error),
+        let acceleration =
+            AccelerationEstimator::new(e.acceleration, e.lipschitz_acceleration, self.n)
+                .map_err(FmiError::error)?;
+        let reference = match e.reference {
+            Source::Input => None,
+            Source::Estimated => Some(
+                Differentiator::new(4, e.lipschitz_reference, self.n).map_err(FmiError::error)?,
+            ),
         };
-        Ok((
-            build(e.acceleration, 1, e.lipschitz_acceleration)?,
-            build(e.reference, 4, e.lipschitz_reference)?,
-        ))
+        Ok((acceleration, reference))
     }
 
     pub fn do_step(
@@ -50,10 +51,17 @@ impl Instance {
         let inputs = &self.inputs;
         let input = |kind: InputKind| &inputs[kind.offset(n)..kind.offset(n) + kind.len(n)];
         // What the law uses: the inputs, or the differentiators' estimates at t.
+        let controller = self.controller.as_mut().expect(
+            "StepComplete is reached only through fmi2ExitInitializationMode, which builds the law",
+        );
         let used = &mut self.used_candidate;
         let (used_acceleration, used_reference) = used.split_at_mut(n);
         match &self.acceleration_estimator {
-            Some(estimator) => estimator.estimates_into(1, used_acceleration),
+            Some(estimator) => estimator.estimate_into(
+                input(InputKind::Velocity),
+                &controller.report().qddot_jump,
+                used_acceleration,
+            ),
             None => used_acceleration.copy_from_slice(input(InputKind::Acceleration)),
         }
         match &self.reference_estimator {
@@ -81,9 +89,6 @@ impl Instance {
             m_hat: (self.parameters.inertia_estimate == InertiaEstimate::Model)
                 .then(|| input(InputKind::MHat)),
         };
-        let controller = self.controller.as_mut().expect(
-            "StepComplete is reached only through fmi2ExitInitializationMode, which builds the law",
-        );
         controller
             .step(&measurement, h)
             .map_err(|e| FmiError::error(format!("at t = {t}: {e}")))?;

@@ -16,11 +16,11 @@ use super::variables::{
     variables, Causality, InputKind, Location, OutputKind, ScalarType, Variable,
 };
 use ftc_fmi2_export::{Category, FmiError, MachineState, Session, Status};
-use ftc_law::estimation::Differentiator;
+use ftc_law::estimation::{AccelerationEstimator, Differentiator};
 use ftc_law::DivergenceWatch;
 use ftc_law::{
-    all_finite, Controller, ControllerState, InertiaEstimate, Measurement, Parameters, Source,
-    StepReport,
+    all_finite, AccelerationSource, Controller, ControllerState, InertiaEstimate, Measurement,
+    Parameters, Source, StepReport,
 };
 use serde::{Deserialize, Serialize};
 
@@ -43,7 +43,7 @@ pub struct Instance {
     torque_limits: Vec<f64>,
     inputs: Vec<f64>,
     controller: Option<Controller>,
-    acceleration_estimator: Option<Differentiator>,
+    acceleration_estimator: Option<AccelerationEstimator>,
     reference_estimator: Option<Differentiator>,
     /// `q'', q_d', q_d'', q_d'''` the law used in the last step, and the next step's.
     used: Vec<f64>,
@@ -81,7 +81,7 @@ impl Instance {
             first_torque_reference,
             session,
             time: 0.0,
-            parameters: Parameters::default(),
+            parameters: crate::parameters::start_parameters(),
             v_start: Vec::new(),
             torque_limits: Vec::new(),
             inputs: Vec::new(),
@@ -90,7 +90,7 @@ impl Instance {
             reference_estimator: None,
             used: Vec::new(),
             used_candidate: Vec::new(),
-            watch: DivergenceWatch::default(),
+            watch: DivergenceWatch::new(0),
         };
         instance.set_start_values();
         instance
@@ -100,7 +100,7 @@ impl Instance {
         let n = self.n;
         self.session.machine = MachineState::Instantiated;
         self.time = 0.0;
-        self.parameters = Parameters::default();
+        self.parameters = crate::parameters::start_parameters();
         self.v_start = vec![0.0; n];
         self.torque_limits = vec![0.0; n];
         self.inputs = (0..input_count(n)).map(|i| default_input(n, i)).collect();
@@ -109,7 +109,7 @@ impl Instance {
         self.reference_estimator = None;
         self.used = vec![0.0; 4 * n];
         self.used_candidate = vec![0.0; 4 * n];
-        self.watch = DivergenceWatch::default();
+        self.watch = DivergenceWatch::new(n);
     }
 
     pub fn log(&self, status: Status, category: Category, message: &str) {
