@@ -5,7 +5,9 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use ftc_fmi2::*;
 use ftc_fmu::variables::InputKind;
-use ftc_law::{Controller, Discretization, Measurement, Parameters};
+use ftc_law::{
+    AccelerationTiming, Controller, Discretization, JumpEstimate, Measurement, Parameters,
+};
 use ftc_master::Fmu;
 use std::hint::black_box;
 
@@ -30,16 +32,30 @@ fn inputs(n: usize) -> Vec<Vec<f64>> {
 
 fn law_step(c: &mut Criterion) {
     let mut group = c.benchmark_group("law step");
-    for n in [2, 6, 7, 16] {
-        for discretization in [Discretization::Implicit, Discretization::Explicit] {
-            let parameters = Parameters {
-                discretization,
+    let variants = [
+        ("Implicit", Parameters::default()),
+        (
+            "Explicit",
+            Parameters {
+                discretization: Discretization::Explicit,
                 ..Parameters::default()
-            };
-            let mut controller = Controller::new(&parameters, &vec![0.0; n]).unwrap();
+            },
+        ),
+        (
+            "Implicit, previous-step acceleration, identified response",
+            Parameters {
+                acceleration_timing: AccelerationTiming::PreviousTorque,
+                jump_estimate: JumpEstimate::Identified,
+                ..Parameters::default()
+            },
+        ),
+    ];
+    for n in [2, 6, 7, 16] {
+        for (name, parameters) in &variants {
+            let mut controller = Controller::new(parameters, &vec![0.0; n]).unwrap();
             let x = inputs(n);
             let mut t = 0.0;
-            group.bench_function(BenchmarkId::new(format!("{discretization:?}"), n), |b| {
+            group.bench_function(BenchmarkId::new(*name, n), |b| {
                 b.iter(|| {
                     let m = Measurement {
                         t,

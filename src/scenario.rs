@@ -1051,6 +1051,7 @@ fn choices(field: Field) -> &'static [&'static str] {
         Field::AccelerationSource => &["input", "differentiator", "step-means"],
         Field::ReferenceDerivatives => &["input", "estimated"],
         Field::AccelerationTiming => &["current", "previous-torque"],
+        Field::JumpEstimate => &["inertia", "identified"],
         _ => &[],
     }
 }

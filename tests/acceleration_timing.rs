@@ -243,3 +243,26 @@ fn the_default_serves_jacobi_masters_and_the_other_loops_set_0() {
         wrong.torque_step
     );
 }
+
+/// The identified response under the wrong timing (the loop hands the
+/// acceleration under the torque acting from now on) learns the wrong jumps:
+/// the loop diverges, and the FMU says so first.
+#[test]
+fn an_identified_response_under_the_wrong_timing_is_announced_before_it_fails() {
+    let packaged = package(7);
+    let fmu = Fmu::load(&packaged.path).unwrap();
+    let arm = seven_link_arm();
+    let (base, _) = parameters_for(&arm, 6.0);
+    let parameters = Parameters {
+        jump_estimate: ftc_law::JumpEstimate::Identified,
+        ..timed(&base, AccelerationTiming::PreviousTorque)
+    };
+    let reference = joint_sinusoids(7, 0.3, 0.2);
+    let q0: Vec<f64> = reference.sample(0.0).q.iter().map(|q| q + 0.1).collect();
+    let config = config_for(7, q0, 6.0, Hold::ZeroOrder);
+    let (trace, log) = through_fmu(&fmu, &parameters, &arm, &reference, &config);
+    let failure = trace.expect_err("this loop should diverge");
+    let warned: Vec<String> = warnings(&log).into_iter().map(String::from).collect();
+    println!("{failure}; {}", warned.first().map_or("", |w| &w[..60]));
+    assert_chatter_announced(&warned);
+}

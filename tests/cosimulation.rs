@@ -8,7 +8,7 @@ mod common;
 use common::*;
 use finite_time_controller::cosimulation::{plant_package, through_pair, ARM, CONTROLLER};
 use finite_time_controller::scenario::Scenario;
-use ftc_law::{AccelerationSource, AccelerationTiming, Parameters};
+use ftc_law::{AccelerationSource, AccelerationTiming, JumpEstimate, Parameters};
 use ftc_master::{Component, Connection, Coupling, Fmu, Port, System};
 use ftc_sim::reference::Reference;
 use ftc_sim::{simulate, Hold, SimConfig, Trace};
@@ -65,6 +65,26 @@ fn run(pair: &Pair, scenario: &Scenario, timing: AccelerationTiming, coupling: C
     .unwrap()
 }
 
+/// The scenario's pair under a Jacobi master, told so.
+fn jacobi(pair: &Pair, scenario: &Scenario) -> Trace {
+    run(
+        pair,
+        scenario,
+        AccelerationTiming::PreviousTorque,
+        Coupling::Jacobi,
+    )
+}
+
+/// The scenario's pair under a Gauss-Seidel master, told so.
+fn gauss_seidel(pair: &Pair, scenario: &Scenario) -> Trace {
+    run(
+        pair,
+        scenario,
+        AccelerationTiming::Current,
+        Coupling::GaussSeidel,
+    )
+}
+
 /// The largest difference between two traces' torques.
 fn torque_difference(a: &Trace, b: &Trace) -> f64 {
     assert_eq!(a.samples.len(), b.samples.len());
@@ -85,12 +105,7 @@ fn two_joint_pair_under_a_jacobi_master() {
         AccelerationTiming::Current,
         Coupling::Jacobi,
     );
-    let told = run(
-        &pair,
-        &scenario,
-        AccelerationTiming::PreviousTorque,
-        Coupling::Jacobi,
-    );
+    let told = jacobi(&pair, &scenario);
     let (naive_late, told_late) = (naive.max_error_after(3.0), told.max_error_after(3.0));
     println!("Jacobi, 2 joints: ||e|| on [3, 6] s {told_late:e} told, {naive_late:e} not told");
     assert!(told_late <= 1e-4, "||e|| on [3, 6] s: {told_late:e}");
@@ -105,12 +120,7 @@ fn two_joint_pair_under_a_jacobi_master() {
 fn two_joint_pair_under_a_gauss_seidel_master() {
     let scenario = section7();
     let pair = pair(&scenario);
-    let trace = run(
-        &pair,
-        &scenario,
-        AccelerationTiming::Current,
-        Coupling::GaussSeidel,
-    );
+    let trace = gauss_seidel(&pair, &scenario);
     let late = trace.max_error_after(3.0);
     println!("Gauss-Seidel, 2 joints: ||e|| on [3, 6] s {late:e}");
     assert!(late <= 2e-5, "||e|| on [3, 6] s: {late:e}");
@@ -160,12 +170,7 @@ fn two_joint_pair_with_estimated_acceleration_under_both_masters() {
 fn the_pair_reproduces_the_in_process_loop() {
     let scenario = section7();
     let pair = pair(&scenario);
-    let through_pair = run(
-        &pair,
-        &scenario,
-        AccelerationTiming::PreviousTorque,
-        Coupling::Jacobi,
-    );
+    let through_pair = jacobi(&pair, &scenario);
     let slave = pair.controller.instantiate("in-process", false).unwrap();
     let parameters = timed(&scenario.parameters, AccelerationTiming::PreviousTorque);
     let config = SimConfig {
@@ -198,27 +203,48 @@ fn seven_joint_pair_under_both_masters() {
     let reference = joint_sinusoids(7, 0.3, 0.2);
     let q0: Vec<f64> = reference.sample(0.0).q.iter().map(|q| q + 0.1).collect();
     let config = config_for(7, q0, 6.0, Hold::ZeroOrder);
-    let scenario = planar_scenario(arm, reference, config, base);
+    let mut scenario = planar_scenario(arm, reference, config, base);
     let pair = pair(&scenario);
-    let jacobi = run(
-        &pair,
-        &scenario,
-        AccelerationTiming::PreviousTorque,
-        Coupling::Jacobi,
-    );
-    let gauss_seidel = run(
-        &pair,
-        &scenario,
-        AccelerationTiming::Current,
-        Coupling::GaussSeidel,
-    );
-    for (name, trace) in [("Jacobi", &jacobi), ("Gauss-Seidel", &gauss_seidel)] {
+    let by_mu = jacobi(&pair, &scenario);
+    let sequential = gauss_seidel(&pair, &scenario);
+    scenario.parameters.jump_estimate = JumpEstimate::Identified;
+    let identified = jacobi(&pair, &scenario);
+    for (name, trace) in [
+        ("Jacobi, jump_estimate = 0", &by_mu),
+        ("Jacobi, jump_estimate = 1", &identified),
+        ("Gauss-Seidel", &sequential),
+    ] {
         let (late, step) = (trace.max_error_after(3.0), trace.summary().max_torque_step);
         println!("{name}, 7 joints: ||e|| on [3, 6] s {late:e}, largest torque step {step} N m");
         assert!(step <= 1.0, "{name}: largest torque step {step} N m");
     }
-    assert!(jacobi.max_error_after(3.0) <= 5e-3);
-    assert!(gauss_seidel.max_error_after(3.0) <= 1e-4);
+    assert!(by_mu.max_error_after(3.0) <= 5e-3);
+    assert!(identified.max_error_after(3.0) <= 2e-4);
+    assert!(sequential.max_error_after(3.0) <= 1e-4);
+}
+
+/// The identified response on the 2-DOF pair and the 3-link arm of the
+/// examples under a Jacobi master.
+#[test]
+fn the_identified_response_under_a_jacobi_master() {
+    for (file, bound) in [("two_link_sines.json", 2e-5), ("three_link.toml", 1e-4)] {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("examples/scenarios")
+            .join(file);
+        let mut scenario = Scenario::load(&path).unwrap();
+        scenario.config.hold = Hold::ZeroOrder;
+        let pair = pair(&scenario);
+        let inertia = jacobi(&pair, &scenario);
+        scenario.parameters.jump_estimate = JumpEstimate::Identified;
+        let identified = jacobi(&pair, &scenario);
+        let (before, after) = (
+            inertia.max_error_after(3.0),
+            identified.max_error_after(3.0),
+        );
+        println!("{file}, Jacobi: ||e|| on [3, 6] s {before:e} with mu, {after:e} identified");
+        assert!(after <= bound, "{file}: {after:e}");
+        assert!(identified.summary().max_torque_step <= 1.0);
+    }
 }
 
 fn connection(from: &str, to: &str) -> Connection {
@@ -319,12 +345,7 @@ fn fmpy_couples_the_pair_as_the_rust_master_does() {
         "{stdout}"
     );
     let pair = pair(&scenario);
-    let rust = run(
-        &pair,
-        &scenario,
-        AccelerationTiming::PreviousTorque,
-        Coupling::Jacobi,
-    );
+    let rust = jacobi(&pair, &scenario);
     let text = std::fs::read_to_string(&torques).unwrap();
     let rows: Vec<Vec<f64>> = text
         .lines()

@@ -10,6 +10,7 @@ use finite_time_controller::scenario::Scenario;
 use ftc_law::AccelerationTiming;
 use ftc_master::ssp::{SspFile, SystemStructure};
 use ftc_master::{Coupling, Fmu};
+use ftc_sim::reference::Reference;
 use std::path::{Path, PathBuf};
 
 fn section7() -> Scenario {
@@ -119,6 +120,32 @@ fn fmpy_runs_the_file_with_its_ssp_runner() {
             "no divergence warning expected: {stdout}{stderr}"
         );
     }
+}
+
+/// The 7-joint arm of the tests with the response identified, as an SSP
+/// file: fmpy's SSP runner tracks it to the Rust master's figure.
+#[test]
+fn fmpy_runs_a_seven_joint_file_with_the_identified_response() {
+    let arm = common::seven_link_arm();
+    let (mut base, _) = common::parameters_for(&arm, 6.0);
+    base.jump_estimate = ftc_law::JumpEstimate::Identified;
+    let reference = common::joint_sinusoids(7, 0.3, 0.2);
+    let q0: Vec<f64> = reference.sample(0.0).q.iter().map(|q| q + 0.1).collect();
+    let config = common::config_for(7, q0, 6.0, ftc_sim::Hold::ZeroOrder);
+    let scenario = common::planar_scenario(arm, reference, config, base);
+    let folder = tempfile::tempdir().unwrap();
+    let path = system_file(&scenario, folder.path());
+    let (ok, stdout, stderr) = python("fmpy_ssp.py", &[path.as_os_str()]);
+    println!("{stdout}");
+    assert!(ok, "{stdout}\n{stderr}");
+    let late: f64 = stdout
+        .lines()
+        .find_map(|line| line.strip_prefix("largest ||e|| on [3, 6] s:"))
+        .expect("the figure")
+        .trim()
+        .parse()
+        .unwrap();
+    assert!(late <= 2e-4, "{late:e}");
 }
 
 /// Reads `ssd`, with `ssv` as the text of any parameter file it names.

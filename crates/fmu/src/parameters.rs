@@ -3,8 +3,8 @@
 //! codes, 0 the default.
 
 use ftc_law::{
-    AccelerationSource, AccelerationTiming, Discretization, InertiaEstimate, Parameter,
-    ParameterError, Parameters, Source,
+    AccelerationSource, AccelerationTiming, Discretization, InertiaEstimate, JumpEstimate,
+    Parameter, ParameterError, Parameters, Source,
 };
 use std::fmt;
 
@@ -30,15 +30,17 @@ pub enum Field {
     AccelerationSource,
     ReferenceDerivatives,
     AccelerationTiming,
+    JumpEstimate,
 }
 
 /// The coded choices, in the order the variable table lists them.
-const CHOICES: [Field; 5] = [
+const CHOICES: [Field; 6] = [
     Field::InertiaEstimate,
     Field::Discretization,
     Field::AccelerationSource,
     Field::ReferenceDerivatives,
     Field::AccelerationTiming,
+    Field::JumpEstimate,
 ];
 
 impl Field {
@@ -55,6 +57,7 @@ impl Field {
             Field::AccelerationSource => "acceleration_source",
             Field::ReferenceDerivatives => "reference_derivatives",
             Field::AccelerationTiming => "acceleration_timing",
+            Field::JumpEstimate => "jump_estimate",
         }
     }
 
@@ -81,6 +84,9 @@ impl Field {
             }
             Field::AccelerationTiming => {
                 "must be 0 (qddot under the torque acting from this instant on) or 1 (under the torque of the step that just ended)"
+            }
+            Field::JumpEstimate => {
+                "must be 0 (Mh^-1 times the torque's change) or 1 (the arm's response identified while the loop runs)"
             }
             Field::Law(_) => "",
         }
@@ -141,6 +147,10 @@ pub fn get(parameters: &Parameters, field: Field) -> Value {
         Field::AccelerationTiming => match parameters.acceleration_timing {
             AccelerationTiming::Current => 0,
             AccelerationTiming::PreviousTorque => 1,
+        },
+        Field::JumpEstimate => match parameters.jump_estimate {
+            JumpEstimate::Inertia => 0,
+            JumpEstimate::Identified => 1,
         },
     };
     Value::Integer(code)
@@ -203,6 +213,13 @@ pub fn set(parameters: &mut Parameters, field: Field, value: Value) -> Result<()
                 AccelerationTiming::Current
             } else {
                 AccelerationTiming::PreviousTorque
+            }
+        }
+        Field::JumpEstimate => {
+            parameters.jump_estimate = if code == 0 {
+                JumpEstimate::Inertia
+            } else {
+                JumpEstimate::Identified
             }
         }
         Field::Law(_) => {}

@@ -342,6 +342,11 @@ const ROWS: &[Row] = &[
         "0: the qddot input is the acceleration under the torque acting from this instant on; 1: under the torque of the step that just ended (an arm FMU's output in a Jacobi master), to which the law adds Mh^-1 (v_k - v_(k-1))",
     ),
     parameter(
+        Field::JumpEstimate,
+        None,
+        "with acceleration_timing = 1 and inertia_estimate = 0: 0: the torque's change over mu; 1: the arm's response M^-1 identified from its own jumps while the loop runs (only under a master that does hand the acceleration of the step just ended)",
+    ),
+    parameter(
         Field::Law(Parameter::LipschitzAcceleration),
         Some("rad/s3"),
         "bound on the jerk |q'''|, for the differentiator of qdot",

@@ -2,9 +2,10 @@
 
 use super::parameters::{
     AccelerationSource, AccelerationTiming, Discretization, Exponents, InertiaEstimate,
-    ParameterError, Parameters,
+    JumpEstimate, ParameterError, Parameters,
 };
 use super::power::signed_powers;
+use super::response::TorqueResponse;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -69,6 +70,9 @@ pub struct ControllerState {
     pub started: bool,
     /// The torque `v`, integrated from `v' = Mh u + F_hat`.
     pub v: Vec<f64>,
+    /// The arm's response to a torque change, identified while the loop runs
+    /// (used with [`JumpEstimate::Identified`]).
+    pub response: TorqueResponse,
 }
 
 /// The law's quantities at the start of the last accepted step.
@@ -79,7 +83,9 @@ pub struct StepReport {
     /// given plus [`StepReport::qddot_jump`].
     pub qddot: Vec<f64>,
     /// `Mh^-1 (v_k - v_(k-1))`: the change of `q''` the torque's change at the
-    /// step's start makes, as the law estimates it. Computed for
+    /// step's start makes, as the law estimates it (with
+    /// [`JumpEstimate::Identified`] and the scalar `Mh`, through the
+    /// identified [`TorqueResponse`] instead of `1 / mu`). Computed for
     /// [`AccelerationTiming::PreviousTorque`] with the `qddot` input, and for
     /// [`AccelerationSource::StepMeans`] (whose next estimate needs it); 0
     /// otherwise.
@@ -182,6 +188,11 @@ pub struct Controller {
     cholesky_scratch: Vec<f64>,
     /// `1 / (1 - rho)`, the factor of the robust gain (10).
     robust_scale: f64,
+    /// The response as the step being evaluated leaves it, taken into the
+    /// state when the step is accepted (`response_observed`).
+    response_next: TorqueResponse,
+    response_observed: bool,
+    response_scratch: Vec<f64>,
 }
 
 impl Controller {
@@ -202,6 +213,7 @@ impl Controller {
                 e_ddot_0: vec![0.0; n],
                 started: false,
                 v: v_start.to_vec(),
+                response: TorqueResponse::new(n, parameters.mu()),
             },
             reports: [StepReport::zeros(n), StepReport::zeros(n)],
             current: 0,
@@ -213,6 +225,9 @@ impl Controller {
                 .collect(),
             cholesky_scratch: vec![0.0; n * n],
             torque_limits: vec![0.0; n],
+            response_next: TorqueResponse::new(n, parameters.mu()),
+            response_observed: false,
+            response_scratch: vec![0.0; 2 * n],
         };
         controller.reports[0].v_start.copy_from_slice(v_start);
         Ok(controller)
@@ -291,6 +306,9 @@ impl Controller {
         self.check_lengths(m);
         self.evaluate(m, h)?;
         self.current = 1 - self.current;
+        if self.response_observed {
+            std::mem::swap(&mut self.state.response, &mut self.response_next);
+        }
         let state = &mut self.state;
         let report = &mut self.reports[self.current];
         if !state.started {
@@ -374,15 +392,25 @@ impl Controller {
         let corrects = p.acceleration_timing == AccelerationTiming::PreviousTorque
             && source == AccelerationSource::Input;
         let jump = &mut r.qddot_jump[..n];
+        self.response_observed = false;
         if state.started && (corrects || source == AccelerationSource::StepMeans) {
             // The torque changed by v_k - v_(k-1) at this instant; the arm's
-            // acceleration by M^-1 of that, estimated with Mh^-1.
+            // acceleration by M^-1 of that, estimated with Mh^-1, or with the
+            // scalar Mh through the identified response.
             for ((c, v), v_before) in jump.iter_mut().zip(&state.v).zip(&last.v_start) {
                 *c = v - v_before;
             }
             match m_hat {
-                None => jump.iter_mut().for_each(|c| *c /= self.mu),
                 Some(_) => cholesky_solve(&self.cholesky_scratch, n, jump),
+                None if corrects && p.jump_estimate == JumpEstimate::Identified => {
+                    let (next, scratch) = (&mut self.response_next, &mut self.response_scratch);
+                    next.copy_from(&state.response);
+                    next.observe(&m.qdot[..n], &m.qddot[..n], jump, h, scratch);
+                    let bounds = (p.lambda_min_inv_m, p.lambda_max_inv_m);
+                    next.respond(jump, self.mu, bounds, scratch);
+                    self.response_observed = true;
+                }
+                None => jump.iter_mut().for_each(|c| *c /= self.mu),
             }
         } else {
             jump.fill(0.0);

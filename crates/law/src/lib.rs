@@ -5,6 +5,7 @@ mod controller;
 pub mod estimation;
 mod parameters;
 mod power;
+pub mod response;
 mod watch;
 
 pub use controller::{
@@ -13,7 +14,7 @@ pub use controller::{
 };
 pub use parameters::{
     AccelerationSource, AccelerationTiming, Discretization, Estimation, Exponents, InertiaEstimate,
-    Parameter, ParameterError, Parameters, Source,
+    JumpEstimate, Parameter, ParameterError, Parameters, Source,
 };
 pub use power::{signed_power, signed_powers};
 pub use watch::{DivergenceWatch, Symptom};

@@ -38,6 +38,19 @@ pub enum AccelerationTiming {
     PreviousTorque,
 }
 
+/// How the law estimates the jump of `q''` that its torque's change makes,
+/// for [`AccelerationTiming::PreviousTorque`] with the scalar `Mh`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum JumpEstimate {
+    /// `Mh^-1 (v_k - v_(k-1))`: `(v_k - v_(k-1)) / mu`.
+    Inertia,
+    /// `M^-1` identified from the arm's own jumps while the loop runs
+    /// ([`crate::response::TorqueResponse`]). Only where the master hands the
+    /// acceleration of the step that just ended: under the wrong timing the
+    /// fit learns the wrong jumps and the loop can diverge.
+    Identified,
+}
+
 /// Every parameter of the law. Build one, change fields, then [`Parameters::check`]
 /// (or construct a [`crate::Controller`], which checks).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -66,6 +79,7 @@ pub struct Parameters {
     /// the law itself takes whatever it is given).
     pub estimation: Estimation,
     pub acceleration_timing: AccelerationTiming,
+    pub jump_estimate: JumpEstimate,
 }
 
 /// Whether a quantity is measured (an input) or estimated by a robust exact
@@ -142,6 +156,7 @@ impl Default for Parameters {
             reaching_steps: 1.0,
             estimation: Estimation::default(),
             acceleration_timing: AccelerationTiming::Current,
+            jump_estimate: JumpEstimate::Inertia,
         }
     }
 }

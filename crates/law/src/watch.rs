@@ -84,7 +84,8 @@ impl fmt::Display for Symptom {
              c5, alpha1_0, alpha1_1: sample them over the workspace and widen them), \
              acceleration_timing not matching the master (1 when the arm's qddot is from the \
              step that just ended, as in a Jacobi master; 0 when it is under the torque acting \
-             from now on), or rho near 1 (a badly conditioned arm: supply a nominal M_hat with \
+             from now on; with jump_estimate = 1 a wrong timing makes the loop diverge), or rho \
+             near 1 (a badly conditioned arm: supply a nominal M_hat with \
              inertia_estimate = 1)"
         )
     }

@@ -81,13 +81,16 @@ impl Instance {
                 &state.z,
                 &state.e_ddot_0,
                 &state.v,
+                &report.qddot,
+                &report.qddot_jump,
                 &report.e,
                 &report.s,
                 &report.vdot,
                 &report.v_start,
             ]
             .iter()
-            .all(|v| v.len() == n);
+            .all(|v| v.len() == n)
+                && state.response.fits(n);
             if !lengths_ok {
                 return refuse("its law state has the wrong lengths".into());
             }
