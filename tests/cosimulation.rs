@@ -320,43 +320,87 @@ fn connections_a_master_cannot_make_are_refused_with_their_names() {
     assert!(build(&pair, &feedback, Coupling::Jacobi).is_ok());
 }
 
-/// fmpy validates the arm FMU, and a Jacobi loop written with fmpy gives the
-/// Rust master's torques.
+/// fmpy validates the arm FMU, and loops written with fmpy give the Rust
+/// master's torques: Jacobi and Gauss-Seidel order with the acceleration
+/// measured, and Jacobi with it estimated from `qdot` (the step means).
 #[test]
 fn fmpy_couples_the_pair_as_the_rust_master_does() {
-    let scenario = section7();
     let folder = tempfile::tempdir().unwrap();
-    let arm_path = folder.path().join("ArmPlant.fmu");
-    ftc_packaging::write_plant_fmu(&plant_package(&scenario), Path::new("."), &arm_path).unwrap();
     let packaged = package(2);
-    let torques = folder.path().join("torques.csv");
-    let (ok, stdout, stderr) = python(
-        "fmpy_pair.py",
-        &[
-            packaged.path.as_os_str(),
-            arm_path.as_os_str(),
-            torques.as_os_str(),
-        ],
-    );
-    println!("{stdout}");
-    assert!(ok, "{stdout}\n{stderr}");
-    assert!(
-        stdout.contains("fmpy.validate_fmu (arm): no problems"),
-        "{stdout}"
-    );
-    let pair = pair(&scenario);
-    let rust = jacobi(&pair, &scenario);
-    let text = std::fs::read_to_string(&torques).unwrap();
-    let rows: Vec<Vec<f64>> = text
-        .lines()
-        .map(|line| line.split(',').map(|x| x.parse().unwrap()).collect())
-        .collect();
-    assert_eq!(rows.len(), rust.samples.len());
-    let difference = rows
-        .iter()
-        .zip(&rust.samples)
-        .flat_map(|(row, sample)| row[1..].iter().zip(sample.v()).map(|(a, b)| (a - b).abs()))
-        .fold(0.0, f64::max);
-    println!("largest torque difference, fmpy against the Rust master: {difference:e} N m");
-    assert!(difference <= 1e-10, "{difference:e} N m");
+    for (order, source, bound) in [
+        ("jacobi", AccelerationSource::Input, 2e-5),
+        ("gauss-seidel", AccelerationSource::Input, 2e-5),
+        ("jacobi", AccelerationSource::StepMeans, 5e-5),
+    ] {
+        let mut scenario = section7();
+        scenario.parameters.estimation.acceleration = source;
+        let arm_path = folder.path().join("ArmPlant.fmu");
+        ftc_packaging::write_plant_fmu(&plant_package(&scenario), Path::new("."), &arm_path)
+            .unwrap();
+        let torques = folder.path().join("torques.csv");
+        let code = ftc_fmu::parameters::get(
+            &scenario.parameters,
+            ftc_fmu::parameters::Field::AccelerationSource,
+        )
+        .to_string();
+        let (ok, stdout, stderr) = python(
+            "fmpy_pair.py",
+            &[
+                packaged.path.as_os_str(),
+                arm_path.as_os_str(),
+                torques.as_os_str(),
+                "--order".as_ref(),
+                order.as_ref(),
+                "--acceleration-source".as_ref(),
+                code.as_ref(),
+            ],
+        );
+        println!("{stdout}");
+        assert!(ok, "{stdout}\n{stderr}");
+        assert!(
+            stdout.contains("fmpy.validate_fmu (arm): no problems"),
+            "{stdout}"
+        );
+        let late: f64 = stdout
+            .lines()
+            .find_map(|line| line.split("max ||e|| on [3, 6] s = ").nth(1))
+            .expect("the figure")
+            .trim()
+            .parse()
+            .unwrap();
+        assert!(late <= bound, "{order}, {source:?}: {late:e}");
+        let pair = pair(&scenario);
+        let rust = if order == "jacobi" {
+            jacobi(&pair, &scenario)
+        } else {
+            gauss_seidel(&pair, &scenario)
+        };
+        let text = std::fs::read_to_string(&torques).unwrap();
+        let rows: Vec<Vec<f64>> = text
+            .lines()
+            .map(|line| line.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect();
+        assert_eq!(rows.len(), rust.samples.len());
+        let difference = rows
+            .iter()
+            .zip(&rust.samples)
+            .flat_map(|(row, sample)| row[1..].iter().zip(sample.v()).map(|(a, b)| (a - b).abs()))
+            .fold(0.0, f64::max);
+        println!("{order}, {source:?}: largest torque difference, fmpy against the Rust master: {difference:e} N m");
+        if source == AccelerationSource::Input {
+            assert!(
+                difference <= 1e-10,
+                "{order}, {source:?}: {difference:e} N m"
+            );
+        } else {
+            // The step means divide velocity differences by h, and the loop
+            // carries the last-bit differences of fmpy's reference (computed
+            // in Python) far: the torques part, the figures agree.
+            let rust_late = rust.max_error_after(3.0);
+            assert!(
+                (late - rust_late).abs() <= 0.2 * rust_late,
+                "{order}, {source:?}: fmpy {late:e}, Rust {rust_late:e}"
+            );
+        }
+    }
 }

@@ -1,13 +1,17 @@
 """The controller FMU and the arm FMU coupled by fmpy, as a user would do it
-with a hand-written Jacobi loop: every output read, every input set, both
-FMUs stepped. fmpy validates the arm FMU first. Prints the largest ||e|| on
-[3, 6] s and the torques, one line per step, for comparison with the Rust master.
+with a hand-written loop. Jacobi order (the default): every output read,
+every input set, both FMUs stepped; Gauss-Seidel order: the controller first
+(the arm's qddot read after its torque input is brought up to date, since it
+depends on it directly), then the arm with the controller's new torque.
+fmpy validates the arm FMU first. Prints the largest ||e|| on [3, 6] s and
+writes the torques, one line per step, for comparison with the Rust master.
 
-    python3 tests/python/fmpy_pair.py FiniteTimeController.fmu ArmPlant.fmu torques.csv
+    python3 tests/python/fmpy_pair.py FiniteTimeController.fmu ArmPlant.fmu torques.csv \
+        [--order jacobi|gauss-seidel] [--acceleration-source 0|1|2]
 """
+import argparse
 import math
 import shutil
-import sys
 
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
@@ -45,15 +49,17 @@ def names(base):
     return [f"{base}[{i + 1}]" for i in range(N)]
 
 
-def main(controller_path, arm_path, torques_path):
+def main(controller_path, arm_path, torques_path, order, acceleration_source):
     problems = validate_fmu(arm_path)
     assert not problems, f"fmpy.validate_fmu reports {problems} for the arm FMU"
     print("fmpy.validate_fmu (arm): no problems")
 
     controller, cvr, cdir = instantiate(controller_path, "controller")
     arm, avr, adir = instantiate(arm_path, "arm")
-    # The arm's qddot is the one of the step just ended: tell the law so.
-    controller.setInteger([cvr["acceleration_timing"]], [1])
+    # Jacobi hands the arm's qddot of the step just ended, Gauss-Seidel the
+    # one under the current torque: tell the law which.
+    controller.setInteger([cvr["acceleration_timing"]], [1 if order == "jacobi" else 0])
+    controller.setInteger([cvr["acceleration_source"]], [acceleration_source])
     controller.exitInitializationMode()
     arm.exitInitializationMode()
 
@@ -76,12 +82,19 @@ def main(controller_path, arm_path, torques_path):
         rows.append(",".join(repr(x) for x in [t] + v))
         if k == steps:
             break
-        # Jacobi: everything read above, now everything set, then both step.
-        controller.setReal(controller_in, measured)
         controller.setReal(reference_in, q_d[0] + q_d[1] + q_d[2] + q_d[3])
-        arm.setReal(torque_in, v)
-        controller.doStep(currentCommunicationPoint=t, communicationStepSize=H)
-        arm.doStep(currentCommunicationPoint=t, communicationStepSize=H)
+        if order == "jacobi":
+            # Everything read above, now everything set, then both step.
+            controller.setReal(controller_in, measured)
+            arm.setReal(torque_in, v)
+            controller.doStep(currentCommunicationPoint=t, communicationStepSize=H)
+            arm.doStep(currentCommunicationPoint=t, communicationStepSize=H)
+        else:
+            arm.setReal(torque_in, v)
+            controller.setReal(controller_in, arm.getReal(arm_out))
+            controller.doStep(currentCommunicationPoint=t, communicationStepSize=H)
+            arm.setReal(torque_in, controller.getReal(torque_out))
+            arm.doStep(currentCommunicationPoint=t, communicationStepSize=H)
     with open(torques_path, "w") as f:
         f.write("\n".join(rows) + "\n")
     for slave in (controller, arm):
@@ -89,8 +102,15 @@ def main(controller_path, arm_path, torques_path):
         slave.freeInstance()
     shutil.rmtree(cdir, ignore_errors=True)
     shutil.rmtree(adir, ignore_errors=True)
-    print(f"fmpy Jacobi pair: max ||e|| on [3, 6] s = {late:.3e}")
+    print(f"fmpy {order} pair: max ||e|| on [3, 6] s = {late:.3e}")
 
 
 if __name__ == "__main__":
-    main(*sys.argv[1:4])
+    parser = argparse.ArgumentParser()
+    parser.add_argument("controller")
+    parser.add_argument("arm")
+    parser.add_argument("torques")
+    parser.add_argument("--order", choices=["jacobi", "gauss-seidel"], default="jacobi")
+    parser.add_argument("--acceleration-source", type=int, default=0)
+    args = parser.parse_args()
+    main(args.controller, args.arm, args.torques, args.order, args.acceleration_source)
