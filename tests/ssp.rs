@@ -285,11 +285,31 @@ fn unknown_variables_are_refused_when_the_fmus_are_coupled() {
     drop(ssp);
 }
 
+/// The torques of a CSV written by a Python master: one row per line, the
+/// time then `v[1..n]`.
+fn torque_rows(path: &Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|line| line.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect()
+}
+
+/// The largest difference between the torques of `rows` and `torques`.
+fn largest_difference(rows: &[Vec<f64>], torques: &[&[f64]]) -> f64 {
+    assert_eq!(rows.len(), torques.len());
+    rows.iter()
+        .zip(torques)
+        .flat_map(|(row, v)| row[1..].iter().zip(v.iter()).map(|(a, b)| (a - b).abs()))
+        .fold(0.0, f64::max)
+}
+
 /// libcosim loads the file itself (components, connections, the parameter
 /// bindings) and steps it in its fixed-step algorithm: the torques are the
-/// Rust master's.
+/// Rust master's, and those of fmpy driving the same controller and arm
+/// FMUs in a hand-written Jacobi loop.
 #[test]
-fn libcosim_runs_the_file_as_the_rust_master_does() {
+fn libcosim_runs_the_file_as_the_rust_master_and_fmpy_do() {
     let scenario = section7();
     let folder = tempfile::tempdir().unwrap();
     let path = system_file(&scenario, folder.path());
@@ -306,17 +326,28 @@ fn libcosim_runs_the_file_as_the_rust_master_does() {
         stdout.contains("acceleration_timing = 1"),
         "the binding should be applied: {stdout}"
     );
-    let text = std::fs::read_to_string(&torques).unwrap();
-    let rows: Vec<Vec<f64>> = text
-        .lines()
-        .map(|line| line.split(',').map(|x| x.parse().unwrap()).collect())
-        .collect();
-    assert_eq!(rows.len(), rust.samples.len() - 1);
-    let difference = rows
-        .iter()
-        .zip(&rust.samples[1..])
-        .flat_map(|(row, sample)| row[1..].iter().zip(sample.v()).map(|(a, b)| (a - b).abs()))
-        .fold(0.0, f64::max);
-    println!("largest torque difference, libcosim against the Rust master: {difference:e} N m");
-    assert!(difference <= 1e-10, "{difference:e} N m");
+    let libcosim = torque_rows(&torques);
+    let after_each_step: Vec<&[f64]> = rust.samples[1..].iter().map(|s| s.v()).collect();
+    let against_rust = largest_difference(&libcosim, &after_each_step);
+
+    let ssp = SspFile::open(&path).unwrap();
+    let fmu_files = ssp.fmu_paths();
+    let fmpy_torques = folder.path().join("fmpy.csv");
+    let (ok, stdout, stderr) = python(
+        "fmpy_pair.py",
+        &[
+            fmu_files[0].as_os_str(),
+            fmu_files[1].as_os_str(),
+            fmpy_torques.as_os_str(),
+        ],
+    );
+    assert!(ok, "{stdout}\n{stderr}");
+    let fmpy = torque_rows(&fmpy_torques);
+    let fmpy_after_each_step: Vec<&[f64]> = fmpy[1..].iter().map(|row| &row[1..]).collect();
+    let against_fmpy = largest_difference(&libcosim, &fmpy_after_each_step);
+    println!(
+        "largest torque difference, libcosim against the Rust master {against_rust:e} N m, against fmpy {against_fmpy:e} N m"
+    );
+    assert!(against_rust <= 1e-10, "{against_rust:e} N m");
+    assert!(against_fmpy <= 1e-10, "{against_fmpy:e} N m");
 }
