@@ -351,3 +351,27 @@ fn libcosim_runs_the_file_as_the_rust_master_and_fmpy_do() {
     assert!(against_rust <= 1e-10, "{against_rust:e} N m");
     assert!(against_fmpy <= 1e-10, "{against_fmpy:e} N m");
 }
+
+/// The file's three FMUs made into one FMU container (fmu-manipulation-toolbox:
+/// the connections as internal links, the bindings as start values), run by
+/// fmpy: the closed loop inside the container gives the Rust master's torques.
+#[test]
+fn an_fmu_container_of_the_files_fmus_runs_the_loop_as_the_rust_master_does() {
+    let scenario = section7();
+    let folder = tempfile::tempdir().unwrap();
+    let path = system_file(&scenario, folder.path());
+    let torques = folder.path().join("container.csv");
+    let (ok, stdout, stderr) = python(
+        "container_loop.py",
+        &[path.as_os_str(), torques.as_os_str()],
+    );
+    println!("{stdout}");
+    assert!(ok, "{stdout}\n{stderr}");
+    let rust = through_ssp(&path, Coupling::Jacobi, 1e-3).unwrap();
+    let after_each_step: Vec<&[f64]> = rust.samples[1..].iter().map(|s| s.v()).collect();
+    let difference = largest_difference(&torque_rows(&torques), &after_each_step);
+    println!(
+        "largest torque difference, the container against the Rust master: {difference:e} N m"
+    );
+    assert!(difference <= 1e-10, "{difference:e} N m");
+}
