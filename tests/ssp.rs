@@ -375,3 +375,38 @@ fn an_fmu_container_of_the_files_fmus_runs_the_loop_as_the_rust_master_does() {
     );
     assert!(difference <= 1e-10, "{difference:e} N m");
 }
+
+/// fmpy's SSP runner drives the file's FMUs as a hand-written fmpy Jacobi
+/// loop that, like the runner, starts every connection at 0: the same
+/// torques. (Its torques are not the other masters', which start from the
+/// FMUs' initial outputs.)
+#[test]
+fn fmpy_s_ssp_runner_gives_the_torques_of_an_fmpy_loop_started_at_zero() {
+    let scenario = section7();
+    let folder = tempfile::tempdir().unwrap();
+    let path = system_file(&scenario, folder.path());
+    let runner_torques = folder.path().join("runner.csv");
+    let (ok, stdout, stderr) = python(
+        "fmpy_ssp.py",
+        &[path.as_os_str(), runner_torques.as_os_str()],
+    );
+    assert!(ok, "{stdout}\n{stderr}");
+    let ssp = SspFile::open(&path).unwrap();
+    let fmu_files = ssp.fmu_paths();
+    let loop_torques = folder.path().join("loop.csv");
+    let (ok, stdout, stderr) = python(
+        "fmpy_pair.py",
+        &[
+            fmu_files[0].as_os_str(),
+            fmu_files[1].as_os_str(),
+            loop_torques.as_os_str(),
+            "--zero-start".as_ref(),
+        ],
+    );
+    assert!(ok, "{stdout}\n{stderr}");
+    let fmpy_loop = torque_rows(&loop_torques);
+    let after_each_step: Vec<&[f64]> = fmpy_loop[1..].iter().map(|row| &row[1..]).collect();
+    let difference = largest_difference(&torque_rows(&runner_torques), &after_each_step);
+    println!("largest torque difference, fmpy's SSP runner against an fmpy loop started at 0: {difference:e} N m");
+    assert!(difference <= 1e-10, "{difference:e} N m");
+}

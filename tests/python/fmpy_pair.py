@@ -7,7 +7,7 @@ fmpy validates the arm FMU first. Prints the largest ||e|| on [3, 6] s and
 writes the torques, one line per step, for comparison with the Rust master.
 
     python3 tests/python/fmpy_pair.py FiniteTimeController.fmu ArmPlant.fmu torques.csv \
-        [--order jacobi|gauss-seidel] [--acceleration-source 0|1|2]
+        [--order jacobi|gauss-seidel] [--acceleration-source 0|1|2] [--zero-start]
 """
 import argparse
 import math
@@ -49,7 +49,7 @@ def names(base):
     return [f"{base}[{i + 1}]" for i in range(N)]
 
 
-def main(controller_path, arm_path, torques_path, order, acceleration_source):
+def main(controller_path, arm_path, torques_path, order, acceleration_source, zero_start):
     problems = validate_fmu(arm_path)
     assert not problems, f"fmpy.validate_fmu reports {problems} for the arm FMU"
     print("fmpy.validate_fmu (arm): no problems")
@@ -82,6 +82,10 @@ def main(controller_path, arm_path, torques_path, order, acceleration_source):
         rows.append(",".join(repr(x) for x in [t] + v))
         if k == steps:
             break
+        if zero_start and k == 0:
+            # As fmpy's SSP runner does: every connection starts at 0, so the
+            # first step sees zeros (and the arm's torque input stays 0).
+            measured, q_d = [0.0] * len(measured), ([0.0] * N,) * 4
         controller.setReal(reference_in, q_d[0] + q_d[1] + q_d[2] + q_d[3])
         if order == "jacobi":
             # Everything read above, now everything set, then both step.
@@ -112,5 +116,8 @@ if __name__ == "__main__":
     parser.add_argument("torques")
     parser.add_argument("--order", choices=["jacobi", "gauss-seidel"], default="jacobi")
     parser.add_argument("--acceleration-source", type=int, default=0)
+    parser.add_argument("--zero-start", action="store_true",
+                        help="hand the first step zeros for every input, as fmpy's SSP runner does")
     args = parser.parse_args()
-    main(args.controller, args.arm, args.torques, args.order, args.acceleration_source)
+    main(args.controller, args.arm, args.torques, args.order, args.acceleration_source,
+         args.zero_start)

@@ -6,7 +6,10 @@ with their names qualified as component.variable. fmpy validates each FMU of
 the file first. Prints the largest ||e|| on [3, 6] s and
 the largest torque step.
 
-    python3 tests/python/fmpy_ssp.py system.ssp
+    python3 tests/python/fmpy_ssp.py system.ssp [torques.csv]
+
+With a second argument, writes the torques after each step, one line per
+step (the time after it, then v[1..n]).
 """
 import shutil
 import sys
@@ -21,7 +24,7 @@ from fmpy.validation import validate_fmu
 H = 1e-3
 
 
-def main(path):
+def main(path, torques_path=None):
     ssd = read_ssd(path)
     print(f"read_ssd: {ssd.name}, schema valid")
     folder = tempfile.mkdtemp()
@@ -55,7 +58,11 @@ def main(path):
     print(f"joints: {n}, steps: {len(result)}")
     print(f"largest ||e|| on [3, 6] s: {error[t >= 3.0 - 1e-9].max():.6e}")
     print(f"largest torque step: {np.abs(np.diff(torque, axis=1)).max():.6e}")
+    if torques_path:
+        with open(torques_path, "w") as out:
+            for k in range(len(t)):
+                out.write(",".join(repr(float(x)) for x in [t[k], *torque[:, k]]) + "\n")
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    main(*sys.argv[1:3])
