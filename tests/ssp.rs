@@ -18,6 +18,21 @@ fn section7() -> Scenario {
     Scenario::load(&path).unwrap()
 }
 
+/// The section 7 scenario's SSP file in a fresh folder.
+fn section7_file() -> (tempfile::TempDir, PathBuf) {
+    let folder = tempfile::tempdir().unwrap();
+    let path = system_file(&section7(), folder.path());
+    (folder, path)
+}
+
+/// Runs a script of `tests/python` and returns what it printed; a failure
+/// fails the test with both of its outputs.
+fn script(name: &str, args: &[&std::ffi::OsStr]) -> String {
+    let (ok, stdout, stderr) = python(name, args);
+    assert!(ok, "{name}: {stdout}\n{stderr}");
+    stdout
+}
+
 fn system_file(scenario: &Scenario, folder: &Path) -> PathBuf {
     let path = folder.join("system.ssp");
     write_system(scenario, Path::new("."), &path).unwrap();
@@ -310,18 +325,15 @@ fn largest_difference(rows: &[Vec<f64>], torques: &[&[f64]]) -> f64 {
 /// FMUs in a hand-written Jacobi loop.
 #[test]
 fn libcosim_runs_the_file_as_the_rust_master_and_fmpy_do() {
-    let scenario = section7();
-    let folder = tempfile::tempdir().unwrap();
-    let path = system_file(&scenario, folder.path());
+    let (folder, path) = section7_file();
     let torques = folder.path().join("torques.csv");
     let rust = through_ssp(&path, Coupling::Jacobi, 1e-3).unwrap();
     let steps = (rust.samples.len() - 1).to_string();
-    let (ok, stdout, stderr) = python(
+    let stdout = script(
         "libcosim_ssp.py",
         &[path.as_os_str(), torques.as_os_str(), steps.as_ref()],
     );
     println!("{stdout}");
-    assert!(ok, "{stdout}\n{stderr}");
     assert!(
         stdout.contains("acceleration_timing = 1"),
         "the binding should be applied: {stdout}"
@@ -333,7 +345,7 @@ fn libcosim_runs_the_file_as_the_rust_master_and_fmpy_do() {
     let ssp = SspFile::open(&path).unwrap();
     let fmu_files = ssp.fmu_paths();
     let fmpy_torques = folder.path().join("fmpy.csv");
-    let (ok, stdout, stderr) = python(
+    script(
         "fmpy_pair.py",
         &[
             fmu_files[0].as_os_str(),
@@ -341,7 +353,6 @@ fn libcosim_runs_the_file_as_the_rust_master_and_fmpy_do() {
             fmpy_torques.as_os_str(),
         ],
     );
-    assert!(ok, "{stdout}\n{stderr}");
     let fmpy = torque_rows(&fmpy_torques);
     let fmpy_after_each_step: Vec<&[f64]> = fmpy[1..].iter().map(|row| &row[1..]).collect();
     let against_fmpy = largest_difference(&libcosim, &fmpy_after_each_step);
@@ -357,16 +368,15 @@ fn libcosim_runs_the_file_as_the_rust_master_and_fmpy_do() {
 /// fmpy: the closed loop inside the container gives the Rust master's torques.
 #[test]
 fn an_fmu_container_of_the_files_fmus_runs_the_loop_as_the_rust_master_does() {
-    let scenario = section7();
-    let folder = tempfile::tempdir().unwrap();
-    let path = system_file(&scenario, folder.path());
+    let (folder, path) = section7_file();
     let torques = folder.path().join("container.csv");
-    let (ok, stdout, stderr) = python(
-        "container_loop.py",
-        &[path.as_os_str(), torques.as_os_str()],
+    println!(
+        "{}",
+        script(
+            "container_loop.py",
+            &[path.as_os_str(), torques.as_os_str()]
+        )
     );
-    println!("{stdout}");
-    assert!(ok, "{stdout}\n{stderr}");
     let rust = through_ssp(&path, Coupling::Jacobi, 1e-3).unwrap();
     let after_each_step: Vec<&[f64]> = rust.samples[1..].iter().map(|s| s.v()).collect();
     let difference = largest_difference(&torque_rows(&torques), &after_each_step);
@@ -382,19 +392,16 @@ fn an_fmu_container_of_the_files_fmus_runs_the_loop_as_the_rust_master_does() {
 /// FMUs' initial outputs.)
 #[test]
 fn fmpy_s_ssp_runner_gives_the_torques_of_an_fmpy_loop_started_at_zero() {
-    let scenario = section7();
-    let folder = tempfile::tempdir().unwrap();
-    let path = system_file(&scenario, folder.path());
+    let (folder, path) = section7_file();
     let runner_torques = folder.path().join("runner.csv");
-    let (ok, stdout, stderr) = python(
+    script(
         "fmpy_ssp.py",
         &[path.as_os_str(), runner_torques.as_os_str()],
     );
-    assert!(ok, "{stdout}\n{stderr}");
     let ssp = SspFile::open(&path).unwrap();
     let fmu_files = ssp.fmu_paths();
     let loop_torques = folder.path().join("loop.csv");
-    let (ok, stdout, stderr) = python(
+    script(
         "fmpy_pair.py",
         &[
             fmu_files[0].as_os_str(),
@@ -403,7 +410,6 @@ fn fmpy_s_ssp_runner_gives_the_torques_of_an_fmpy_loop_started_at_zero() {
             "--zero-start".as_ref(),
         ],
     );
-    assert!(ok, "{stdout}\n{stderr}");
     let fmpy_loop = torque_rows(&loop_torques);
     let after_each_step: Vec<&[f64]> = fmpy_loop[1..].iter().map(|row| &row[1..]).collect();
     let difference = largest_difference(&torque_rows(&runner_torques), &after_each_step);
