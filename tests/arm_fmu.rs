@@ -39,7 +39,7 @@ fn bad_values_are_refused_with_the_variable_and_the_value() {
         ),
         (
             slave.set_real(&[999], &[0.0]),
-            "value reference 999 does not exist",
+            "value reference 999 is not a variable of this FMU",
         ),
         (
             slave.get_boolean(&[vr("qddot[1]")], &mut [false]),

@@ -86,7 +86,7 @@ fn what_a_trajectory_cannot_do_is_refused_with_the_variable() {
         ),
         (
             slave.get_real(&[8], &mut [0.0]),
-            "value reference 8 does not exist (this FMU has 0 to 7)",
+            "value reference 8 is not a variable of this FMU (valid: 0 to 7)",
         ),
         (
             slave.do_step(1.0, 1e-3),

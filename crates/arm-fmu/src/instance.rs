@@ -72,10 +72,8 @@ impl ArmInstance {
 
     fn variable(&self, value_reference: u32) -> Result<Variable, FmiError> {
         Variable::of_reference(self.n, value_reference).ok_or_else(|| {
-            FmiError::error(format!(
-                "value reference {value_reference} does not exist (this FMU has 0 to {})",
-                Variable::DisturbanceGain.reference(self.n)
-            ))
+            let count = Variable::DisturbanceGain.reference(self.n) as usize + 1;
+            FmiError::unknown_reference(value_reference, count)
         })
     }
 

@@ -74,6 +74,15 @@ impl FmiError {
             message: message.into(),
         }
     }
+
+    /// The refusal of a value reference that is none of an FMU's `count`
+    /// variables (references 0 to `count - 1`).
+    pub fn unknown_reference(value_reference: u32, count: usize) -> Self {
+        FmiError::error(format!(
+            "value reference {value_reference} is not a variable of this FMU (valid: 0 to {})",
+            count.saturating_sub(1)
+        ))
+    }
 }
 
 impl fmt::Display for FmiError {

@@ -30,12 +30,8 @@ pub struct Snapshot {
 
 impl TrajectoryInstance {
     fn output(&self, value_reference: u32) -> Result<(Output, usize), FmiError> {
-        Output::of_reference(self.n, value_reference).ok_or_else(|| {
-            FmiError::error(format!(
-                "value reference {value_reference} does not exist (this FMU has 0 to {})",
-                4 * self.n - 1
-            ))
-        })
+        Output::of_reference(self.n, value_reference)
+            .ok_or_else(|| FmiError::unknown_reference(value_reference, 4 * self.n))
     }
 
     fn move_to(&mut self, time: f64) {

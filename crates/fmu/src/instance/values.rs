@@ -81,10 +81,7 @@ pub(super) struct PackedVariable {
 
 impl Instance {
     fn unknown(&self, value_reference: u32) -> FmiError {
-        FmiError::error(format!(
-            "value reference {value_reference} is not a variable of this FMU (valid: 0 to {})",
-            self.variables.len() - 1
-        ))
+        FmiError::unknown_reference(value_reference, self.variables.len())
     }
 
     fn variable(&self, value_reference: u32) -> Result<&Variable, FmiError> {
