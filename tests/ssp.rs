@@ -319,6 +319,26 @@ fn largest_difference(rows: &[Vec<f64>], torques: &[&[f64]]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// The torques after each step of fmpy's hand-written Jacobi loop
+/// (`fmpy_pair.py`) on the controller and arm FMUs of the SSP file at
+/// `path`, written into `folder`; `extra` are the script's options.
+fn fmpy_loop_torques(path: &Path, folder: &Path, extra: &[&str]) -> Vec<Vec<f64>> {
+    let ssp = SspFile::open(path).unwrap();
+    let fmu_files = ssp.fmu_paths();
+    let torques = folder.join("fmpy.csv");
+    let mut args = vec![
+        fmu_files[0].as_os_str(),
+        fmu_files[1].as_os_str(),
+        torques.as_os_str(),
+    ];
+    args.extend(extra.iter().map(std::ffi::OsStr::new));
+    script("fmpy_pair.py", &args);
+    torque_rows(&torques)[1..]
+        .iter()
+        .map(|row| row[1..].to_vec())
+        .collect()
+}
+
 /// libcosim loads the file itself (components, connections, the parameter
 /// bindings) and steps it in its fixed-step algorithm: the torques are the
 /// Rust master's, and those of fmpy driving the same controller and arm
@@ -342,20 +362,9 @@ fn libcosim_runs_the_file_as_the_rust_master_and_fmpy_do() {
     let after_each_step: Vec<&[f64]> = rust.samples[1..].iter().map(|s| s.v()).collect();
     let against_rust = largest_difference(&libcosim, &after_each_step);
 
-    let ssp = SspFile::open(&path).unwrap();
-    let fmu_files = ssp.fmu_paths();
-    let fmpy_torques = folder.path().join("fmpy.csv");
-    script(
-        "fmpy_pair.py",
-        &[
-            fmu_files[0].as_os_str(),
-            fmu_files[1].as_os_str(),
-            fmpy_torques.as_os_str(),
-        ],
-    );
-    let fmpy = torque_rows(&fmpy_torques);
-    let fmpy_after_each_step: Vec<&[f64]> = fmpy[1..].iter().map(|row| &row[1..]).collect();
-    let against_fmpy = largest_difference(&libcosim, &fmpy_after_each_step);
+    let fmpy = fmpy_loop_torques(&path, folder.path(), &[]);
+    let fmpy: Vec<&[f64]> = fmpy.iter().map(Vec::as_slice).collect();
+    let against_fmpy = largest_difference(&libcosim, &fmpy);
     println!(
         "largest torque difference, libcosim against the Rust master {against_rust:e} N m, against fmpy {against_fmpy:e} N m"
     );
@@ -365,7 +374,8 @@ fn libcosim_runs_the_file_as_the_rust_master_and_fmpy_do() {
 
 /// The file's three FMUs made into one FMU container (fmu-manipulation-toolbox:
 /// the connections as internal links, the bindings as start values), run by
-/// fmpy: the closed loop inside the container gives the Rust master's torques.
+/// fmpy: the closed loop inside the container gives the Rust master's
+/// torques, and fmpy's in a hand-written Jacobi loop on the same FMUs.
 #[test]
 fn an_fmu_container_of_the_files_fmus_runs_the_loop_as_the_rust_master_does() {
     let (folder, path) = section7_file();
@@ -377,13 +387,18 @@ fn an_fmu_container_of_the_files_fmus_runs_the_loop_as_the_rust_master_does() {
             &[path.as_os_str(), torques.as_os_str()]
         )
     );
+    let container = torque_rows(&torques);
     let rust = through_ssp(&path, Coupling::Jacobi, 1e-3).unwrap();
     let after_each_step: Vec<&[f64]> = rust.samples[1..].iter().map(|s| s.v()).collect();
-    let difference = largest_difference(&torque_rows(&torques), &after_each_step);
+    let against_rust = largest_difference(&container, &after_each_step);
+    let fmpy = fmpy_loop_torques(&path, folder.path(), &[]);
+    let fmpy: Vec<&[f64]> = fmpy.iter().map(Vec::as_slice).collect();
+    let against_fmpy = largest_difference(&container, &fmpy);
     println!(
-        "largest torque difference, the container against the Rust master: {difference:e} N m"
+        "largest torque difference, the container against the Rust master {against_rust:e} N m, against fmpy {against_fmpy:e} N m"
     );
-    assert!(difference <= 1e-10, "{difference:e} N m");
+    assert!(against_rust <= 1e-10, "{against_rust:e} N m");
+    assert!(against_fmpy <= 1e-10, "{against_fmpy:e} N m");
 }
 
 /// fmpy's SSP runner drives the file's FMUs as a hand-written fmpy Jacobi
@@ -398,21 +413,9 @@ fn fmpy_s_ssp_runner_gives_the_torques_of_an_fmpy_loop_started_at_zero() {
         "fmpy_ssp.py",
         &[path.as_os_str(), runner_torques.as_os_str()],
     );
-    let ssp = SspFile::open(&path).unwrap();
-    let fmu_files = ssp.fmu_paths();
-    let loop_torques = folder.path().join("loop.csv");
-    script(
-        "fmpy_pair.py",
-        &[
-            fmu_files[0].as_os_str(),
-            fmu_files[1].as_os_str(),
-            loop_torques.as_os_str(),
-            "--zero-start".as_ref(),
-        ],
-    );
-    let fmpy_loop = torque_rows(&loop_torques);
-    let after_each_step: Vec<&[f64]> = fmpy_loop[1..].iter().map(|row| &row[1..]).collect();
-    let difference = largest_difference(&torque_rows(&runner_torques), &after_each_step);
+    let fmpy = fmpy_loop_torques(&path, folder.path(), &["--zero-start"]);
+    let fmpy: Vec<&[f64]> = fmpy.iter().map(Vec::as_slice).collect();
+    let difference = largest_difference(&torque_rows(&runner_torques), &fmpy);
     println!("largest torque difference, fmpy's SSP runner against an fmpy loop started at 0: {difference:e} N m");
     assert!(difference <= 1e-10, "{difference:e} N m");
 }
