@@ -2,37 +2,49 @@
 //! other platforms added beside it only when they are what they claim to be.
 
 use ftc_packaging::binaries::{glibc_versions_needed, PlatformBinary};
-use ftc_packaging::{glibc_floor, SHARED_LIBRARY};
+use ftc_packaging::{glibc_floor, ARM_SHARED_LIBRARY, SHARED_LIBRARY, TRAJECTORY_SHARED_LIBRARY};
 use std::process::Command;
 
 /// manylinux2014: the Linux binary loads wherever glibc 2.17 or newer is.
 const GLIBC_FLOOR: [u32; 2] = [2, 17];
 
 #[test]
-fn the_linux_binary_needs_at_most_glibc_2_17() {
+fn the_linux_binaries_need_at_most_glibc_2_17() {
     assert_eq!(
         glibc_floor(),
         Some("2.17"),
         "the FMU's binary was linked for this machine's glibc: put cargo-zigbuild on the \
          PATH (pip install -r tests/python/requirements.txt) and rebuild"
     );
-    let needed = glibc_versions_needed(SHARED_LIBRARY).unwrap();
-    assert!(!needed.is_empty(), "the binary names no glibc version");
-    let newest = needed.iter().max().unwrap();
-    assert!(
-        newest.as_slice() <= GLIBC_FLOOR.as_slice(),
-        "the binary needs GLIBC_{}",
-        newest
-            .iter()
-            .map(u32::to_string)
-            .collect::<Vec<_>>()
-            .join(".")
-    );
+    for (name, binary) in [
+        ("the controller's", SHARED_LIBRARY),
+        ("the arm's", ARM_SHARED_LIBRARY),
+        ("the trajectory's", TRAJECTORY_SHARED_LIBRARY),
+    ] {
+        let needed = glibc_versions_needed(binary).unwrap();
+        assert!(!needed.is_empty(), "{name} binary names no glibc version");
+        let newest = needed.iter().max().unwrap();
+        assert!(
+            newest.as_slice() <= GLIBC_FLOOR.as_slice(),
+            "{name} binary needs GLIBC_{}",
+            newest
+                .iter()
+                .map(u32::to_string)
+                .collect::<Vec<_>>()
+                .join(".")
+        );
+    }
 }
 
 #[test]
-fn the_embedded_binary_exports_every_fmi_function() {
-    PlatformBinary::checked("linux64", SHARED_LIBRARY.to_vec(), "the embedded binary").unwrap();
+fn the_embedded_binaries_export_every_fmi_function() {
+    for binary in [
+        SHARED_LIBRARY,
+        ARM_SHARED_LIBRARY,
+        TRAJECTORY_SHARED_LIBRARY,
+    ] {
+        PlatformBinary::checked("linux64", binary.to_vec(), "an embedded binary").unwrap();
+    }
 }
 
 #[test]
