@@ -11,6 +11,7 @@ use ftc_law::AccelerationTiming;
 use ftc_master::ssp::{SspFile, SystemStructure};
 use ftc_master::{Coupling, Fmu};
 use ftc_sim::reference::Reference;
+use ftc_sim::Trace;
 use std::path::{Path, PathBuf};
 
 fn section7() -> Scenario {
@@ -300,22 +301,32 @@ fn unknown_variables_are_refused_when_the_fmus_are_coupled() {
     drop(ssp);
 }
 
-/// The torques of a CSV written by a Python master: one row per line, the
-/// time then `v[1..n]`.
+/// The torques of a CSV written by a Python master (one row per line: the
+/// time, then `v[1..n]`), without the time.
 fn torque_rows(path: &Path) -> Vec<Vec<f64>> {
     std::fs::read_to_string(path)
         .unwrap()
         .lines()
-        .map(|line| line.split(',').map(|x| x.parse().unwrap()).collect())
+        .map(|line| {
+            line.split(',')
+                .skip(1)
+                .map(|x| x.parse().unwrap())
+                .collect()
+        })
         .collect()
 }
 
-/// The largest difference between the torques of `rows` and `torques`.
-fn largest_difference(rows: &[Vec<f64>], torques: &[&[f64]]) -> f64 {
-    assert_eq!(rows.len(), torques.len());
-    rows.iter()
-        .zip(torques)
-        .flat_map(|(row, v)| row[1..].iter().zip(v.iter()).map(|(a, b)| (a - b).abs()))
+/// The largest difference between two runs' torques, step by step.
+fn largest_difference<A: AsRef<[f64]>, B: AsRef<[f64]>>(a: &[A], b: &[B]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .flat_map(|(x, y)| {
+            x.as_ref()
+                .iter()
+                .zip(y.as_ref())
+                .map(|(p, q)| (p - q).abs())
+        })
         .fold(0.0, f64::max)
 }
 
@@ -333,10 +344,24 @@ fn fmpy_loop_torques(path: &Path, folder: &Path, extra: &[&str]) -> Vec<Vec<f64>
     ];
     args.extend(extra.iter().map(std::ffi::OsStr::new));
     script("fmpy_pair.py", &args);
-    torque_rows(&torques)[1..]
-        .iter()
-        .map(|row| row[1..].to_vec())
-        .collect()
+    torque_rows(&torques).split_off(1)
+}
+
+/// The largest differences of `torques`, one row after each step of a run of
+/// the SSP file at `path`, from the Rust master's (`rust`, the same file under
+/// Jacobi order) and from fmpy's hand-written Jacobi loop on its FMUs.
+fn differences_from_rust_and_fmpy(
+    torques: &[Vec<f64>],
+    rust: &Trace,
+    path: &Path,
+    folder: &Path,
+) -> (f64, f64) {
+    let rust: Vec<&[f64]> = rust.samples[1..].iter().map(|s| s.v()).collect();
+    let fmpy = fmpy_loop_torques(path, folder, &[]);
+    (
+        largest_difference(torques, &rust),
+        largest_difference(torques, &fmpy),
+    )
 }
 
 /// libcosim loads the file itself (components, connections, the parameter
@@ -358,13 +383,8 @@ fn libcosim_runs_the_file_as_the_rust_master_and_fmpy_do() {
         stdout.contains("acceleration_timing = 1"),
         "the binding should be applied: {stdout}"
     );
-    let libcosim = torque_rows(&torques);
-    let after_each_step: Vec<&[f64]> = rust.samples[1..].iter().map(|s| s.v()).collect();
-    let against_rust = largest_difference(&libcosim, &after_each_step);
-
-    let fmpy = fmpy_loop_torques(&path, folder.path(), &[]);
-    let fmpy: Vec<&[f64]> = fmpy.iter().map(Vec::as_slice).collect();
-    let against_fmpy = largest_difference(&libcosim, &fmpy);
+    let (against_rust, against_fmpy) =
+        differences_from_rust_and_fmpy(&torque_rows(&torques), &rust, &path, folder.path());
     println!(
         "largest torque difference, libcosim against the Rust master {against_rust:e} N m, against fmpy {against_fmpy:e} N m"
     );
@@ -387,13 +407,9 @@ fn an_fmu_container_of_the_files_fmus_runs_the_loop_as_the_rust_master_does() {
             &[path.as_os_str(), torques.as_os_str()]
         )
     );
-    let container = torque_rows(&torques);
     let rust = through_ssp(&path, Coupling::Jacobi, 1e-3).unwrap();
-    let after_each_step: Vec<&[f64]> = rust.samples[1..].iter().map(|s| s.v()).collect();
-    let against_rust = largest_difference(&container, &after_each_step);
-    let fmpy = fmpy_loop_torques(&path, folder.path(), &[]);
-    let fmpy: Vec<&[f64]> = fmpy.iter().map(Vec::as_slice).collect();
-    let against_fmpy = largest_difference(&container, &fmpy);
+    let (against_rust, against_fmpy) =
+        differences_from_rust_and_fmpy(&torque_rows(&torques), &rust, &path, folder.path());
     println!(
         "largest torque difference, the container against the Rust master {against_rust:e} N m, against fmpy {against_fmpy:e} N m"
     );
@@ -414,7 +430,6 @@ fn fmpy_s_ssp_runner_gives_the_torques_of_an_fmpy_loop_started_at_zero() {
         &[path.as_os_str(), runner_torques.as_os_str()],
     );
     let fmpy = fmpy_loop_torques(&path, folder.path(), &["--zero-start"]);
-    let fmpy: Vec<&[f64]> = fmpy.iter().map(Vec::as_slice).collect();
     let difference = largest_difference(&torque_rows(&runner_torques), &fmpy);
     println!("largest torque difference, fmpy's SSP runner against an fmpy loop started at 0: {difference:e} N m");
     assert!(difference <= 1e-10, "{difference:e} N m");
