@@ -85,16 +85,6 @@ fn gauss_seidel(pair: &Pair, scenario: &Scenario) -> Trace {
     )
 }
 
-/// The largest difference between two traces' torques.
-fn torque_difference(a: &Trace, b: &Trace) -> f64 {
-    assert_eq!(a.samples.len(), b.samples.len());
-    a.samples
-        .iter()
-        .zip(&b.samples)
-        .flat_map(|(x, y)| x.v().iter().zip(y.v()).map(|(p, q)| (p - q).abs()))
-        .fold(0.0, f64::max)
-}
-
 #[test]
 fn two_joint_pair_under_a_jacobi_master() {
     let scenario = section7();
@@ -375,17 +365,8 @@ fn fmpy_couples_the_pair_as_the_rust_master_does() {
         } else {
             gauss_seidel(&pair, &scenario)
         };
-        let text = std::fs::read_to_string(&torques).unwrap();
-        let rows: Vec<Vec<f64>> = text
-            .lines()
-            .map(|line| line.split(',').map(|x| x.parse().unwrap()).collect())
-            .collect();
-        assert_eq!(rows.len(), rust.samples.len());
-        let difference = rows
-            .iter()
-            .zip(&rust.samples)
-            .flat_map(|(row, sample)| row[1..].iter().zip(sample.v()).map(|(a, b)| (a - b).abs()))
-            .fold(0.0, f64::max);
+        let rust_torques: Vec<&[f64]> = rust.samples.iter().map(|s| s.v()).collect();
+        let difference = largest_difference(&torque_rows(&torques), &rust_torques);
         println!("{order}, {source:?}: largest torque difference, fmpy against the Rust master: {difference:e} N m");
         if source == AccelerationSource::Input {
             assert!(

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::python;
+use common::{largest_difference, python, torque_difference, torque_rows};
 use finite_time_controller::cosimulation::{through_pair, through_ssp, write_system};
 use finite_time_controller::scenario::Scenario;
 use ftc_law::AccelerationTiming;
@@ -62,13 +62,7 @@ fn the_rust_master_runs_the_file_as_it_runs_the_pair() {
         &mut |_| {},
     )
     .unwrap();
-    assert_eq!(from_file.samples.len(), pair.samples.len());
-    let difference = from_file
-        .samples
-        .iter()
-        .zip(&pair.samples)
-        .flat_map(|(a, b)| a.v().iter().zip(b.v()).map(|(x, y)| (x - y).abs()))
-        .fold(0.0, f64::max);
+    let difference = torque_difference(&from_file, &pair);
     // The trajectory FMU samples at point + step, the signal source at (k + 1) h.
     assert!(difference <= 1e-10, "{difference:e} N m");
     let late = from_file.max_error_after(3.0);
@@ -299,35 +293,6 @@ fn unknown_variables_are_refused_when_the_fmus_are_coupled() {
         "{error}"
     );
     drop(ssp);
-}
-
-/// The torques of a CSV written by a Python master (one row per line: the
-/// time, then `v[1..n]`), without the time.
-fn torque_rows(path: &Path) -> Vec<Vec<f64>> {
-    std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .map(|line| {
-            line.split(',')
-                .skip(1)
-                .map(|x| x.parse().unwrap())
-                .collect()
-        })
-        .collect()
-}
-
-/// The largest difference between two runs' torques, step by step.
-fn largest_difference<A: AsRef<[f64]>, B: AsRef<[f64]>>(a: &[A], b: &[B]) -> f64 {
-    assert_eq!(a.len(), b.len());
-    a.iter()
-        .zip(b)
-        .flat_map(|(x, y)| {
-            x.as_ref()
-                .iter()
-                .zip(y.as_ref())
-                .map(|(p, q)| (p - q).abs())
-        })
-        .fold(0.0, f64::max)
 }
 
 /// The torques after each step of fmpy's hand-written Jacobi loop

@@ -174,3 +174,40 @@ pub fn assert_corrupted_state_refused(slave: &ftc_master::Slave, bytes: &[u8], a
         .join("; ");
     assert!(message.contains("checksum mismatch"), "{message}");
 }
+
+/// The torques of a CSV written by a Python master (one row per line: the
+/// time, then `v[1..n]`), without the time.
+pub fn torque_rows(path: &std::path::Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .map(|line| {
+            line.split(',')
+                .skip(1)
+                .map(|x| x.parse().unwrap())
+                .collect()
+        })
+        .collect()
+}
+
+/// The largest difference between two runs' torques, step by step.
+pub fn largest_difference<A: AsRef<[f64]>, B: AsRef<[f64]>>(a: &[A], b: &[B]) -> f64 {
+    assert_eq!(a.len(), b.len());
+    a.iter()
+        .zip(b)
+        .flat_map(|(x, y)| {
+            x.as_ref()
+                .iter()
+                .zip(y.as_ref())
+                .map(|(p, q)| (p - q).abs())
+        })
+        .fold(0.0, f64::max)
+}
+
+/// The largest difference between two traces' torques.
+pub fn torque_difference(a: &ftc_sim::Trace, b: &ftc_sim::Trace) -> f64 {
+    let torques = |t: &ftc_sim::Trace| -> Vec<Vec<f64>> {
+        t.samples.iter().map(|s| s.v().to_vec()).collect()
+    };
+    largest_difference(&torques(a), &torques(b))
+}

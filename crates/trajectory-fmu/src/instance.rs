@@ -34,6 +34,23 @@ impl TrajectoryInstance {
             .ok_or_else(|| FmiError::unknown_reference(value_reference, 4 * self.n))
     }
 
+    /// Every variable is a Real output, so every set and every Integer call
+    /// is refused, saying `why` of the first reference (its name and value
+    /// reference); an empty call does nothing.
+    fn refuse(
+        &self,
+        value_references: &[u32],
+        why: impl Fn(String, u32) -> String,
+    ) -> Result<(), FmiError> {
+        match value_references.first() {
+            Some(&vr) => {
+                let (block, i) = self.output(vr)?;
+                Err(FmiError::error(why(block.name(i), vr)))
+            }
+            None => Ok(()),
+        }
+    }
+
     fn move_to(&mut self, time: f64) {
         self.time = time;
         self.trajectory.sample_into(time, &mut self.sample);
@@ -120,24 +137,21 @@ impl Model for TrajectoryInstance {
     }
 
     fn get_integer(&mut self, value_references: &[u32], _: &mut [i32]) -> Result<(), FmiError> {
-        refuse_integer(self, value_references, "read it with fmi2GetReal")
+        self.refuse(value_references, |name, vr| {
+            format!("{name} (value reference {vr}) is Real: read it with fmi2GetReal")
+        })
     }
 
     fn set_real(&mut self, value_references: &[u32], _: &[f64]) -> Result<(), FmiError> {
-        match value_references.first() {
-            Some(&vr) => {
-                let (block, i) = self.output(vr)?;
-                Err(FmiError::error(format!(
-                    "{} is an output: it cannot be set",
-                    block.name(i)
-                )))
-            }
-            None => Ok(()),
-        }
+        self.refuse(value_references, |name, _| {
+            format!("{name} is an output: it cannot be set")
+        })
     }
 
     fn set_integer(&mut self, value_references: &[u32], _: &[i32]) -> Result<(), FmiError> {
-        refuse_integer(self, value_references, "it is an output and cannot be set")
+        self.refuse(value_references, |name, vr| {
+            format!("{name} (value reference {vr}) is Real: it is an output and cannot be set")
+        })
     }
 
     fn name_and_type(&self, value_reference: u32) -> Result<(String, &'static str), FmiError> {
@@ -182,23 +196,5 @@ impl Model for TrajectoryInstance {
             ));
         }
         Ok(snapshot)
-    }
-}
-
-/// Every variable is a Real output: an Integer call names the first reference.
-fn refuse_integer(
-    instance: &TrajectoryInstance,
-    value_references: &[u32],
-    advice: &str,
-) -> Result<(), FmiError> {
-    match value_references.first() {
-        Some(&vr) => {
-            let (block, i) = instance.output(vr)?;
-            Err(FmiError::error(format!(
-                "{} (value reference {vr}) is Real: {advice}",
-                block.name(i)
-            )))
-        }
-        None => Ok(()),
     }
 }
