@@ -202,38 +202,66 @@ pub fn through_ssp(path: &Path, coupling: Coupling, h: f64) -> Result<Trace, Str
         .collect::<Result<Vec<_>, _>>()?
         .concat();
     let desired = trajectory_fmu.element_references(InputKind::DesiredPosition.name(), n)?;
-    let controller_outputs: Vec<u32> = [
-        controller_fmu.element_references("v", n)?,
-        controller_fmu.element_references("s", n)?,
-        vec![controller_fmu.value_reference("kappa")?],
-    ]
-    .concat();
+    let mut record = ControllerRecord::new(controller_fmu, n)?;
     let steps = ((structure.stop_time - structure.start_time) / h).round() as usize;
     let mut samples = Vec::with_capacity(steps + 1);
-    let (mut state, mut q_d, mut outputs) = (vec![0.0; 2 * n], vec![0.0; n], vec![0.0; 2 * n + 1]);
+    let (mut state, mut q_d) = (vec![0.0; 2 * n], vec![0.0; n]);
     for k in 0..=steps {
         let t = structure.start_time + k as f64 * h;
         let component = |name| system.component(name).expect("checked above");
         read(component(ARM), &arm_state, &mut state)?;
         read(component(TRAJECTORY), &desired, &mut q_d)?;
-        read(component(CONTROLLER), &controller_outputs, &mut outputs)?;
         let (q, qdot) = state.split_at(n);
-        let (v, rest) = outputs.split_at(n);
-        samples.push(Sample::new(
-            t,
-            q,
-            qdot,
-            &q_d,
-            v,
-            Some(&rest[..n]),
-            Some(rest[n]),
-        ));
+        samples.push(record.sample(component(CONTROLLER), t, q, qdot, &q_d)?);
         if k == steps {
             break;
         }
         system.step(t, h).map_err(|e| format!("at t = {t}: {e}"))?;
     }
     Ok(Trace { samples })
+}
+
+/// What a run records of the controller after each step: `v`, `s` and `kappa`.
+struct ControllerRecord {
+    references: Vec<u32>,
+    values: Vec<f64>,
+}
+
+impl ControllerRecord {
+    fn new(controller_fmu: &Fmu, n: usize) -> Result<Self, String> {
+        let references: Vec<u32> = [
+            controller_fmu.element_references("v", n)?,
+            controller_fmu.element_references("s", n)?,
+            vec![controller_fmu.value_reference("kappa")?],
+        ]
+        .concat();
+        let values = vec![0.0; references.len()];
+        Ok(ControllerRecord { references, values })
+    }
+
+    /// Reads the controller's outputs now and returns the sample at `t`
+    /// with the arm's `q, q'` and the reference's `q_d`.
+    fn sample(
+        &mut self,
+        controller: &Slave,
+        t: f64,
+        q: &[f64],
+        qdot: &[f64],
+        q_d: &[f64],
+    ) -> Result<Sample, String> {
+        read(controller, &self.references, &mut self.values)?;
+        let n = q.len();
+        let (v, rest) = self.values.split_at(n);
+        Ok(Sample::new(
+            t,
+            q,
+            qdot,
+            q_d,
+            v,
+            Some(&rest[..n]),
+            Some(rest[n]),
+        ))
+    }
 }
 
 /// Reads `references` of `slave` into `values`.
@@ -303,12 +331,7 @@ pub fn through_pair(
         .map(|base| arm_fmu.element_references(base, n))
         .collect::<Result<Vec<_>, _>>()?
         .concat();
-    let torque = controller_fmu.element_references("v", n)?;
-    let sliding: Vec<u32> = controller_fmu
-        .element_references("s", n)?
-        .into_iter()
-        .chain([controller_fmu.value_reference("kappa")?])
-        .collect();
+    let mut record = ControllerRecord::new(controller_fmu, n)?;
 
     let mut system = System::new(
         vec![
@@ -335,7 +358,6 @@ pub fn through_pair(
     let mut samples = Vec::with_capacity(steps + 1);
     let mut r = ReferenceSample::zeros(n);
     let mut state = vec![0.0; 3 * n];
-    let (mut v, mut s) = (vec![0.0; n], vec![0.0; n + 1]);
     let mut reference_values = vec![0.0; 4 * n];
     let mut model_values = vec![0.0; n + n * n];
     for k in 0..=steps {
@@ -345,12 +367,10 @@ pub fn through_pair(
             .expect("the pair has a controller");
         let arm = system.component(ARM).expect("the pair has an arm");
         read(arm, &arm_state, &mut state)?;
-        read(controller, &torque, &mut v)?;
-        read(controller, &sliding, &mut s)?;
         scenario.trajectory.sample_into(t, &mut r);
         let (q, rest) = state.split_at(n);
         let (qdot, qddot) = rest.split_at(n);
-        samples.push(Sample::new(t, q, qdot, &r.q, &v, Some(&s[..n]), Some(s[n])));
+        samples.push(record.sample(controller, t, q, qdot, &r.q)?);
         if k == steps {
             break;
         }
