@@ -22,19 +22,17 @@ fn parameters(acceleration: AccelerationSource, reference: Source) -> Parameters
     }
 }
 
-fn run(fmu: &Fmu, parameters: &Parameters, h: f64, used: &mut Vec<Vec<f64>>) -> Trace {
+/// The closed loop of the 2-DOF scenario through a fresh instance of `fmu`,
+/// and what the law used at the last step for joint 1: the acceleration and
+/// the reference's three derivatives.
+fn closed_loop(fmu: &Fmu, parameters: &Parameters, config: &SimConfig) -> (Trace, Vec<f64>) {
     let slave = fmu.instantiate("estimating", false).unwrap();
     let mut controller = FmuController::new(fmu, &slave, parameters, &[0.0, 0.0]).unwrap();
-    let config = SimConfig {
-        steps: StepSchedule::Fixed(h),
-        substeps: 4,
-        ..SimConfig::section7(Hold::FirstOrder)
-    };
     let trace = simulate(
         &mut controller,
         &PlanarArm::section7(),
         &Sinusoids::section7(),
-        &config,
+        config,
     )
     .unwrap();
     let names = [
@@ -46,6 +44,20 @@ fn run(fmu: &Fmu, parameters: &Parameters, h: f64, used: &mut Vec<Vec<f64>>) -> 
     let references = fmu.value_references(&names).unwrap();
     let mut values = vec![0.0; names.len()];
     slave.get_real(&references, &mut values).unwrap();
+    (trace, values)
+}
+
+/// First-order hold, 4 RK4 sub-steps, the step `h`.
+fn config(h: f64) -> SimConfig {
+    SimConfig {
+        steps: StepSchedule::Fixed(h),
+        substeps: 4,
+        ..SimConfig::section7(Hold::FirstOrder)
+    }
+}
+
+fn run(fmu: &Fmu, parameters: &Parameters, h: f64, used: &mut Vec<Vec<f64>>) -> Trace {
+    let (trace, values) = closed_loop(fmu, parameters, &config(h));
     used.push(values);
     trace
 }
@@ -165,26 +177,15 @@ fn rollback(fmu: &Fmu, acceleration: AccelerationSource) {
 /// The closed loop with uniform noise of amplitude `eps` on the measured `q`
 /// and `q'`, h = 1 ms.
 fn noisy_run(fmu: &Fmu, acceleration: AccelerationSource, eps: f64) -> Trace {
-    let slave = fmu.instantiate("noisy", false).unwrap();
-    let parameters = parameters(acceleration, Source::Input);
-    let mut controller = FmuController::new(fmu, &slave, &parameters, &[0.0, 0.0]).unwrap();
     let config = SimConfig {
-        steps: StepSchedule::Fixed(1e-3),
-        substeps: 4,
         noise: MeasurementNoise {
             position: eps,
             velocity: eps,
             seed: 7,
         },
-        ..SimConfig::section7(Hold::FirstOrder)
+        ..config(1e-3)
     };
-    simulate(
-        &mut controller,
-        &PlanarArm::section7(),
-        &Sinusoids::section7(),
-        &config,
-    )
-    .unwrap()
+    closed_loop(fmu, &parameters(acceleration, Source::Input), &config).0
 }
 
 /// The mean acceleration over each step, carried to its end with the law's
