@@ -7,6 +7,7 @@ use ftc_fmi2::*;
 use ftc_fmu::variables::InputKind;
 use ftc_law::{
     AccelerationTiming, Controller, Discretization, JumpEstimate, Measurement, Parameters,
+    TorqueOutput,
 };
 use ftc_master::Fmu;
 use std::hint::black_box;
@@ -46,6 +47,15 @@ fn law_step(c: &mut Criterion) {
             Parameters {
                 acceleration_timing: AccelerationTiming::PreviousTorque,
                 jump_estimate: JumpEstimate::Identified,
+                ..Parameters::default()
+            },
+        ),
+        (
+            "Predictive, torque to hold, previous-step acceleration",
+            Parameters {
+                discretization: Discretization::Predictive,
+                torque_output: TorqueOutput::HeldMean,
+                acceleration_timing: AccelerationTiming::PreviousTorque,
                 ..Parameters::default()
             },
         ),

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FiniteTimeController" guid="{86943703-db37-a3f2-03f7-9ff2c080fc18}" description="Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque" version="0.1.0" generationTool="finite-time-controller 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FiniteTimeController" guid="{82f12c3b-6295-be71-4f81-80e7a1747357}" description="Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque" version="0.1.0" generationTool="finite-time-controller 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FiniteTimeController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -85,7 +85,7 @@
     <ScalarVariable name="rho_model" valueReference="14" description="declared bound on ||M^-1 M_hat - I|| (&lt; 1), used when inertia_estimate = 1" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.5"/>
     </ScalarVariable>
-    <ScalarVariable name="discretization" valueReference="15" description="0: implicit unit vector (no chattering); 1: explicit sign (for comparison)" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="discretization" valueReference="15" description="0: implicit unit vector (no chattering); 1: explicit sign (for comparison); 2: implicit, applied to s predicted over the step with the equivalent disturbance the last step revealed" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>
     </ScalarVariable>
     <ScalarVariable name="reaching_steps" valueReference="16" description="implicit step: u1 = -min(kappa, ||s|| / (reaching_steps h)) s/||s||; 1 for a measured qddot or the step means, about 10 with the differentiator" causality="parameter" variability="fixed" initial="exact">
@@ -103,145 +103,147 @@
     <ScalarVariable name="jump_estimate" valueReference="20" description="with acceleration_timing = 1 and inertia_estimate = 0: 0: the torque&apos;s change over mu; 1: the arm&apos;s response M^-1 identified from its own jumps while the loop runs (only under a master that does hand the acceleration of the step just ended)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="lipschitz_acceleration" valueReference="21" description="bound on the jerk |q&apos;&apos;&apos;|, for the differentiator of qdot" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="torque_output" valueReference="21" description="0: the output v is the torque reached at the step&apos;s end, v(t + h), to ramp with its derivative (first-order hold); 1: v(t + h) + h v&apos;/2, the mean over the next step of the torque continued at its rate, for a master that holds each output over a step (zero-order hold)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="0"/>
+    </ScalarVariable>
+    <ScalarVariable name="lipschitz_acceleration" valueReference="22" description="bound on the jerk |q&apos;&apos;&apos;|, for the differentiator of qdot" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s3" start="1000.0"/>
     </ScalarVariable>
-    <ScalarVariable name="lipschitz_reference" valueReference="22" description="bound on |d^5 q_d/dt^5|, for the differentiator of q_d" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="lipschitz_reference" valueReference="23" description="bound on |d^5 q_d/dt^5|, for the differentiator of q_d" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s5" start="10.0"/>
     </ScalarVariable>
-    <ScalarVariable name="mu" valueReference="23" description="scalar inertia estimate 2 / (lambda_min_invM + lambda_max_invM)" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="mu" valueReference="24" description="scalar inertia estimate 2 / (lambda_min_invM + lambda_max_invM)" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real unit="kg.m2"/>
     </ScalarVariable>
-    <ScalarVariable name="rho" valueReference="24" description="bound in force on ||M^-1 Mh - I||: from the eigenvalue bounds, or rho_model" causality="calculatedParameter" variability="fixed" initial="calculated">
+    <ScalarVariable name="rho" valueReference="25" description="bound in force on ||M^-1 Mh - I||: from the eigenvalue bounds, or rho_model" causality="calculatedParameter" variability="fixed" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="torque_limit[1]" valueReference="25" description="actuator limit |v[i]| &lt;= torque_limit[i]; 0 for none" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="torque_limit[1]" valueReference="26" description="actuator limit |v[i]| &lt;= torque_limit[i]; 0 for none" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="torque_limit[2]" valueReference="26" description="actuator limit |v[i]| &lt;= torque_limit[i]; 0 for none" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="torque_limit[2]" valueReference="27" description="actuator limit |v[i]| &lt;= torque_limit[i]; 0 for none" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="v_start[1]" valueReference="27" description="torque at the start time" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="v_start[1]" valueReference="28" description="torque at the start time" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="v_start[2]" valueReference="28" description="torque at the start time" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="v_start[2]" valueReference="29" description="torque at the start time" causality="parameter" variability="fixed" initial="exact">
       <Real unit="N.m" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q[1]" valueReference="29" description="measured joint position" causality="input" variability="continuous">
+    <ScalarVariable name="q[1]" valueReference="30" description="measured joint position" causality="input" variability="continuous">
       <Real unit="rad" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q[2]" valueReference="30" description="measured joint position" causality="input" variability="continuous">
+    <ScalarVariable name="q[2]" valueReference="31" description="measured joint position" causality="input" variability="continuous">
       <Real unit="rad" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="qdot[1]" valueReference="31" description="measured joint velocity" causality="input" variability="continuous">
+    <ScalarVariable name="qdot[1]" valueReference="32" description="measured joint velocity" causality="input" variability="continuous">
       <Real unit="rad/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="qdot[2]" valueReference="32" description="measured joint velocity" causality="input" variability="continuous">
+    <ScalarVariable name="qdot[2]" valueReference="33" description="measured joint velocity" causality="input" variability="continuous">
       <Real unit="rad/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="qddot[1]" valueReference="33" description="measured joint acceleration" causality="input" variability="continuous">
+    <ScalarVariable name="qddot[1]" valueReference="34" description="measured joint acceleration" causality="input" variability="continuous">
       <Real unit="rad/s2" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="qddot[2]" valueReference="34" description="measured joint acceleration" causality="input" variability="continuous">
+    <ScalarVariable name="qddot[2]" valueReference="35" description="measured joint acceleration" causality="input" variability="continuous">
       <Real unit="rad/s2" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d[1]" valueReference="35" description="desired joint position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d[1]" valueReference="36" description="desired joint position" causality="input" variability="continuous">
       <Real unit="rad" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d[2]" valueReference="36" description="desired joint position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d[2]" valueReference="37" description="desired joint position" causality="input" variability="continuous">
       <Real unit="rad" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_dot[1]" valueReference="37" description="first derivative of the desired position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d_dot[1]" valueReference="38" description="first derivative of the desired position" causality="input" variability="continuous">
       <Real unit="rad/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_dot[2]" valueReference="38" description="first derivative of the desired position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d_dot[2]" valueReference="39" description="first derivative of the desired position" causality="input" variability="continuous">
       <Real unit="rad/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_ddot[1]" valueReference="39" description="second derivative of the desired position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d_ddot[1]" valueReference="40" description="second derivative of the desired position" causality="input" variability="continuous">
       <Real unit="rad/s2" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_ddot[2]" valueReference="40" description="second derivative of the desired position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d_ddot[2]" valueReference="41" description="second derivative of the desired position" causality="input" variability="continuous">
       <Real unit="rad/s2" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_dddot[1]" valueReference="41" description="third derivative of the desired position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d_dddot[1]" valueReference="42" description="third derivative of the desired position" causality="input" variability="continuous">
       <Real unit="rad/s3" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_dddot[2]" valueReference="42" description="third derivative of the desired position" causality="input" variability="continuous">
+    <ScalarVariable name="q_d_dddot[2]" valueReference="43" description="third derivative of the desired position" causality="input" variability="continuous">
       <Real unit="rad/s3" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="F_hat[1]" valueReference="43" description="known estimate of F in M q&apos;&apos;&apos; + F = v&apos; (0 when no model is known)" causality="input" variability="continuous">
+    <ScalarVariable name="F_hat[1]" valueReference="44" description="known estimate of F in M q&apos;&apos;&apos; + F = v&apos; (0 when no model is known)" causality="input" variability="continuous">
       <Real unit="N.m/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="F_hat[2]" valueReference="44" description="known estimate of F in M q&apos;&apos;&apos; + F = v&apos; (0 when no model is known)" causality="input" variability="continuous">
+    <ScalarVariable name="F_hat[2]" valueReference="45" description="known estimate of F in M q&apos;&apos;&apos; + F = v&apos; (0 when no model is known)" causality="input" variability="continuous">
       <Real unit="N.m/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="M_hat[1,1]" valueReference="45" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
+    <ScalarVariable name="M_hat[1,1]" valueReference="46" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
       <Real unit="kg.m2" start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="M_hat[1,2]" valueReference="46" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
+    <ScalarVariable name="M_hat[1,2]" valueReference="47" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
       <Real unit="kg.m2" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="M_hat[2,1]" valueReference="47" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
+    <ScalarVariable name="M_hat[2,1]" valueReference="48" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
       <Real unit="kg.m2" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="M_hat[2,2]" valueReference="48" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
+    <ScalarVariable name="M_hat[2,2]" valueReference="49" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">
       <Real unit="kg.m2" start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="v[1]" valueReference="49" description="joint torque command (no direct feedthrough; dv/dt via fmi2GetRealOutputDerivatives)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="v[1]" valueReference="50" description="joint torque command (no direct feedthrough; dv/dt via fmi2GetRealOutputDerivatives)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <ScalarVariable name="v[2]" valueReference="50" description="joint torque command (no direct feedthrough; dv/dt via fmi2GetRealOutputDerivatives)" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="v[2]" valueReference="51" description="joint torque command (no direct feedthrough; dv/dt via fmi2GetRealOutputDerivatives)" causality="output" variability="continuous" initial="calculated">
       <Real unit="N.m"/>
     </ScalarVariable>
-    <ScalarVariable name="e[1]" valueReference="51" description="tracking error q - q_d at the start of the last step" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="e[1]" valueReference="52" description="tracking error q - q_d at the start of the last step" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="e[2]" valueReference="52" description="tracking error q - q_d at the start of the last step" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="e[2]" valueReference="53" description="tracking error q - q_d at the start of the last step" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="s[1]" valueReference="53" description="integral sliding variable at the start of the last step" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="s[1]" valueReference="54" description="integral sliding variable at the start of the last step" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="s[2]" valueReference="54" description="integral sliding variable at the start of the last step" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="s[2]" valueReference="55" description="integral sliding variable at the start of the last step" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="e_norm" valueReference="55" description="||e|| at the start of the last step" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="e_norm" valueReference="56" description="||e|| at the start of the last step" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad"/>
     </ScalarVariable>
-    <ScalarVariable name="kappa" valueReference="56" description="robust gain of the last step" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="kappa" valueReference="57" description="robust gain of the last step" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s3"/>
     </ScalarVariable>
-    <ScalarVariable name="saturated" valueReference="57" description="number of joints whose torque ended the last step at torque_limit (0: no saturation)" causality="output" variability="discrete" initial="calculated">
+    <ScalarVariable name="saturated" valueReference="58" description="number of joints whose torque ended the last step at torque_limit (0: no saturation)" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
-    <ScalarVariable name="qddot_used[1]" valueReference="58" description="q&apos;&apos; the law used at the start of the last step: the qddot input, or its estimate" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="qddot_used[1]" valueReference="59" description="q&apos;&apos; the law used at the start of the last step: the qddot input, or its estimate" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="qddot_used[2]" valueReference="59" description="q&apos;&apos; the law used at the start of the last step: the qddot input, or its estimate" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="qddot_used[2]" valueReference="60" description="q&apos;&apos; the law used at the start of the last step: the qddot input, or its estimate" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_dot_used[1]" valueReference="60" description="q_d&apos; the law used: the input, or its estimate" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_d_dot_used[1]" valueReference="61" description="q_d&apos; the law used: the input, or its estimate" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_dot_used[2]" valueReference="61" description="q_d&apos; the law used: the input, or its estimate" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_d_dot_used[2]" valueReference="62" description="q_d&apos; the law used: the input, or its estimate" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_ddot_used[1]" valueReference="62" description="q_d&apos;&apos; the law used: the input, or its estimate" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_d_ddot_used[1]" valueReference="63" description="q_d&apos;&apos; the law used: the input, or its estimate" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_ddot_used[2]" valueReference="63" description="q_d&apos;&apos; the law used: the input, or its estimate" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_d_ddot_used[2]" valueReference="64" description="q_d&apos;&apos; the law used: the input, or its estimate" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s2"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_dddot_used[1]" valueReference="64" description="q_d&apos;&apos;&apos; the law used: the input, or its estimate" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_d_dddot_used[1]" valueReference="65" description="q_d&apos;&apos;&apos; the law used: the input, or its estimate" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s3"/>
     </ScalarVariable>
-    <ScalarVariable name="q_d_dddot_used[2]" valueReference="65" description="q_d&apos;&apos;&apos; the law used: the input, or its estimate" causality="output" variability="continuous" initial="calculated">
+    <ScalarVariable name="q_d_dddot_used[2]" valueReference="66" description="q_d&apos;&apos;&apos; the law used: the input, or its estimate" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s3"/>
     </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="50" dependencies=""/>
       <Unknown index="51" dependencies=""/>
       <Unknown index="52" dependencies=""/>
       <Unknown index="53" dependencies=""/>
@@ -258,13 +260,13 @@
       <Unknown index="64" dependencies=""/>
       <Unknown index="65" dependencies=""/>
       <Unknown index="66" dependencies=""/>
+      <Unknown index="67" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
-      <Unknown index="24" dependencies="6 7"/>
-      <Unknown index="25" dependencies="6 7 14 15"/>
-      <Unknown index="50" dependencies="28"/>
+      <Unknown index="25" dependencies="6 7"/>
+      <Unknown index="26" dependencies="6 7 14 15"/>
       <Unknown index="51" dependencies="29"/>
-      <Unknown index="52" dependencies=""/>
+      <Unknown index="52" dependencies="30"/>
       <Unknown index="53" dependencies=""/>
       <Unknown index="54" dependencies=""/>
       <Unknown index="55" dependencies=""/>
@@ -279,6 +281,7 @@
       <Unknown index="64" dependencies=""/>
       <Unknown index="65" dependencies=""/>
       <Unknown index="66" dependencies=""/>
+      <Unknown index="67" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

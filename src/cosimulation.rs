@@ -206,6 +206,7 @@ pub fn through_ssp(path: &Path, coupling: Coupling, h: f64) -> Result<Trace, Str
     let steps = ((structure.stop_time - structure.start_time) / h).round() as usize;
     let mut samples = Vec::with_capacity(steps + 1);
     let (mut state, mut q_d) = (vec![0.0; 2 * n], vec![0.0; n]);
+    start_exchange(&mut system)?;
     for k in 0..=steps {
         let t = structure.start_time + k as f64 * h;
         let component = |name| system.component(name).expect("checked above");
@@ -360,6 +361,7 @@ pub fn through_pair(
     let mut state = vec![0.0; 3 * n];
     let mut reference_values = vec![0.0; 4 * n];
     let mut model_values = vec![0.0; n + n * n];
+    start_exchange(&mut system)?;
     for k in 0..=steps {
         let t = k as f64 * h;
         let controller = system
@@ -395,4 +397,13 @@ pub fn through_pair(
         progress(t + h);
     }
     Ok(Trace { samples })
+}
+
+/// Every connected input from its producer's output at the start time,
+/// before the first step: the arm then reports its first acceleration under
+/// the controller's starting torque, not under its own start value.
+fn start_exchange(system: &mut System) -> Result<(), String> {
+    system
+        .exchange()
+        .map_err(|e| format!("at the start time: {e}"))
 }

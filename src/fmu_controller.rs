@@ -155,6 +155,7 @@ impl TrackingController for FmuController<'_, '_> {
         Ok(TorqueSegment {
             start: &self.v_start,
             rate: &self.rate,
+            end: &self.v_now,
         })
     }
 

@@ -4,7 +4,7 @@
 
 use ftc_dynamics::Model;
 use ftc_fmu::parameters::{self, Field, Value};
-use ftc_law::{AccelerationTiming, Parameters};
+use ftc_law::{AccelerationTiming, Parameters, TorqueOutput};
 use ftc_master::Coupling;
 use ftc_sim::arm::ArmDefinition;
 use ftc_sim::bounds;
@@ -139,7 +139,17 @@ struct TrajectorySpec {
 struct InitialSpec {
     q: Option<Vec<f64>>,
     qdot: Option<Vec<f64>>,
-    v: Option<Vec<f64>>,
+    v: Option<InitialTorque>,
+}
+
+/// The torque at the start: given joint by joint, or `"gravity"`, the
+/// gravity torque at the initial posture of the nominal model (of the arm
+/// where there is none), as a robot's own controller holds it before the run.
+#[derive(Debug, Deserialize)]
+#[serde(untagged)]
+enum InitialTorque {
+    Values(Vec<f64>),
+    Named(String),
 }
 
 #[derive(Debug, Deserialize)]
@@ -575,10 +585,6 @@ impl Context<'_> {
             Some(qdot) => self.vector(qdot, n, "initial.qdot")?,
             None => start.qdot,
         };
-        let v0 = match file.initial.v {
-            Some(v) => self.vector(v, n, "initial.v")?,
-            None => vec![0.0; n],
-        };
         let noise = file.noise.unwrap_or_default();
         for (value, key) in [
             (noise.position, "noise.position"),
@@ -591,6 +597,20 @@ impl Context<'_> {
         let nominal = match file.model {
             Some(model) => Some(arm.with_mass_scales(&self.mass_scales(model, n)?)),
             None => None,
+        };
+        let v0 = match file.initial.v {
+            Some(InitialTorque::Values(v)) => self.vector(v, n, "initial.v")?,
+            Some(InitialTorque::Named(word)) if word == "gravity" => {
+                let model = nominal.as_ref().unwrap_or(&arm);
+                model.plant().gravity(&q0).as_slice().to_vec()
+            }
+            Some(InitialTorque::Named(word)) => {
+                return self.fail(
+                    "initial.v",
+                    format!("is {word:?}; expected {n} torques or \"gravity\""),
+                )
+            }
+            None => vec![0.0; n],
         };
         let mut parameters = Parameters::default();
         if let Some(spec) = file.bounds {
@@ -621,6 +641,23 @@ impl Context<'_> {
                 .map(|name| format!("controller.{name}"))
                 .collect();
             return self.fail(&keys.join(", "), error.to_string());
+        }
+        if parameters.torque_output == TorqueOutput::HeldMean && file.hold == Hold::FirstOrder {
+            return self.fail(
+                "controller.torque_output",
+                "is \"held-mean\", the torque for a master that holds it, but hold = \"first-order\" \
+                 ramps it: set hold = \"zero-order\" or torque_output = \"reached\"",
+            );
+        }
+        if parameters.torque_output == TorqueOutput::HeldMean
+            && file.cosimulation.master == Master::GaussSeidel
+        {
+            return self.fail(
+                "controller.torque_output",
+                "is \"held-mean\", the torque to hold over the step from the instant it is handed out, \
+                 but a Gauss-Seidel master hands the arm the output of the step being taken: \
+                 set torque_output = \"reached\" or master = \"jacobi\"",
+            );
         }
         let baselines = file.baselines;
         self.positive(baselines.pd_bandwidth, "baselines.pd_bandwidth")?;
@@ -1047,11 +1084,12 @@ impl Context<'_> {
 fn choices(field: Field) -> &'static [&'static str] {
     match field {
         Field::InertiaEstimate => &["scalar", "model"],
-        Field::Discretization => &["implicit", "explicit"],
+        Field::Discretization => &["implicit", "explicit", "predictive"],
         Field::AccelerationSource => &["input", "differentiator", "step-means"],
         Field::ReferenceDerivatives => &["input", "estimated"],
         Field::AccelerationTiming => &["current", "previous-torque"],
         Field::JumpEstimate => &["inertia", "identified"],
+        Field::TorqueOutput => &["reached", "held-mean"],
         _ => &[],
     }
 }

@@ -34,15 +34,17 @@ mod common;
 
 #[test]
 fn set_real_do_step_get_real_allocate_nothing() {
-    // (n, inertia_estimate, jump_estimate, acceleration_source); the FMU's
+    // n and the choices that differ from the start values; the FMU's
     // acceleration_timing starts at 1, so the correction runs in each.
-    for (n, inertia_estimate, jump_estimate, acceleration_source) in [
-        (2, 0, 0, 0),
-        (7, 0, 0, 0),
-        (7, 1, 0, 0),
-        (7, 0, 1, 0),
-        (7, 0, 0, 2),
-    ] {
+    let cases: [(usize, &[(&str, i32)]); 6] = [
+        (2, &[]),
+        (7, &[]),
+        (7, &[("inertia_estimate", 1)]),
+        (7, &[("jump_estimate", 1)]),
+        (7, &[("acceleration_source", 2)]),
+        (7, &[("discretization", 2), ("torque_output", 1)]),
+    ];
+    for (n, choices) in cases {
         let packaged = common::package(n);
         let fmu = Fmu::load(&packaged.path).unwrap();
         let resources = std::ffi::CString::new(fmu.resource_uri()).unwrap();
@@ -79,13 +81,9 @@ fn set_real_do_step_get_real_allocate_nothing() {
             );
             assert!(!c.is_null());
             assert_eq!(abi::fmi2EnterInitializationMode(c), 0);
-            for (name, code) in [
-                ("inertia_estimate", inertia_estimate),
-                ("jump_estimate", jump_estimate),
-                ("acceleration_source", acceleration_source),
-            ] {
+            for (name, code) in choices {
                 let choice = fmu.value_reference(name).unwrap();
-                assert_eq!(abi::fmi2SetInteger(c, &choice, 1, &code), 0);
+                assert_eq!(abi::fmi2SetInteger(c, &choice, 1, code), 0);
             }
             assert_eq!(abi::fmi2ExitInitializationMode(c), 0);
             let before = ALLOCATIONS.load(Ordering::SeqCst);
@@ -101,7 +99,10 @@ fn set_real_do_step_get_real_allocate_nothing() {
                 );
             }
             let allocated = ALLOCATIONS.load(Ordering::SeqCst) - before;
-            assert_eq!(allocated, 0, "n = {n}, inertia_estimate = {inertia_estimate}, jump_estimate = {jump_estimate}, acceleration_source = {acceleration_source}: {allocated} allocations in 1000 steps");
+            assert_eq!(
+                allocated, 0,
+                "n = {n}, {choices:?}: {allocated} allocations in 1000 steps"
+            );
             assert!(out.iter().all(|x| x.is_finite()) && out[0] != 0.0);
             abi::fmi2FreeInstance(c);
         }

@@ -34,7 +34,7 @@ fn fmi_schema_parses_every_description() {
         let table = variables(n);
         let list = &parsed.model_variables.variables;
         assert_eq!(list.len(), table.len());
-        assert_eq!(list.len(), 23 + 2 + 2 * n + 8 * n + n * n + 7 * n + 3);
+        assert_eq!(list.len(), 24 + 2 + 2 * n + 8 * n + n * n + 7 * n + 3);
         for (parsed, ours) in list.iter().zip(&table) {
             assert_eq!(parsed.name, ours.name);
             assert_eq!(parsed.value_reference, ours.value_reference);

@@ -154,10 +154,15 @@ fn rho_model_must_be_below_one() {
 
 #[test]
 fn choices_accept_only_their_codes() {
-    let message = set_refused(Field::Discretization, Value::Integer(2));
+    let message = set_refused(Field::Discretization, Value::Integer(3));
     assert_eq!(
         message,
-        "discretization = 2: must be 0 (implicit) or 1 (explicit)"
+        "discretization = 3: must be 0 (implicit), 1 (explicit) or 2 (implicit, predicting s with the last step's disturbance)"
+    );
+    let message = set_refused(Field::TorqueOutput, Value::Integer(2));
+    assert_eq!(
+        message,
+        "torque_output = 2: must be 0 (the torque reached, v(t + h)) or 1 (the torque to hold over the next step, v(t + h) + h v'/2)"
     );
     let message = set_refused(Field::InertiaEstimate, Value::Integer(-1));
     assert_eq!(

@@ -206,6 +206,40 @@ fn values_out_of_range_are_refused() {
         "kind = \"planar\"\nlinks = [{ mass = 1.0, length = 0.5 }, { mass = 0.0, length = 0.5 }]",
     );
     refused(&planar, "arm.links[1].mass", "> 0");
+    refused(
+        &format!(
+            "hold = \"first-order\"\n{MINIMAL}\n[controller]\ntorque_output = \"held-mean\"\n"
+        ),
+        "controller.torque_output",
+        "set hold = \"zero-order\" or torque_output = \"reached\"",
+    );
+    refused(
+        &format!("hold = \"zero-order\"\n{MINIMAL}\n[cosimulation]\nmaster = \"gauss-seidel\"\n[controller]\ntorque_output = 1\n"),
+        "controller.torque_output",
+        "set torque_output = \"reached\" or master = \"jacobi\"",
+    );
+    refused(
+        &format!("{MINIMAL}\n[initial]\nv = \"hanging\"\n"),
+        "initial.v",
+        "expected 2 torques or \"gravity\"",
+    );
+}
+
+/// `v = "gravity"` starts the torque at the gravity torque of the initial
+/// posture: the arm's own, not zero.
+#[test]
+fn the_torque_can_start_at_gravity() {
+    let scenario = parse(&format!(
+        "{MINIMAL}\n[initial]\nq = [0.3, -0.2]\nv = \"gravity\"\n"
+    ))
+    .unwrap();
+    let gravity = scenario.arm.plant().gravity(&[0.3, -0.2]);
+    assert_eq!(scenario.config.v0, gravity.as_slice());
+    assert!(
+        scenario.config.v0.iter().all(|v| v.abs() > 0.1),
+        "{:?}",
+        scenario.config.v0
+    );
 }
 
 #[test]

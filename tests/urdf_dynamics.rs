@@ -4,7 +4,12 @@
 
 mod common;
 
+use finite_time_controller::compare::through_fmu;
+use finite_time_controller::cosimulation::{plant_package, through_pair};
+use finite_time_controller::scenario::Scenario;
 use ftc_dynamics::{crba, forward_dynamics, inverse_dynamics_rate, rnea, Data, JointMotion, Model};
+use ftc_law::{AccelerationTiming, InertiaEstimate, Parameters};
+use ftc_master::{Coupling, Fmu};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -201,87 +206,159 @@ fn the_tool_samples_the_bounds_of_a_urdf_arm() {
     }
 }
 
-/// A Panda scenario file: `[arm] kind = "urdf"`, a nominal model 10 % heavy
-/// supplying `M_hat` and `F_hat`, the bounds sampled before the run.
-fn panda_scenario(urdf: &Path, inertia_estimate: &str) -> String {
-    let model = if inertia_estimate == "model" {
-        "[model]\nmass_scale = 1.1\n"
-    } else {
-        ""
+/// A scenario for a URDF arm of example-robot-data: sines about a bent
+/// posture, a disturbance growing like `1 + t`, the torque starting at the
+/// nominal model's gravity, a nominal model whose masses are `mass_scale`
+/// times the arm's, the bounds sampled before the run.
+fn urdf_scenario(robot: &str, hold: &str, controller: &str) -> Scenario {
+    let reference = reference(robot);
+    let locked: Vec<String> = reference
+        .locked
+        .iter()
+        .map(|(name, value)| format!("{name} = {value}"))
+        .collect();
+    let joints: Vec<String> = reference.joints.iter().map(|j| format!("{j:?}")).collect();
+    let (posture, amplitudes, mass_scale): (&[f64], &[f64], f64) = match robot {
+        "panda" => (
+            &[0.0, -0.5, 0.0, -2.0, 0.0, 1.5, 0.8],
+            &[0.5, 0.5, 0.3, 0.3, 0.1, 0.1, 0.05],
+            1.1,
+        ),
+        _ => (
+            &[0.0, -1.2, 1.5, -1.9, -1.57, 0.0],
+            &[1.0, 1.0, 0.5, 0.2, 0.2, 0.1],
+            0.85,
+        ),
     };
-    format!(
+    let n = posture.len();
+    let list = |xs: Vec<f64>| format!("{xs:?}");
+    let text = format!(
         r#"
-name = "Franka Panda"
-duration = 4.0
-hold = "first-order"
+name = "{robot}"
+duration = 6.0
+hold = "{hold}"
 [arm]
 kind = "urdf"
-file = "{}"
-joints = ["panda_joint1", "panda_joint2", "panda_joint3", "panda_joint4", "panda_joint5", "panda_joint6", "panda_joint7"]
-locked = {{ panda_finger_joint1 = 0.02, panda_finger_joint2 = 0.02 }}
+file = "{urdf}"
+joints = [{joints}]
+locked = {{ {locked} }}
 [disturbance]
-amplitudes = [0.5, 0.5, 0.3, 0.3, 0.1, 0.1, 0.05]
+amplitudes = {amplitudes:?}
 growth_rate = 1.0
 [trajectory]
 kind = "sines"
-offsets = [0.0, -0.5, 0.0, -2.0, 0.0, 1.5, 0.8]
-amplitudes = [0.3, 0.2, 0.3, 0.2, 0.3, 0.2, 0.3]
-frequencies = [0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1]
+offsets = {posture:?}
+amplitudes = {sine_amplitudes}
+frequencies = {frequencies}
 [initial]
-q = [0.05, -0.45, 0.05, -1.95, 0.05, 1.55, 0.85]
+q = {q0}
+v = "gravity"
 [bounds]
 samples = 300
-{model}[controller]
-inertia_estimate = "{inertia_estimate}"
+[model]
+mass_scale = {mass_scale}
+[controller]
+inertia_estimate = "model"
 rho_model = 0.2
+{controller}
 "#,
-        urdf.display()
-    )
-}
-
-fn final_and_step(stdout: &str) -> (f64, f64) {
-    let cells: Vec<&str> = stdout
-        .lines()
-        .find(|line| line.starts_with("| this law (FMU, implicit) |"))
-        .unwrap_or_else(|| panic!("no summary in\n{stdout}"))
-        .split('|')
-        .map(str::trim)
-        .filter(|cell| !cell.is_empty())
-        .collect();
-    let step = cells[8].trim_end_matches(" N m").parse().unwrap();
-    (cells[6].parse().unwrap(), step)
-}
-
-/// The Panda through its 7-joint FMU: with the scalar estimate (`rho` 0.9987)
-/// the loop is lost; with a nominal model whose masses are 10 % off it tracks.
-#[test]
-fn a_urdf_arm_tracks_through_the_fmu_with_a_nominal_model() {
-    let reference = reference("panda");
-    let folder = tempfile::tempdir().unwrap();
-    let run = |inertia_estimate: &str| {
-        let scenario = folder.path().join(format!("panda_{inertia_estimate}.toml"));
-        std::fs::write(&scenario, panda_scenario(&reference.urdf, inertia_estimate)).unwrap();
-        let output = Command::new(env!("CARGO_BIN_EXE_finite-time-controller"))
-            .args(["simulate", "--scenario"])
-            .arg(&scenario)
-            .arg("--out")
-            .arg(folder.path())
-            .output()
-            .unwrap();
-        let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
-        assert!(
-            output.status.success(),
-            "{stdout}\n{}",
-            String::from_utf8_lossy(&output.stderr)
-        );
-        final_and_step(&stdout)
-    };
-    let (with_model, step) = run("model");
-    assert!(with_model <= 1e-3, "final ||e|| {with_model:e}");
-    assert!(step <= 0.5, "largest torque step {step} N m");
-    let (scalar, _) = run("scalar");
-    assert!(
-        scalar > 0.1,
-        "the scalar estimate should lose this arm: {scalar:e}"
+        urdf = reference.urdf.display(),
+        joints = joints.join(", "),
+        locked = locked.join(", "),
+        sine_amplitudes = list((0..n).map(|i| [0.3, 0.2][i % 2]).collect()),
+        frequencies = list((0..n).map(|i| 0.5 + 0.1 * i as f64).collect()),
+        q0 = list(posture.iter().map(|x| x + 0.05).collect()),
     );
+    Scenario::parse(&text, "toml", Path::new(&format!("{robot}.toml"))).unwrap()
+}
+
+/// The rules a master that holds the torque needs on these arms: the torque
+/// to hold (its mean over the next step) and `s` predicted with the last
+/// step's disturbance.
+const HELD_AND_PREDICTIVE: &str = "torque_output = \"held-mean\"\ndiscretization = \"predictive\"";
+
+/// The Panda and the UR5 with nominal models 10 % and 15 % off: through the
+/// pair of FMUs under a Jacobi master (measured `qddot`, the arm holding each
+/// torque), and with the current `qddot` and a first-order hold in the tool's
+/// loop, both through the 7-joint (6-joint) controller FMU.
+#[test]
+fn urdf_arms_track_through_the_fmus_with_a_nominal_model() {
+    for robot in ["panda", "ur5"] {
+        let folder = tempfile::tempdir().unwrap();
+        let scenario = urdf_scenario(robot, "zero-order", HELD_AND_PREDICTIVE);
+        let packaged = common::package(scenario.dof());
+        let controller = Fmu::load(&packaged.path).unwrap();
+        let arm_path = folder.path().join("ArmPlant.fmu");
+        ftc_packaging::write_plant_fmu(&plant_package(&scenario), Path::new("."), &arm_path)
+            .unwrap();
+        let arm = Fmu::load(&arm_path).unwrap();
+        let pair = |scenario: &Scenario| {
+            let parameters = Parameters {
+                acceleration_timing: AccelerationTiming::PreviousTorque,
+                ..scenario.parameters.clone()
+            };
+            through_pair(
+                &controller,
+                &arm,
+                scenario,
+                &parameters,
+                Coupling::Jacobi,
+                &mut |_| {},
+            )
+            .unwrap()
+        };
+        let jacobi = pair(&scenario);
+        let (late, step) = (
+            jacobi.max_error_after(3.0),
+            jacobi.summary().max_torque_step,
+        );
+        assert!(
+            late <= 1e-3,
+            "{robot}, Jacobi: max ||e|| on [3, 6] s {late:e}"
+        );
+        assert!(
+            step <= 1.0,
+            "{robot}, Jacobi: largest torque step {step} N m"
+        );
+        // The implicit rule alone, the torque not held at its mean, leaves
+        // h times the unmodelled dynamics in s: twenty times the error.
+        let plain = pair(&urdf_scenario(robot, "zero-order", ""));
+        assert!(
+            plain.max_error_after(3.0) > 20.0 * late,
+            "{robot}: {:e} against {late:e}",
+            plain.max_error_after(3.0)
+        );
+
+        let ramped = urdf_scenario(robot, "first-order", "discretization = \"predictive\"");
+        let parameters = Parameters {
+            acceleration_timing: AccelerationTiming::Current,
+            ..ramped.parameters.clone()
+        };
+        let trace = through_fmu(&controller, &ramped, &parameters, &mut |_| {}).unwrap();
+        let ramped_late = trace.max_error_after(3.0);
+        eprintln!(
+            "{robot}: Jacobi {late:.2e} (plain {:.2e}), largest torque step {step:.3} N m; first-order hold {ramped_late:.2e}",
+            plain.max_error_after(3.0)
+        );
+        assert!(
+            ramped_late <= 1e-5,
+            "{robot}, first-order hold: max ||e|| on [3, 6] s {ramped_late:e}"
+        );
+    }
+}
+
+/// With the scalar estimate (`rho` 0.9987 on the Panda) the loop is lost.
+#[test]
+fn the_scalar_estimate_loses_the_panda() {
+    let mut scenario = urdf_scenario("panda", "zero-order", "");
+    scenario.parameters.inertia_estimate = InertiaEstimate::Scalar;
+    scenario.config.duration = 2.0;
+    let packaged = common::package(scenario.dof());
+    let controller = Fmu::load(&packaged.path).unwrap();
+    let parameters = scenario.parameters.clone();
+    let lost = match through_fmu(&controller, &scenario, &parameters, &mut |_| {}) {
+        Ok(trace) => trace.summary().final_error > 0.1,
+        Err(message) => message.contains("diverged"),
+    };
+    assert!(lost, "the scalar estimate should lose this arm");
 }

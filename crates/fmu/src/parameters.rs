@@ -4,7 +4,7 @@
 
 use ftc_law::{
     AccelerationSource, AccelerationTiming, Discretization, InertiaEstimate, JumpEstimate,
-    Parameter, ParameterError, Parameters, Source,
+    Parameter, ParameterError, Parameters, Source, TorqueOutput,
 };
 use std::fmt;
 
@@ -31,16 +31,18 @@ pub enum Field {
     ReferenceDerivatives,
     AccelerationTiming,
     JumpEstimate,
+    TorqueOutput,
 }
 
 /// The coded choices, in the order the variable table lists them.
-const CHOICES: [Field; 6] = [
+const CHOICES: [Field; 7] = [
     Field::InertiaEstimate,
     Field::Discretization,
     Field::AccelerationSource,
     Field::ReferenceDerivatives,
     Field::AccelerationTiming,
     Field::JumpEstimate,
+    Field::TorqueOutput,
 ];
 
 impl Field {
@@ -58,6 +60,7 @@ impl Field {
             Field::ReferenceDerivatives => "reference_derivatives",
             Field::AccelerationTiming => "acceleration_timing",
             Field::JumpEstimate => "jump_estimate",
+            Field::TorqueOutput => "torque_output",
         }
     }
 
@@ -75,7 +78,9 @@ impl Field {
             Field::InertiaEstimate => {
                 "must be 0 (scalar mu I from the eigenvalue bounds) or 1 (the M_hat input)"
             }
-            Field::Discretization => "must be 0 (implicit) or 1 (explicit)",
+            Field::Discretization => {
+                "must be 0 (implicit), 1 (explicit) or 2 (implicit, predicting s with the last step's disturbance)"
+            }
             Field::AccelerationSource => {
                 "must be 0 (the qddot input), 1 (estimated from qdot by a differentiator) or 2 (estimated from qdot's change over each step)"
             }
@@ -87,6 +92,9 @@ impl Field {
             }
             Field::JumpEstimate => {
                 "must be 0 (Mh^-1 times the torque's change) or 1 (the arm's response identified while the loop runs)"
+            }
+            Field::TorqueOutput => {
+                "must be 0 (the torque reached, v(t + h)) or 1 (the torque to hold over the next step, v(t + h) + h v'/2)"
             }
             Field::Law(_) => "",
         }
@@ -137,6 +145,7 @@ pub fn get(parameters: &Parameters, field: Field) -> Value {
         Field::Discretization => match parameters.discretization {
             Discretization::Implicit => 0,
             Discretization::Explicit => 1,
+            Discretization::Predictive => 2,
         },
         Field::AccelerationSource => match parameters.estimation.acceleration {
             AccelerationSource::Input => 0,
@@ -151,6 +160,10 @@ pub fn get(parameters: &Parameters, field: Field) -> Value {
         Field::JumpEstimate => match parameters.jump_estimate {
             JumpEstimate::Inertia => 0,
             JumpEstimate::Identified => 1,
+        },
+        Field::TorqueOutput => match parameters.torque_output {
+            TorqueOutput::Reached => 0,
+            TorqueOutput::HeldMean => 1,
         },
     };
     Value::Integer(code)
@@ -172,10 +185,9 @@ pub fn set(parameters: &mut Parameters, field: Field, value: Value) -> Result<()
     if let Field::Law(parameter) = field {
         return parameters.set(parameter, value.number());
     }
-    let largest = if field == Field::AccelerationSource {
-        2
-    } else {
-        1
+    let largest = match field {
+        Field::AccelerationSource | Field::Discretization => 2,
+        _ => 1,
     };
     if !(0..=largest).contains(&code) {
         return Err(refuse(field.codes()));
@@ -194,10 +206,10 @@ pub fn set(parameters: &mut Parameters, field: Field, value: Value) -> Result<()
             }
         }
         Field::Discretization => {
-            parameters.discretization = if code == 0 {
-                Discretization::Implicit
-            } else {
-                Discretization::Explicit
+            parameters.discretization = match code {
+                0 => Discretization::Implicit,
+                1 => Discretization::Explicit,
+                _ => Discretization::Predictive,
             }
         }
         Field::AccelerationSource => {
@@ -220,6 +232,13 @@ pub fn set(parameters: &mut Parameters, field: Field, value: Value) -> Result<()
                 JumpEstimate::Inertia
             } else {
                 JumpEstimate::Identified
+            }
+        }
+        Field::TorqueOutput => {
+            parameters.torque_output = if code == 0 {
+                TorqueOutput::Reached
+            } else {
+                TorqueOutput::HeldMean
             }
         }
         Field::Law(_) => {}

@@ -8,7 +8,7 @@ pub use ftc_fmi2_export::checksum_of;
 
 const FORMAT: StateFormat = StateFormat {
     tag: *b"FTCS",
-    version: 4,
+    version: 5,
 };
 
 pub fn serialize(snapshot: &Snapshot) -> Vec<u8> {

@@ -319,7 +319,7 @@ const ROWS: &[Row] = &[
     parameter(
         Field::Discretization,
         None,
-        "0: implicit unit vector (no chattering); 1: explicit sign (for comparison)",
+        "0: implicit unit vector (no chattering); 1: explicit sign (for comparison); 2: implicit, applied to s predicted over the step with the equivalent disturbance the last step revealed",
     ),
     parameter(
         Field::Law(Parameter::ReachingSteps),
@@ -345,6 +345,11 @@ const ROWS: &[Row] = &[
         Field::JumpEstimate,
         None,
         "with acceleration_timing = 1 and inertia_estimate = 0: 0: the torque's change over mu; 1: the arm's response M^-1 identified from its own jumps while the loop runs (only under a master that does hand the acceleration of the step just ended)",
+    ),
+    parameter(
+        Field::TorqueOutput,
+        None,
+        "0: the output v is the torque reached at the step's end, v(t + h), to ramp with its derivative (first-order hold); 1: v(t + h) + h v'/2, the mean over the next step of the torque continued at its rate, for a master that holds each output over a step (zero-order hold)",
     ),
     parameter(
         Field::Law(Parameter::LipschitzAcceleration),

@@ -2,7 +2,7 @@
 
 use super::parameters::{
     AccelerationSource, AccelerationTiming, Discretization, Exponents, InertiaEstimate,
-    JumpEstimate, ParameterError, Parameters,
+    JumpEstimate, ParameterError, Parameters, TorqueOutput,
 };
 use super::power::signed_powers;
 use super::response::TorqueResponse;
@@ -70,6 +70,9 @@ pub struct ControllerState {
     pub started: bool,
     /// The torque `v`, integrated from `v' = Mh u + F_hat`.
     pub v: Vec<f64>,
+    /// The torque the law hands out: `v`, or with
+    /// [`TorqueOutput::HeldMean`] the mean a master holding it should apply.
+    pub output: Vec<f64>,
     /// The arm's response to a torque change, identified while the loop runs
     /// (used with [`JumpEstimate::Identified`]).
     pub response: TorqueResponse,
@@ -100,8 +103,15 @@ pub struct StepReport {
     pub u: Vec<f64>,
     /// `v' = Mh u + F_hat`, held over the step: `v(t + h) = v(t) + h v'`.
     pub vdot: Vec<f64>,
+    /// The equivalent disturbance `w` of `s' = u1 + w` as estimated for this
+    /// step ([`Discretization::Predictive`]; 0 otherwise).
+    pub disturbance: Vec<f64>,
+    /// The step's size.
+    pub h: f64,
     /// The torque at the start of the step.
     pub v_start: Vec<f64>,
+    /// The torque handed out at the start of the step.
+    pub output_start: Vec<f64>,
     pub e_norm: f64,
     pub s_norm: f64,
     /// Joints whose torque ended the step at its limit.
@@ -125,7 +135,10 @@ impl StepReport {
             u0: vec![0.0; n],
             u: vec![0.0; n],
             vdot: vec![0.0; n],
+            disturbance: vec![0.0; n],
+            h: 0.0,
             v_start: vec![0.0; n],
+            output_start: vec![0.0; n],
             e_norm: 0.0,
             s_norm: 0.0,
             saturated: 0,
@@ -166,6 +179,17 @@ pub fn norm(x: &[f64]) -> f64 {
     x.iter().map(|xi| xi * xi).sum::<f64>().sqrt()
 }
 
+/// The gain of the predictive rule's disturbance estimate for the bound
+/// `||R - I|| <= rho` (docs/law.md section 10): stable for every `R` the
+/// bound allows, with a margin.
+fn disturbance_gain(rho: f64) -> f64 {
+    if rho <= 0.0 {
+        1.0
+    } else {
+        ((1.0 - rho) / (2.0 * rho)).min(1.0)
+    }
+}
+
 /// The finite-time controller for `n` joints. Allocates at construction only.
 #[derive(Debug, Clone)]
 pub struct Controller {
@@ -193,6 +217,12 @@ pub struct Controller {
     response_next: TorqueResponse,
     response_observed: bool,
     response_scratch: Vec<f64>,
+    /// `s` predicted over the step ([`Discretization::Predictive`]), and
+    /// the gain of its disturbance estimate.
+    predicted: Vec<f64>,
+    disturbance_gain: f64,
+    /// The change of the torque handed out at the step's start.
+    applied_change: Vec<f64>,
 }
 
 impl Controller {
@@ -213,6 +243,7 @@ impl Controller {
                 e_ddot_0: vec![0.0; n],
                 started: false,
                 v: v_start.to_vec(),
+                output: v_start.to_vec(),
                 response: TorqueResponse::new(n, parameters.mu()),
             },
             reports: [StepReport::zeros(n), StepReport::zeros(n)],
@@ -228,8 +259,12 @@ impl Controller {
             response_next: TorqueResponse::new(n, parameters.mu()),
             response_observed: false,
             response_scratch: vec![0.0; 2 * n],
+            predicted: vec![0.0; n],
+            disturbance_gain: disturbance_gain(parameters.rho()),
+            applied_change: vec![0.0; n],
         };
         controller.reports[0].v_start.copy_from_slice(v_start);
+        controller.reports[0].output_start.copy_from_slice(v_start);
         Ok(controller)
     }
 
@@ -273,9 +308,10 @@ impl Controller {
         self.rho
     }
 
-    /// The torque now (after the last accepted step).
+    /// The torque handed out now (after the last accepted step): `v`, or
+    /// with [`TorqueOutput::HeldMean`] the torque to hold over the next step.
     pub fn torque(&self) -> &[f64] {
-        &self.state.v
+        &self.state.output
     }
 
     pub fn report(&self) -> &StepReport {
@@ -337,6 +373,24 @@ impl Controller {
             *v = limited;
             *z += h * psi;
         }
+        let ahead = match self.parameters.torque_output {
+            TorqueOutput::Reached => 0.0,
+            TorqueOutput::HeldMean => 0.5 * h,
+        };
+        for (((output, v), vdot), &limit) in state
+            .output
+            .iter_mut()
+            .zip(&state.v)
+            .zip(&report.vdot)
+            .zip(&self.torque_limits)
+        {
+            let held = v + ahead * vdot;
+            *output = if limit > 0.0 {
+                held.max(-limit).min(limit)
+            } else {
+                held
+            };
+        }
         report.saturated = saturated;
         Ok(())
     }
@@ -388,24 +442,48 @@ impl Controller {
         used_qddot.copy_from_slice(&m.qddot[..n]);
         // An acceleration estimated from q' has no timing: it is the one
         // before the torque's change, whatever acceleration_timing says.
+        // A measured one is corrected to the torque v the law reached, from
+        // the torque it was measured under.
         let source = p.estimation.acceleration;
-        let corrects = p.acceleration_timing == AccelerationTiming::PreviousTorque
-            && source == AccelerationSource::Input;
+        let measured_under = match (source, p.acceleration_timing, p.torque_output) {
+            (AccelerationSource::Input, AccelerationTiming::PreviousTorque, _) => {
+                Some(&last.output_start)
+            }
+            (AccelerationSource::Input, AccelerationTiming::Current, TorqueOutput::HeldMean) => {
+                Some(&state.output)
+            }
+            _ => None,
+        };
+        let corrects = measured_under.is_some();
         let jump = &mut r.qddot_jump[..n];
+        let applied = &mut self.applied_change[..n];
         self.response_observed = false;
         if state.started && (corrects || source == AccelerationSource::StepMeans) {
-            // The torque changed by v_k - v_(k-1) at this instant; the arm's
-            // acceleration by M^-1 of that, estimated with Mh^-1, or with the
+            // The torque handed out changed by y_k - y_(k-1) at this instant,
+            // and the acceleration measured under it differs from the one
+            // under v by M^-1 (v - y): both estimated with Mh^-1, or with the
             // scalar Mh through the identified response.
-            for ((c, v), v_before) in jump.iter_mut().zip(&state.v).zip(&last.v_start) {
-                *c = v - v_before;
+            for ((a, y), y_before) in applied
+                .iter_mut()
+                .zip(&state.output)
+                .zip(&last.output_start)
+            {
+                *a = y - y_before;
+            }
+            match measured_under {
+                Some(under) => {
+                    for ((c, v), y) in jump.iter_mut().zip(&state.v).zip(under) {
+                        *c = v - y;
+                    }
+                }
+                None => jump.copy_from_slice(applied),
             }
             match m_hat {
                 Some(_) => cholesky_solve(&self.cholesky_scratch, n, jump),
                 None if corrects && p.jump_estimate == JumpEstimate::Identified => {
                     let (next, scratch) = (&mut self.response_next, &mut self.response_scratch);
                     next.copy_from(&state.response);
-                    next.observe(&m.qdot[..n], &m.qddot[..n], jump, h, scratch);
+                    next.observe(&m.qdot[..n], &m.qddot[..n], applied, h, scratch);
                     let bounds = (p.lambda_min_inv_m, p.lambda_max_inv_m);
                     next.respond(jump, self.mu, bounds, scratch);
                     self.response_observed = true;
@@ -478,17 +556,45 @@ impl Controller {
         // The gain on s: kappa / ||s||, capped by the implicit rule at
         // 1 / (reaching_steps h) (that is, min(kappa, ||s|| / (reaching_steps h)) / ||s||;
         // in this form the two divisions do not wait for each other).
-        let unit_gain = if r.s_norm == 0.0 {
+        r.h = h;
+        let disturbance = &mut r.disturbance[..n];
+        let predicted = &mut self.predicted[..n];
+        let mut predicted_norm = r.s_norm;
+        if p.discretization == Discretization::Predictive {
+            // Over the last step s changed by h (u1 + w): what it did beyond
+            // u1 is w, smoothed with a gain the bound rho keeps stable.
+            let gain = self.disturbance_gain;
+            let mut squared = 0.0;
+            for i in 0..n {
+                let revealed = if state.started && last.h > 0.0 {
+                    (s[i] - last.s[i]) / last.h - (last.u[i] - last.u0[i])
+                } else {
+                    0.0
+                };
+                disturbance[i] = last.disturbance[i] + gain * (revealed - last.disturbance[i]);
+                predicted[i] = s[i] + h * disturbance[i];
+                squared += predicted[i] * predicted[i];
+            }
+            predicted_norm = squared.sqrt();
+        } else {
+            disturbance.fill(0.0);
+            predicted.copy_from_slice(s);
+        }
+        let unit_gain = if predicted_norm == 0.0 {
             0.0
         } else {
-            let gain = r.kappa / r.s_norm;
+            let gain = r.kappa / predicted_norm;
             match p.discretization {
-                Discretization::Implicit => gain.min(1.0 / (p.reaching_steps * h)),
+                Discretization::Implicit | Discretization::Predictive => {
+                    gain.min(1.0 / (p.reaching_steps * h))
+                }
                 Discretization::Explicit => gain,
             }
         };
+        let s = &*predicted;
         let (u, vdot, v_start) = (&mut r.u[..n], &mut r.vdot[..n], &mut r.v_start[..n]);
         let v = &state.v[..n];
+        r.output_start[..n].copy_from_slice(&state.output[..n]);
         match p.inertia_estimate {
             InertiaEstimate::Scalar => {
                 for i in 0..n {

@@ -24,6 +24,11 @@ pub enum Discretization {
     Implicit,
     /// `u1 = -kappa s/||s||`: kept for comparison; it chatters.
     Explicit,
+    /// The implicit rule applied to `s` predicted over the step with the
+    /// equivalent disturbance the last step revealed (docs/law.md section 10):
+    /// removes the `h` times the unmodelled dynamics that the implicit rule
+    /// leaves in `s`.
+    Predictive,
 }
 
 /// When the measured `q''` was taken, relative to the torque: a master that
@@ -49,6 +54,18 @@ pub enum JumpEstimate {
     /// acceleration of the step that just ended: under the wrong timing the
     /// fit learns the wrong jumps and the loop can diverge.
     Identified,
+}
+
+/// What the torque output is: the torque the law reached, or what a master
+/// that holds each output over the next step (zero-order hold) should hold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TorqueOutput {
+    /// `v(t + h)`; with its rate `v'` a master can ramp it (first-order hold).
+    Reached,
+    /// `v(t + h) + h v' / 2`: the mean over the next step of the torque ramp
+    /// continued at its last rate, so that holding it applies over each step
+    /// the mean torque the ramp would (docs/law.md section 10).
+    HeldMean,
 }
 
 /// Every parameter of the law. Build one, change fields, then [`Parameters::check`]
@@ -80,6 +97,7 @@ pub struct Parameters {
     pub estimation: Estimation,
     pub acceleration_timing: AccelerationTiming,
     pub jump_estimate: JumpEstimate,
+    pub torque_output: TorqueOutput,
 }
 
 /// Whether a quantity is measured (an input) or estimated by a robust exact
@@ -157,6 +175,7 @@ impl Default for Parameters {
             estimation: Estimation::default(),
             acceleration_timing: AccelerationTiming::Current,
             jump_estimate: JumpEstimate::Inertia,
+            torque_output: TorqueOutput::Reached,
         }
     }
 }

@@ -14,8 +14,9 @@ impl TrackingController for Controller {
         Controller::step(self, m, h).map_err(|e| ControllerError(e.to_string()))?;
         let report = self.report();
         Ok(TorqueSegment {
-            start: &report.v_start,
+            start: &report.output_start,
             rate: &report.vdot,
+            end: self.torque(),
         })
     }
 
@@ -66,6 +67,7 @@ impl TrackingController for PdComputedTorque {
         Ok(TorqueSegment {
             start: &self.torque,
             rate: &self.rate,
+            end: &self.torque,
         })
     }
 }
@@ -149,6 +151,7 @@ impl TrackingController for BoundaryLayerSlidingMode {
         Ok(TorqueSegment {
             start: &self.torque,
             rate: &self.rate,
+            end: &self.torque,
         })
     }
 }

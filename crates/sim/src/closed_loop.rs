@@ -9,11 +9,14 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 
 /// The torque a controller commands over one step: `v(t + tau) = start + tau * rate`
-/// for `tau` in `[0, h]`. A static law has `rate = 0`.
+/// for `tau` in `[0, h]` (held at `start` under a zero-order hold), and the
+/// torque it hands out at `t + h`: `start + h rate` for a law whose output is
+/// the torque it reached. A static law has `rate = 0` and `end = start`.
 #[derive(Debug, Clone, Copy)]
 pub struct TorqueSegment<'a> {
     pub start: &'a [f64],
     pub rate: &'a [f64],
+    pub end: &'a [f64],
 }
 
 /// A controller that can be closed around a plant: the law of this crate, a
@@ -325,6 +328,7 @@ pub fn simulate_observed(
     let zeros = vec![0.0; n];
     let (mut qddot, mut q_measured, mut qdot_measured) = (zeros.clone(), q.clone(), qdot.clone());
     let (mut start, mut rate, mut f_hat) = (zeros.clone(), zeros.clone(), zeros.clone());
+    let mut end = zeros.clone();
     let mut m_hat = nominal.map(|_| vec![0.0; n * n]);
     let mut r = ReferenceSample::zeros(n);
     let mut noise = StdRng::seed_from_u64(config.noise.seed);
@@ -378,6 +382,7 @@ pub fn simulate_observed(
         let segment = controller.step(&measurement, h)?;
         start.copy_from_slice(segment.start);
         rate.copy_from_slice(segment.rate);
+        end.copy_from_slice(segment.end);
         let held_rate = match config.hold {
             Hold::ZeroOrder => &zeros,
             Hold::FirstOrder => &rate,
@@ -406,9 +411,7 @@ pub fn simulate_observed(
             known,
         );
         // The controller's torque at t + h, whatever the plant saw inside the step.
-        for ((v, s), r) in v_now.iter_mut().zip(&start).zip(&rate) {
-            *v = s + h * r;
-        }
+        v_now.copy_from_slice(&end);
         for ((v, s), r) in v_held.iter_mut().zip(&start).zip(held_rate) {
             *v = s + h * r;
         }
