@@ -2,6 +2,9 @@
 //! packaged FMU (SetReal of the 7n inputs, DoStep, GetReal of the n torques)
 //! next to a trivial FMU-shaped floor that stores inputs and returns zeros.
 
+#[path = "../tests/common/robots.rs"]
+mod robots;
+
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use ftc_fmi2::*;
 use ftc_fmu::variables::InputKind;
@@ -144,70 +147,97 @@ fn fmi_step(c: &mut Criterion) {
         let path = folder.path().join(format!("ftc{n}.fmu"));
         ftc_packaging::write_fmu(n, &path).unwrap();
         let fmu = Fmu::load(&path).unwrap();
-        let slave = fmu.instantiate("bench", false).unwrap();
-        slave.setup_experiment(0.0, None).unwrap();
-        slave.enter_initialization_mode().unwrap();
-        slave.exit_initialization_mode().unwrap();
-        let references: Vec<u32> = InputKind::MOTION
-            .iter()
-            .flat_map(|kind| (1..=n).map(move |i| format!("{}[{i}]", kind.name())))
-            .map(|name| fmu.value_reference(&name).unwrap())
-            .collect();
-        let values: Vec<f64> = inputs(n).into_iter().take(7).flatten().collect();
-        let torques: Vec<u32> = (1..=n)
-            .map(|i| fmu.value_reference(&format!("v[{i}]")).unwrap())
-            .collect();
-        let mut out = vec![0.0; n];
-        let functions = fmu.functions();
-        let component = slave.component();
-        let sequence = |set: fmi2SetRealTYPE,
-                        step: fmi2DoStepTYPE,
-                        get: fmi2GetRealTYPE,
-                        component: fmi2Component,
-                        t: f64,
-                        out: &mut [f64]| unsafe {
-            let mut status = set(
-                component,
-                references.as_ptr(),
-                references.len(),
-                values.as_ptr(),
-            );
-            status |= step(component, t, 1e-3, FMI2_TRUE);
-            status |= get(component, torques.as_ptr(), torques.len(), out.as_mut_ptr());
-            assert_eq!(status, 0);
-        };
-        let mut t = 0.0;
-        group.bench_function(BenchmarkId::new("FiniteTimeController", n), |b| {
-            b.iter(|| {
-                sequence(
-                    functions.set_real,
-                    functions.do_step,
-                    functions.get_real,
-                    component,
-                    t,
-                    &mut out,
-                );
-                t += 1e-3;
-                black_box(out[0])
-            })
-        });
-        let mut trivial = Box::new(floor::Trivial { values: [0.0; 512] });
-        let trivial_component = &mut *trivial as *mut floor::Trivial as fmi2Component;
-        group.bench_function(BenchmarkId::new("trivial FMU-shaped floor", n), |b| {
-            b.iter(|| {
-                sequence(
-                    floor::set_real,
-                    floor::do_step,
-                    floor::get_real,
-                    black_box(trivial_component),
-                    0.0,
-                    &mut out,
-                );
-                black_box(out[0])
-            })
-        });
+        bench_fmi_step(&mut group, "FiniteTimeController", &fmu, n, true);
+    }
+    match robots::panda_chain(1.1) {
+        Some(chain) => {
+            let path = folder.path().join("panda.fmu");
+            ftc_packaging::write_fmu_with_model(&chain, std::path::Path::new(""), &path).unwrap();
+            let fmu = Fmu::load(&path).unwrap();
+            let label = "FiniteTimeController, the Panda's nominal model packaged (inertia_estimate = 2)";
+            bench_fmi_step(&mut group, label, &fmu, 7, false);
+        }
+        None => eprintln!(
+            "no Panda URDF (pip install example-robot-data): the packaged-model step is not measured"
+        ),
     }
     group.finish();
+}
+
+/// One FMI step of `fmu` through its C functions, and with `floor` the same
+/// sequence on the trivial FMU-shaped floor.
+fn bench_fmi_step(
+    group: &mut criterion::BenchmarkGroup<criterion::measurement::WallTime>,
+    label: &str,
+    fmu: &Fmu,
+    n: usize,
+    floor: bool,
+) {
+    let slave = fmu.instantiate("bench", false).unwrap();
+    slave.setup_experiment(0.0, None).unwrap();
+    slave.enter_initialization_mode().unwrap();
+    slave.exit_initialization_mode().unwrap();
+    let references: Vec<u32> = InputKind::MOTION
+        .iter()
+        .flat_map(|kind| (1..=n).map(move |i| format!("{}[{i}]", kind.name())))
+        .map(|name| fmu.value_reference(&name).unwrap())
+        .collect();
+    let values: Vec<f64> = inputs(n).into_iter().take(7).flatten().collect();
+    let torques: Vec<u32> = (1..=n)
+        .map(|i| fmu.value_reference(&format!("v[{i}]")).unwrap())
+        .collect();
+    let mut out = vec![0.0; n];
+    let functions = fmu.functions();
+    let component = slave.component();
+    let sequence = |set: fmi2SetRealTYPE,
+                    step: fmi2DoStepTYPE,
+                    get: fmi2GetRealTYPE,
+                    component: fmi2Component,
+                    t: f64,
+                    out: &mut [f64]| unsafe {
+        let mut status = set(
+            component,
+            references.as_ptr(),
+            references.len(),
+            values.as_ptr(),
+        );
+        status |= step(component, t, 1e-3, FMI2_TRUE);
+        status |= get(component, torques.as_ptr(), torques.len(), out.as_mut_ptr());
+        assert_eq!(status, 0);
+    };
+    let mut t = 0.0;
+    group.bench_function(BenchmarkId::new(label, n), |b| {
+        b.iter(|| {
+            sequence(
+                functions.set_real,
+                functions.do_step,
+                functions.get_real,
+                component,
+                t,
+                &mut out,
+            );
+            t += 1e-3;
+            black_box(out[0])
+        })
+    });
+    if !floor {
+        return;
+    }
+    let mut trivial = Box::new(floor::Trivial { values: [0.0; 512] });
+    let trivial_component = &mut *trivial as *mut floor::Trivial as fmi2Component;
+    group.bench_function(BenchmarkId::new("trivial FMU-shaped floor", n), |b| {
+        b.iter(|| {
+            sequence(
+                floor::set_real,
+                floor::do_step,
+                floor::get_real,
+                black_box(trivial_component),
+                0.0,
+                &mut out,
+            );
+            black_box(out[0])
+        })
+    });
 }
 
 /// The law's 3n fractional powers per step (n = 7): batched against `powf`.

@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FiniteTimeController" guid="{82f12c3b-6295-be71-4f81-80e7a1747357}" description="Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque" version="0.1.0" generationTool="finite-time-controller 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FiniteTimeController" guid="{c92e81e1-a378-b42a-bc48-dbaccab4f2a0}" description="Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque" version="0.1.0" generationTool="finite-time-controller 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FiniteTimeController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -79,10 +79,10 @@
     <ScalarVariable name="eta" valueReference="12" description="reaching margin of the sliding variable" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s3" start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="inertia_estimate" valueReference="13" description="0: Mh = mu I from the eigenvalue bounds; 1: Mh = the M_hat input" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="inertia_estimate" valueReference="13" description="0: Mh = mu I from the eigenvalue bounds; 1: Mh = the M_hat input, with the F_hat input; 2: M_hat and F_hat from the nominal model packaged in the FMU (resources/nominal_model.json and its URDF), evaluated at each step" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="rho_model" valueReference="14" description="declared bound on ||M^-1 M_hat - I|| (&lt; 1), used when inertia_estimate = 1" causality="parameter" variability="fixed" initial="exact">
+    <ScalarVariable name="rho_model" valueReference="14" description="declared bound on ||M^-1 M_hat - I|| (&lt; 1), used when inertia_estimate = 1 or 2" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.5"/>
     </ScalarVariable>
     <ScalarVariable name="discretization" valueReference="15" description="0: implicit unit vector (no chattering); 1: explicit sign (for comparison); 2: implicit, applied to s predicted over the step with the equivalent disturbance the last step revealed" causality="parameter" variability="fixed" initial="exact">
@@ -172,10 +172,10 @@
     <ScalarVariable name="q_d_dddot[2]" valueReference="43" description="third derivative of the desired position" causality="input" variability="continuous">
       <Real unit="rad/s3" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="F_hat[1]" valueReference="44" description="known estimate of F in M q&apos;&apos;&apos; + F = v&apos; (0 when no model is known)" causality="input" variability="continuous">
+    <ScalarVariable name="F_hat[1]" valueReference="44" description="known estimate of F in M q&apos;&apos;&apos; + F = v&apos; (0 when no model is known; not read when inertia_estimate = 2)" causality="input" variability="continuous">
       <Real unit="N.m/s" start="0.0"/>
     </ScalarVariable>
-    <ScalarVariable name="F_hat[2]" valueReference="45" description="known estimate of F in M q&apos;&apos;&apos; + F = v&apos; (0 when no model is known)" causality="input" variability="continuous">
+    <ScalarVariable name="F_hat[2]" valueReference="45" description="known estimate of F in M q&apos;&apos;&apos; + F = v&apos; (0 when no model is known; not read when inertia_estimate = 2)" causality="input" variability="continuous">
       <Real unit="N.m/s" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="M_hat[1,1]" valueReference="46" description="nominal inertia matrix M_hat(q), read when inertia_estimate = 1" causality="input" variability="continuous">

@@ -7,7 +7,8 @@ use crate::demo;
 use crate::report::{self, Quantity};
 use crate::scenario::{Arm, Master, Scenario};
 use clap::{Args, Parser, Subcommand, ValueEnum};
-use ftc_dynamics::Model;
+use ftc_dynamics::{ChainDefinition, STANDARD_GRAVITY};
+use ftc_law::NominalSource;
 use ftc_master::Fmu;
 use ftc_packaging::binaries::PlatformBinary;
 use ftc_sim::bounds;
@@ -36,12 +37,31 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Write the controller FMU for N joints, with --plant the arm FMU of a
+    /// Write the controller FMU for N joints (with --urdf, for a URDF arm
+    /// with its nominal model packaged in it), with --plant the arm FMU of a
     /// scenario's arm, or with --system the SSP file of a scenario.
     Package {
         /// Number of joints.
         #[arg(long, default_value_t = 2)]
         dof: usize,
+        /// Package this URDF file as the FMU's nominal model (inertia_estimate
+        /// = 2: the FMU computes M_hat and F_hat itself), with --joints.
+        #[arg(long, value_name = "FILE", conflicts_with_all = ["dof", "plant", "system"])]
+        urdf: Option<PathBuf>,
+        /// With --urdf: the controlled joints, from the base out: NAME,NAME,...
+        #[arg(long, requires = "urdf")]
+        joints: Option<String>,
+        /// With --urdf: a joint that is not controlled, held at a value
+        /// (NAME=VALUE, rad or m); the others are held at 0. Repeat for each.
+        #[arg(long = "lock", value_name = "NAME=VALUE", requires = "urdf")]
+        locks: Vec<String>,
+        /// With --urdf: the nominal model's masses and inertias relative to the
+        /// file's, for every body (S) or body by body (S1,S2,...).
+        #[arg(long, value_name = "S", requires = "urdf")]
+        mass_scale: Option<String>,
+        /// With --urdf: gravity, m/s^2, along the base's -z.
+        #[arg(long, default_value_t = 9.81, requires = "urdf")]
+        gravity: f64,
         /// Where to write the .fmu [default: out/FiniteTimeController.fmu, or
         /// out/ArmPlant.fmu with --plant, or out/SCENARIO.ssp with --system].
         #[arg(long, value_name = "PATH")]
@@ -175,11 +195,30 @@ pub fn run(cli: Cli) -> Result<String, String> {
             ))
         }
         Some(Command::Package {
-            dof,
             out,
-            binaries,
-            plant: None,
-            system: None,
+            urdf: Some(path),
+            joints,
+            locks,
+            mass_scale,
+            gravity,
+            ..
+        }) => {
+            let mut chain = urdf_chain(&path, joints.as_deref(), &locks)?;
+            chain.gravity = gravity;
+            if let Some(text) = mass_scale {
+                chain.mass_scales = mass_scales(&text, chain.joints.len())?;
+            }
+            let out = out.unwrap_or_else(ftc_packaging::default_fmu_path);
+            ftc_packaging::write_fmu_with_model(&chain, Path::new(""), &out)?;
+            Ok(format!(
+                "wrote {} ({} joints of {}, its nominal model packaged: inertia_estimate = 2)\n",
+                out.display(),
+                chain.joints.len(),
+                path.display()
+            ))
+        }
+        Some(Command::Package {
+            dof, out, binaries, ..
         }) => {
             let out = out.unwrap_or_else(ftc_packaging::default_fmu_path);
             let others = binaries
@@ -267,12 +306,15 @@ fn mass_scales(text: &str, n: usize) -> Result<Vec<f64>, String> {
     }
 }
 
-/// The arm of a URDF file moved by `joints` (NAME,NAME,...), the others held
-/// at their `NAME=VALUE` or 0.
-fn urdf_arm(path: &Path, joints: Option<&str>, locks: &[String]) -> Result<UrdfArm, String> {
+/// The chain of a URDF file moved by `joints` (NAME,NAME,...), the others
+/// held at their `NAME=VALUE` or 0, under standard gravity.
+fn urdf_chain(
+    path: &Path,
+    joints: Option<&str>,
+    locks: &[String],
+) -> Result<ChainDefinition, String> {
     let joints = joints
         .ok_or("--urdf needs --joints NAME,NAME,...: the controlled joints, from the base out")?;
-    let controlled: Vec<String> = joints.split(',').map(|j| j.trim().to_string()).collect();
     let mut locked = std::collections::BTreeMap::new();
     for lock in locks {
         let parsed = lock
@@ -285,7 +327,20 @@ fn urdf_arm(path: &Path, joints: Option<&str>, locks: &[String]) -> Result<UrdfA
         };
         locked.insert(name.to_string(), value);
     }
-    let model = Model::from_urdf_file(path, &controlled, &locked).map_err(|e| e.to_string())?;
+    Ok(ChainDefinition {
+        file: path.to_string_lossy().into_owned(),
+        joints: joints.split(',').map(|j| j.trim().to_string()).collect(),
+        locked,
+        gravity: -STANDARD_GRAVITY[2],
+        mass_scales: Vec::new(),
+    })
+}
+
+/// The arm of a URDF file moved by `joints`, without a disturbance.
+fn urdf_arm(path: &Path, joints: Option<&str>, locks: &[String]) -> Result<UrdfArm, String> {
+    let model = urdf_chain(path, joints, locks)?
+        .load(Path::new(""))
+        .map_err(|e| e.to_string())?;
     let n = model.joints.len();
     Ok(UrdfArm::new(model, Disturbance::none(n)))
 }
@@ -352,6 +407,13 @@ fn bounds_report(
     // The spectral norm the law's bound (docs/law.md section 2) is stated in.
     let rho_model =
         nominal.map(|nominal| margin * bounds::nominal_model_rho(arm, nominal, samples, 11));
+    if let Some(rho_model) = rho_model.filter(|rho| rho.is_nan() || *rho >= 1.0) {
+        return Err(format!(
+            "{name}: --mass-scale: the sampled ||M^-1 M_hat - I|| (2-norm, with the margin {margin}) \
+             reaches {rho_model:.4}; the law needs rho_model < 1: a nominal model closer to the \
+             arm, or mass errors of one sign, bring it down"
+        ));
+    }
     if json {
         let mut object: serde_json::Map<String, serde_json::Value> = controller
             .iter()
@@ -453,7 +515,14 @@ fn fmu_for(
         Some(path) => path.to_path_buf(),
         None => {
             let path = out.join(format!("FiniteTimeController_{}dof.fmu", scenario.dof()));
-            ftc_packaging::write_fmu(scenario.dof(), &path)?;
+            match &scenario.nominal_chain {
+                Some(chain)
+                    if scenario.parameters.estimation.nominal == NominalSource::Packaged =>
+                {
+                    ftc_packaging::write_fmu_with_model(chain, Path::new(""), &path)?
+                }
+                _ => ftc_packaging::write_fmu(scenario.dof(), &path)?,
+            }
             path
         }
     };

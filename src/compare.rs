@@ -83,7 +83,7 @@ pub fn through_fmu(
 
 /// The labels of [`compare`]'s runs, in order.
 pub const CONTROLLERS: [&str; 4] = [
-    "this law (FMU, implicit)",
+    "this law (FMU, as configured)",
     "this law, explicit sign (FMU)",
     "PD computed torque",
     "boundary-layer sliding mode",

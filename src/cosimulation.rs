@@ -13,7 +13,7 @@ use crate::scenario::Scenario;
 use ftc_arm_fmu::PlantPackage;
 use ftc_fmu::parameters::{self, Field, Value};
 use ftc_fmu::variables::InputKind;
-use ftc_law::{AccelerationTiming, InertiaEstimate, Parameters};
+use ftc_law::{AccelerationTiming, InertiaEstimate, NominalSource, Parameters};
 use ftc_master::ssp::{
     identifier, ComponentSource, Parameter, ParameterValue, SspFile, SystemStructure,
 };
@@ -148,11 +148,12 @@ pub fn write_system(scenario: &Scenario, urdf_folder: &Path, out: &Path) -> Resu
         .master
         .coupling()
         .unwrap_or((Coupling::Jacobi, AccelerationTiming::PreviousTorque));
-    if scenario.nominal.is_some() && scenario.parameters.inertia_estimate == InertiaEstimate::Model
-    {
+    let packaged = scenario.parameters.estimation.nominal == NominalSource::Packaged;
+    if scenario.parameters.inertia_estimate == InertiaEstimate::Model && !packaged {
         return Err(
             "controller.inertia_estimate = \"model\" takes M_hat and F_hat from a signal source, \
-             which an SSP file does not have; set inertia_estimate = \"scalar\" to write one"
+             which an SSP file does not have; set inertia_estimate = \"packaged\" (a URDF arm) \
+             or \"scalar\" to write one"
                 .into(),
         );
     }
@@ -162,8 +163,14 @@ pub fn write_system(scenario: &Scenario, urdf_folder: &Path, out: &Path) -> Resu
     };
     let stem = out.file_stem().unwrap_or_default().to_string_lossy();
     let structure = system_structure(scenario, &identifier(&stem), &parameters);
+    let controller = match &scenario.nominal_chain {
+        Some(chain) if packaged => {
+            ftc_packaging::controller_fmu_with_model(chain, Path::new(""), &[])?
+        }
+        _ => ftc_packaging::controller_fmu(scenario.dof(), &[])?,
+    };
     let fmus = vec![
-        ftc_packaging::controller_fmu(scenario.dof(), &[])?,
+        controller,
         ftc_packaging::plant_fmu(&plant_package(scenario), urdf_folder)?,
         ftc_packaging::trajectory_fmu(&scenario.trajectory)?,
     ];
@@ -352,7 +359,10 @@ pub fn through_pair(
     let nominal = scenario
         .nominal
         .as_ref()
-        .filter(|_| parameters.inertia_estimate == InertiaEstimate::Model)
+        .filter(|_| {
+            parameters.inertia_estimate == InertiaEstimate::Model
+                && parameters.estimation.nominal == NominalSource::Inputs
+        })
         .map(|model| model.plant());
 
     let steps = (scenario.config.duration / h).round() as usize;

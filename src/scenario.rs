@@ -2,9 +2,9 @@
 //! controller's parameters, the steps and the duration, in TOML or JSON.
 //! Every refusal names the file, the key and the reason.
 
-use ftc_dynamics::Model;
+use ftc_dynamics::{ChainDefinition, Model};
 use ftc_fmu::parameters::{self, Field, Value};
-use ftc_law::{AccelerationTiming, Parameters, TorqueOutput};
+use ftc_law::{AccelerationTiming, NominalSource, Parameters, TorqueOutput};
 use ftc_master::Coupling;
 use ftc_sim::arm::ArmDefinition;
 use ftc_sim::bounds;
@@ -353,6 +353,9 @@ pub struct Scenario {
     pub master: Master,
     /// The model that supplies `M_hat` and `F_hat`, if the file gives one.
     pub nominal: Option<Arm>,
+    /// For a URDF arm, that model as a chain the controller FMU can carry
+    /// (`inertia_estimate = "packaged"`).
+    pub nominal_chain: Option<ChainDefinition>,
     pub trajectory: Trajectory,
     pub config: SimConfig,
     pub parameters: Parameters,
@@ -594,9 +597,19 @@ impl Context<'_> {
                 return self.fail(key, format!("is {value}; expected a finite number >= 0"));
             }
         }
-        let nominal = match file.model {
-            Some(model) => Some(arm.with_mass_scales(&self.mass_scales(model, n)?)),
+        let nominal_scales = match file.model {
+            Some(model) => Some(self.mass_scales(model, n)?),
             None => None,
+        };
+        let nominal = nominal_scales
+            .as_ref()
+            .map(|scales| arm.with_mass_scales(scales));
+        let nominal_chain = match (&arm_definition, nominal_scales) {
+            (ArmDefinition::Urdf { chain, .. }, Some(scales)) => Some(ChainDefinition {
+                mass_scales: scales,
+                ..chain.clone()
+            }),
+            _ => None,
         };
         let v0 = match file.initial.v {
             Some(InitialTorque::Values(v)) => self.vector(v, n, "initial.v")?,
@@ -642,6 +655,13 @@ impl Context<'_> {
                 .collect();
             return self.fail(&keys.join(", "), error.to_string());
         }
+        if parameters.estimation.nominal == NominalSource::Packaged && nominal_chain.is_none() {
+            return self.fail(
+                "controller.inertia_estimate",
+                "is \"packaged\", the nominal model packaged in the FMU, which needs a URDF arm \
+                 ([arm] kind = \"urdf\") and a nominal model ([model])",
+            );
+        }
         if parameters.torque_output == TorqueOutput::HeldMean && file.hold == Hold::FirstOrder {
             return self.fail(
                 "controller.torque_output",
@@ -674,6 +694,7 @@ impl Context<'_> {
             arm_definition,
             master: file.cosimulation.master,
             nominal,
+            nominal_chain,
             trajectory,
             config: SimConfig {
                 steps,
@@ -708,17 +729,19 @@ impl Context<'_> {
         match arm {
             Arm::Planar(arm) => ArmDefinition::Planar(arm.clone()),
             Arm::Urdf(urdf) => ArmDefinition::Urdf {
-                file: self
-                    .path
-                    .parent()
-                    .unwrap_or(Path::new("."))
-                    .join(spec.file.as_deref().unwrap_or(Path::new("")))
-                    .to_string_lossy()
-                    .into_owned(),
-                joints: urdf.model.joints.iter().map(|j| j.name.clone()).collect(),
-                locked: spec.locked.clone().unwrap_or_default(),
-                gravity: -urdf.model.gravity[2],
-                mass_scales: Vec::new(),
+                chain: ChainDefinition {
+                    file: self
+                        .path
+                        .parent()
+                        .unwrap_or(Path::new("."))
+                        .join(spec.file.as_deref().unwrap_or(Path::new("")))
+                        .to_string_lossy()
+                        .into_owned(),
+                    joints: urdf.model.joints.iter().map(|j| j.name.clone()).collect(),
+                    locked: spec.locked.clone().unwrap_or_default(),
+                    gravity: -urdf.model.gravity[2],
+                    mass_scales: Vec::new(),
+                },
                 disturbance: urdf.disturbance.clone(),
             },
         }
@@ -1083,7 +1106,7 @@ impl Context<'_> {
 /// The words a file may use for the Integer choices, by code.
 fn choices(field: Field) -> &'static [&'static str] {
     match field {
-        Field::InertiaEstimate => &["scalar", "model"],
+        Field::InertiaEstimate => &["scalar", "model", "packaged"],
         Field::Discretization => &["implicit", "explicit", "predictive"],
         Field::AccelerationSource => &["input", "differentiator", "step-means"],
         Field::ReferenceDerivatives => &["input", "estimated"],

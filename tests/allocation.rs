@@ -46,65 +46,79 @@ fn set_real_do_step_get_real_allocate_nothing() {
     ];
     for (n, choices) in cases {
         let packaged = common::package(n);
-        let fmu = Fmu::load(&packaged.path).unwrap();
-        let resources = std::ffi::CString::new(fmu.resource_uri()).unwrap();
-        let guid = std::ffi::CString::new(fmu.guid()).unwrap();
-        let callbacks = fmi2CallbackFunctions::default();
-        let names: Vec<String> = InputKind::MOTION
-            .iter()
-            .chain(&[InputKind::FHat])
-            .flat_map(|kind| (1..=n).map(move |i| format!("{}[{i}]", kind.name())))
-            .chain((1..=n).flat_map(|i| (1..=n).map(move |j| format!("M_hat[{i},{j}]"))))
-            .collect();
-        let inputs: Vec<u32> = names
-            .iter()
-            .map(|name| fmu.value_reference(name).unwrap())
-            .collect();
-        let mut values: Vec<f64> = (0..8 * n).map(|k| 0.01 * (k as f64).sin()).collect();
-        values.extend((0..n * n).map(|k| if k % (n + 1) == 0 { 2.0 } else { 0.0 }));
-        let outputs: Vec<u32> = ["v", "e", "s"]
-            .iter()
-            .flat_map(|b| (1..=n).map(move |i| format!("{b}[{i}]")))
-            .chain(["e_norm".to_string(), "kappa".to_string()])
-            .map(|name| fmu.value_reference(&name).unwrap())
-            .collect();
-        let mut out = vec![0.0; outputs.len()];
-        unsafe {
-            let c = abi::fmi2Instantiate(
-                c"a".as_ptr(),
-                FMI2_CO_SIMULATION,
-                guid.as_ptr(),
-                resources.as_ptr(),
-                &callbacks,
-                0,
-                0,
-            );
-            assert!(!c.is_null());
-            assert_eq!(abi::fmi2EnterInitializationMode(c), 0);
-            for (name, code) in choices {
-                let choice = fmu.value_reference(name).unwrap();
-                assert_eq!(abi::fmi2SetInteger(c, &choice, 1, code), 0);
-            }
-            assert_eq!(abi::fmi2ExitInitializationMode(c), 0);
-            let before = ALLOCATIONS.load(Ordering::SeqCst);
-            for k in 0..1000 {
-                assert_eq!(
-                    abi::fmi2SetReal(c, inputs.as_ptr(), inputs.len(), values.as_ptr()),
-                    0
-                );
-                assert_eq!(abi::fmi2DoStep(c, k as f64 * 1e-3, 1e-3, FMI2_TRUE), 0);
-                assert_eq!(
-                    abi::fmi2GetReal(c, outputs.as_ptr(), outputs.len(), out.as_mut_ptr()),
-                    0
-                );
-            }
-            let allocated = ALLOCATIONS.load(Ordering::SeqCst) - before;
-            assert_eq!(
-                allocated, 0,
-                "n = {n}, {choices:?}: {allocated} allocations in 1000 steps"
-            );
-            assert!(out.iter().all(|x| x.is_finite()) && out[0] != 0.0);
-            abi::fmi2FreeInstance(c);
+        steps_allocate_nothing(&Fmu::load(&packaged.path).unwrap(), n, choices);
+    }
+    // The Panda's nominal model packaged in the FMU (inertia_estimate = 2,
+    // its start value there): M_hat and F_hat evaluated in every step. In
+    // this one test: the counter sees every thread's allocations.
+    let chain = common::robots::panda_chain(1.1)
+        .expect("the Panda's URDF: pip install -r tests/python/requirements.txt");
+    let folder = tempfile::tempdir().unwrap();
+    let path = folder.path().join("Panda.fmu");
+    ftc_packaging::write_fmu_with_model(&chain, std::path::Path::new(""), &path).unwrap();
+    steps_allocate_nothing(&Fmu::load(&path).unwrap(), 7, &[]);
+}
+
+/// 1000 steps of an instance of `fmu` (`n` joints), with `choices` set at
+/// initialization, count no allocation.
+fn steps_allocate_nothing(fmu: &Fmu, n: usize, choices: &[(&str, i32)]) {
+    let resources = std::ffi::CString::new(fmu.resource_uri()).unwrap();
+    let guid = std::ffi::CString::new(fmu.guid()).unwrap();
+    let callbacks = fmi2CallbackFunctions::default();
+    let names: Vec<String> = InputKind::MOTION
+        .iter()
+        .chain(&[InputKind::FHat])
+        .flat_map(|kind| (1..=n).map(move |i| format!("{}[{i}]", kind.name())))
+        .chain((1..=n).flat_map(|i| (1..=n).map(move |j| format!("M_hat[{i},{j}]"))))
+        .collect();
+    let inputs: Vec<u32> = names
+        .iter()
+        .map(|name| fmu.value_reference(name).unwrap())
+        .collect();
+    let mut values: Vec<f64> = (0..8 * n).map(|k| 0.01 * (k as f64).sin()).collect();
+    values.extend((0..n * n).map(|k| if k % (n + 1) == 0 { 2.0 } else { 0.0 }));
+    let outputs: Vec<u32> = ["v", "e", "s"]
+        .iter()
+        .flat_map(|b| (1..=n).map(move |i| format!("{b}[{i}]")))
+        .chain(["e_norm".to_string(), "kappa".to_string()])
+        .map(|name| fmu.value_reference(&name).unwrap())
+        .collect();
+    let mut out = vec![0.0; outputs.len()];
+    unsafe {
+        let c = abi::fmi2Instantiate(
+            c"a".as_ptr(),
+            FMI2_CO_SIMULATION,
+            guid.as_ptr(),
+            resources.as_ptr(),
+            &callbacks,
+            0,
+            0,
+        );
+        assert!(!c.is_null());
+        assert_eq!(abi::fmi2EnterInitializationMode(c), 0);
+        for (name, code) in choices {
+            let choice = fmu.value_reference(name).unwrap();
+            assert_eq!(abi::fmi2SetInteger(c, &choice, 1, code), 0);
         }
+        assert_eq!(abi::fmi2ExitInitializationMode(c), 0);
+        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        for k in 0..1000 {
+            assert_eq!(
+                abi::fmi2SetReal(c, inputs.as_ptr(), inputs.len(), values.as_ptr()),
+                0
+            );
+            assert_eq!(abi::fmi2DoStep(c, k as f64 * 1e-3, 1e-3, FMI2_TRUE), 0);
+            assert_eq!(
+                abi::fmi2GetReal(c, outputs.as_ptr(), outputs.len(), out.as_mut_ptr()),
+                0
+            );
+        }
+        let allocated = ALLOCATIONS.load(Ordering::SeqCst) - before;
+        assert_eq!(
+            allocated, 0,
+            "n = {n}, {choices:?}: {allocated} allocations in 1000 steps"
+        );
+        assert!(out.iter().all(|x| x.is_finite()) && out[0] != 0.0);
+        abi::fmi2FreeInstance(c);
     }
 }

@@ -84,7 +84,7 @@ fn simulate_and_compare_a_scenario_of_ones_own() {
     let (stdout, stderr) = text(&output);
     assert!(output.status.success(), "{stdout}\n{stderr}");
     assert!(stdout.contains("my 3-joint arm: 3 joints"), "{stdout}");
-    let law = row(&stdout, "this law (FMU, implicit)");
+    let law = row(&stdout, "this law (FMU, as configured)");
     assert!(final_error(&law) < 1e-4, "{stdout}");
     let results = out.join("mine");
     for name in [
@@ -299,9 +299,11 @@ fn the_installed_binary_packages_and_simulates_outside_the_source_tree() {
     let shared_library = archive
         .by_name("binaries/linux64/FiniteTimeController.so")
         .unwrap();
+    // About 1.4 MB: the law, and the URDF reader and rigid-body dynamics of a
+    // packaged nominal model.
     assert!(
-        shared_library.size() <= 1 << 20,
-        "the FMU's binary is {} bytes; at most 1 MiB stripped",
+        shared_library.size() <= 2 << 20,
+        "the FMU's binary is {} bytes; at most 2 MiB stripped",
         shared_library.size()
     );
     drop(shared_library);
@@ -318,7 +320,7 @@ fn the_installed_binary_packages_and_simulates_outside_the_source_tree() {
     let (stdout, stderr) = text(&simulated);
     assert!(simulated.status.success(), "{stdout}\n{stderr}");
     assert!(
-        final_error(&row(&stdout, "this law (FMU, implicit)")) < 1e-3,
+        final_error(&row(&stdout, "this law (FMU, as configured)")) < 1e-3,
         "{stdout}"
     );
     assert!(folder.path().join("results/mine/trace.csv").exists());

@@ -167,7 +167,7 @@ fn choices_accept_only_their_codes() {
     let message = set_refused(Field::InertiaEstimate, Value::Integer(-1));
     assert_eq!(
         message,
-        "inertia_estimate = -1: must be 0 (scalar mu I from the eigenvalue bounds) or 1 (the M_hat input)"
+        "inertia_estimate = -1: must be 0 (scalar mu I from the eigenvalue bounds), 1 (the M_hat and F_hat inputs) or 2 (the nominal model packaged in the FMU)"
     );
 }
 

@@ -113,15 +113,7 @@ fn fmpy_runs_the_file_with_its_ssp_runner() {
                 "{stdout}"
             );
         }
-        let figure = |label: &str| -> f64 {
-            stdout
-                .lines()
-                .find_map(|line| line.strip_prefix(label))
-                .unwrap_or_else(|| panic!("no '{label}' in {stdout}"))
-                .trim()
-                .parse()
-                .unwrap()
-        };
+        let figure = |label: &str| common::printed_figure(&stdout, label);
         let late = figure("largest ||e|| on [3, 6] s:");
         assert!(late <= bound, "{source:?}: {late:e}");
         assert!(figure("largest torque step:") <= 1.0);
@@ -148,13 +140,7 @@ fn fmpy_runs_a_seven_joint_file_with_the_identified_response() {
     let (ok, stdout, stderr) = python("fmpy_ssp.py", &[path.as_os_str()]);
     println!("{stdout}");
     assert!(ok, "{stdout}\n{stderr}");
-    let late: f64 = stdout
-        .lines()
-        .find_map(|line| line.strip_prefix("largest ||e|| on [3, 6] s:"))
-        .expect("the figure")
-        .trim()
-        .parse()
-        .unwrap();
+    let late = common::printed_figure(&stdout, "largest ||e|| on [3, 6] s:");
     assert!(late <= 2e-4, "{late:e}");
 }
 

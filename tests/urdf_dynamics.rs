@@ -5,10 +5,12 @@
 mod common;
 
 use finite_time_controller::compare::through_fmu;
-use finite_time_controller::cosimulation::{plant_package, through_pair};
+use finite_time_controller::cosimulation::{
+    plant_package, through_pair, through_ssp, write_system,
+};
 use finite_time_controller::scenario::Scenario;
 use ftc_dynamics::{crba, forward_dynamics, inverse_dynamics_rate, rnea, Data, JointMotion, Model};
-use ftc_law::{AccelerationTiming, InertiaEstimate, Parameters};
+use ftc_law::{AccelerationTiming, InertiaEstimate, NominalSource, Parameters};
 use ftc_master::{Coupling, Fmu};
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -194,6 +196,15 @@ fn the_tool_samples_the_bounds_of_a_urdf_arm() {
             vec![
                 "--joints".to_string(),
                 joints.clone(),
+                "--mass-scale".into(),
+                "1.5,0.6,1.45,0.65,1.5,0.6".into(),
+            ],
+            "the law needs rho_model < 1",
+        ),
+        (
+            vec![
+                "--joints".to_string(),
+                joints.clone(),
                 "--lock".into(),
                 "elbow_joint=x".into(),
             ],
@@ -258,10 +269,14 @@ samples = 300
 [model]
 mass_scale = {mass_scale}
 [controller]
-inertia_estimate = "model"
-rho_model = 0.2
+{inertia}rho_model = 0.2
 {controller}
 "#,
+        inertia = if controller.contains("inertia_estimate") {
+            ""
+        } else {
+            "inertia_estimate = \"model\"\n"
+        },
         urdf = reference.urdf.display(),
         joints = joints.join(", "),
         locked = locked.join(", "),
@@ -361,4 +376,208 @@ fn the_scalar_estimate_loses_the_panda() {
         Err(message) => message.contains("diverged"),
     };
     assert!(lost, "the scalar estimate should lose this arm");
+}
+
+/// The controller FMU with the Panda's nominal model packaged in it
+/// (`package --urdf`): `inertia_estimate` starts at 2, and the pair under
+/// the Jacobi master gives the torques of the same model handed as inputs
+/// (whose rate the tool's pair runner takes by central differences).
+#[test]
+fn the_nominal_model_packaged_in_the_fmu_replaces_the_inputs() {
+    let scenario = urdf_scenario("panda", "zero-order", HELD_AND_PREDICTIVE);
+    let chain = scenario
+        .nominal_chain
+        .clone()
+        .expect("a URDF arm with a [model]");
+    let folder = tempfile::tempdir().unwrap();
+    let packaged_path = folder.path().join("FiniteTimeController.fmu");
+    ftc_packaging::write_fmu_with_model(&chain, Path::new(""), &packaged_path).unwrap();
+    let packaged = Fmu::load(&packaged_path).unwrap();
+    let plain = common::package(scenario.dof());
+    let plain = Fmu::load(&plain.path).unwrap();
+    let arm_path = folder.path().join("ArmPlant.fmu");
+    ftc_packaging::write_plant_fmu(&plant_package(&scenario), Path::new("."), &arm_path).unwrap();
+    let arm = Fmu::load(&arm_path).unwrap();
+
+    let slave = packaged.instantiate("start", false).unwrap();
+    slave.enter_initialization_mode().unwrap();
+    let mut code = [0];
+    slave
+        .get_integer(
+            &[packaged.value_reference("inertia_estimate").unwrap()],
+            &mut code,
+        )
+        .unwrap();
+    assert_eq!(code, [2]);
+
+    let run = |controller: &Fmu, nominal: NominalSource| {
+        let mut parameters = Parameters {
+            acceleration_timing: AccelerationTiming::PreviousTorque,
+            ..scenario.parameters.clone()
+        };
+        parameters.estimation.nominal = nominal;
+        through_pair(
+            controller,
+            &arm,
+            &scenario,
+            &parameters,
+            Coupling::Jacobi,
+            &mut |_| {},
+        )
+        .unwrap()
+    };
+    let inside = run(&packaged, NominalSource::Packaged);
+    let inputs = run(&plain, NominalSource::Inputs);
+    let difference = common::torque_difference(&inside, &inputs);
+    eprintln!(
+        "packaged: {:.2e}, inputs: {:.2e}, torques apart by {difference:.1e} N m",
+        inside.max_error_after(3.0),
+        inputs.max_error_after(3.0)
+    );
+    assert!(difference <= 1e-8, "torques apart by {difference:e} N m");
+    assert!(inside.max_error_after(3.0) <= 1e-3);
+}
+
+/// `inertia_estimate = 2` without a packaged model, and a packaged URDF the
+/// FMU cannot read, are refused with their reasons.
+#[test]
+fn a_nominal_model_the_fmu_does_not_have_or_cannot_read_is_refused() {
+    let plain = common::package(7);
+    let plain = Fmu::load(&plain.path).unwrap();
+    let slave = plain.instantiate("no model", false).unwrap();
+    slave.enter_initialization_mode().unwrap();
+    common::assert_refused(vec![(
+        slave.set_integer(&[plain.value_reference("inertia_estimate").unwrap()], &[2]),
+        "inertia_estimate = 2: this FMU has no nominal model packaged in it",
+    )]);
+
+    let scenario = urdf_scenario("panda", "zero-order", "");
+    let chain = scenario.nominal_chain.clone().unwrap();
+    let folder = tempfile::tempdir().unwrap();
+    let path = folder.path().join("FiniteTimeController.fmu");
+    ftc_packaging::write_fmu_with_model(&chain, Path::new(""), &path).unwrap();
+    let packaged = Fmu::load(&path).unwrap();
+    let resources = PathBuf::from(packaged.resource_uri().trim_start_matches("file://"));
+    std::fs::write(resources.join("panda.urdf"), "<robot name=\"broken\"><link").unwrap();
+    let error = packaged
+        .instantiate("broken", false)
+        .err()
+        .expect("a URDF that does not parse is refused at instantiation");
+    let messages = error.messages.join("\n");
+    assert!(
+        messages.contains("the packaged nominal model") && messages.contains("panda.urdf"),
+        "{messages}"
+    );
+
+    let mut wrong = chain.clone();
+    wrong.joints[3] = "panda_joint44".into();
+    let refused = ftc_packaging::write_fmu_with_model(&wrong, Path::new(""), &path)
+        .expect_err("a joint that is not in the URDF");
+    assert!(
+        refused.contains("panda.urdf") && refused.contains("\"panda_joint44\" is not in the URDF"),
+        "{refused}"
+    );
+}
+
+/// examples/urdf: fmpy couples the controller FMU, the nominal model packaged
+/// in it, to the arm simulated by Pinocchio from the same URDF, in Jacobi
+/// order, the arm holding the torque.
+#[test]
+fn fmpy_couples_the_packaged_fmu_to_a_pinocchio_arm() {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/urdf/fmpy_pinocchio.py");
+    for robot in ["panda", "ur5"] {
+        let output = Command::new("python3")
+            .arg(&script)
+            .arg(robot)
+            .arg("--tool")
+            .arg(env!("CARGO_BIN_EXE_finite-time-controller"))
+            .args(["--expect-max", "1e-3"])
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&output.stdout);
+        eprint!("{stdout}");
+        assert!(
+            output.status.success(),
+            "{robot}: {stdout}\n{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+    }
+}
+
+/// URDF files the dynamics cannot use are refused with the file, the
+/// element and the reason.
+#[test]
+fn urdf_files_that_cannot_give_an_arm_are_refused() {
+    let folder = tempfile::tempdir().unwrap();
+    let link = |name: &str, inertial: &str| format!("<link name=\"{name}\">{inertial}</link>");
+    let good = r#"<inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>"#;
+    let joint = |name: &str, parent: &str, child: &str| {
+        format!(
+            "<joint name=\"{name}\" type=\"revolute\"><parent link=\"{parent}\"/><child link=\"{child}\"/>\
+             <axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>"
+        )
+    };
+    let robot = |body: String| format!("<robot name=\"test\">{body}</robot>");
+    let cases = [
+        ("broken", "<robot name=\"broken\"><link".to_string(), "j1,j2", "broken.urdf"),
+        (
+            "branching",
+            robot(link("base", "") + &link("a", good) + &link("b", good) + &joint("j1", "base", "a") + &joint("j2", "base", "b")),
+            "j1,j2",
+            "joint \"j2\" hangs from the base, not from \"j1\": the controlled joints must form one serial chain",
+        ),
+        (
+            "indefinite",
+            robot(link("base", "") + &link("a", r#"<inertial><mass value="1"/><inertia ixx="-0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>"#) + &joint("j1", "base", "a")),
+            "j1",
+            "link \"a\": <inertia ixx=\"-0.1\"",
+        ),
+        (
+            "massless",
+            robot(link("base", "") + &link("a", "") + &joint("j1", "base", "a")),
+            "j1",
+            "joint \"j1\" moves no mass",
+        ),
+    ];
+    for (name, text, joints, reason) in cases {
+        let path = folder.path().join(format!("{name}.urdf"));
+        std::fs::write(&path, text).unwrap();
+        let output = Command::new(env!("CARGO_BIN_EXE_finite-time-controller"))
+            .args(["bounds", "--urdf"])
+            .arg(&path)
+            .args(["--joints", joints])
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&output.stderr);
+        assert!(
+            !output.status.success()
+                && stderr.contains(&format!("{name}.urdf"))
+                && stderr.contains(reason),
+            "{name}: {stderr}"
+        );
+    }
+}
+
+/// The Panda's whole loop as one SSP file (`package --system` of a scenario
+/// with `inertia_estimate = "packaged"`): the controller FMU carries the
+/// nominal model, the arm FMU the URDF, the trajectory FMU the sines. The
+/// Rust master and fmpy's SSP runner run it as it is.
+#[test]
+fn the_panda_loop_as_an_ssp_file() {
+    let scenario = urdf_scenario(
+        "panda",
+        "zero-order",
+        &format!("{HELD_AND_PREDICTIVE}\ninertia_estimate = \"packaged\""),
+    );
+    let folder = tempfile::tempdir().unwrap();
+    let path = folder.path().join("panda.ssp");
+    write_system(&scenario, Path::new("."), &path).unwrap();
+    let rust = through_ssp(&path, Coupling::Jacobi, 1e-3).unwrap();
+    let (late, step) = (rust.max_error_after(3.0), rust.summary().max_torque_step);
+    let (ok, stdout, stderr) = common::python("fmpy_ssp.py", &[path.as_os_str()]);
+    eprintln!("Rust master: {late:.2e}, largest torque step {step:.3} N m\n{stdout}");
+    assert!(ok, "{stdout}\n{stderr}");
+    assert!(late <= 1e-3 && step <= 1.0, "{late:e}, {step} N m");
+    let fmpy_late = common::printed_figure(&stdout, "largest ||e|| on [3, 6] s:");
+    assert!(fmpy_late <= 1e-3, "fmpy: {fmpy_late:e}");
 }

@@ -15,7 +15,7 @@ struct Row {
 }
 
 fn rows(n: usize) -> Vec<Row> {
-    let defaults = ftc_fmu::parameters::start_parameters();
+    let defaults = ftc_fmu::parameters::start_parameters(false);
     let list = variables(n);
     let mut rows: Vec<Row> = Vec::new();
     let mut last_base = String::new();

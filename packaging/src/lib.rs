@@ -14,8 +14,9 @@ use documentation::index_html;
 use ftc_arm_fmu::description::model_description as plant_description;
 use ftc_arm_fmu::variables::{MODEL_NAME as ARM_MODEL_NAME, PACKAGE_FILE};
 use ftc_arm_fmu::PlantPackage;
+use ftc_dynamics::ChainDefinition;
 use ftc_fmi2::{library_extension, LIBRARY_EXTENSION, PLATFORM};
-use ftc_fmu::description::{model_description, MODEL_NAME};
+use ftc_fmu::description::{model_description_for, MODEL_NAME, NOMINAL_MODEL_FILE};
 use ftc_fmu::variables::check_dof;
 use ftc_sim::arm::ArmDefinition;
 use ftc_sim::reference::Trajectory;
@@ -68,6 +69,51 @@ pub fn write_fmu_with(dof: usize, out: &Path, others: &[PlatformBinary]) -> Resu
 /// binaries for other platforms beside the embedded one.
 pub fn controller_fmu(dof: usize, others: &[PlatformBinary]) -> Result<Vec<u8>, String> {
     check_dof(dof)?;
+    archive(&controller_entries(dof, false, others)?)
+}
+
+/// Writes the controller FMU with `chain` as its packaged nominal model (see
+/// [`controller_fmu_with_model`]) to `out`.
+pub fn write_fmu_with_model(
+    chain: &ChainDefinition,
+    urdf_folder: &Path,
+    out: &Path,
+) -> Result<(), String> {
+    write_file(out, &controller_fmu_with_model(chain, urdf_folder, &[])?)
+}
+
+/// The controller FMU for the joints of `chain`, with the chain as its
+/// nominal model: its URDF file (read from `urdf_folder`) and its definition
+/// in `resources/`, and `inertia_estimate` starting at 2. The model is built
+/// here first, so that a file the FMU could not read is refused now, with
+/// the same message.
+pub fn controller_fmu_with_model(
+    chain: &ChainDefinition,
+    urdf_folder: &Path,
+    others: &[PlatformBinary],
+) -> Result<Vec<u8>, String> {
+    let dof = chain
+        .load(urdf_folder)
+        .map_err(|e| format!("the nominal model: {e}"))?
+        .joints
+        .len();
+    check_dof(dof)?;
+    let mut chain = chain.clone();
+    let mut entries = controller_entries(dof, true, others)?;
+    entries.push(urdf_entry(&mut chain.file, urdf_folder)?);
+    let json = serde_json::to_string_pretty(&chain).expect("a chain always serializes");
+    entries.push(Entry::file(
+        &format!("resources/{NOMINAL_MODEL_FILE}"),
+        json.into_bytes(),
+    ));
+    archive(&entries)
+}
+
+fn controller_entries(
+    dof: usize,
+    packaged_model: bool,
+    others: &[PlatformBinary],
+) -> Result<Vec<Entry<'_>>, String> {
     for (i, other) in others.iter().enumerate() {
         if other.platform == PLATFORM || others[..i].iter().any(|o| o.platform == other.platform) {
             return Err(format!(
@@ -76,7 +122,7 @@ pub fn controller_fmu(dof: usize, others: &[PlatformBinary]) -> Result<Vec<u8>, 
             ));
         }
     }
-    let (description, _) = model_description(dof);
+    let (description, _) = model_description_for(dof, packaged_model);
     let documentation = index_html(dof);
     let mut entries = vec![
         Entry::file("modelDescription.xml", description.into_bytes()),
@@ -88,7 +134,21 @@ pub fn controller_fmu(dof: usize, others: &[PlatformBinary]) -> Result<Vec<u8>, 
             .iter()
             .map(|o| Entry::binary(MODEL_NAME, &o.platform, &o.bytes)),
     );
-    archive(&entries)
+    Ok(entries)
+}
+
+/// The URDF file `file` names, read from `folder`, as an entry of
+/// `resources/` under its own name; `file` becomes that name.
+fn urdf_entry(file: &mut String, folder: &Path) -> Result<Entry<'static>, String> {
+    let source = folder.join(&*file);
+    let bytes = std::fs::read(&source)
+        .map_err(|e| format!("cannot read the URDF {}: {e}", source.display()))?;
+    let name = source
+        .file_name()
+        .map(|name| name.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "arm.urdf".into());
+    *file = name.clone();
+    Ok(Entry::file(&format!("resources/{name}"), bytes))
 }
 
 /// Writes the arm FMU of `package` to `out` (see [`plant_fmu`]).
@@ -106,16 +166,8 @@ pub fn write_plant_fmu(
 pub fn plant_fmu(package: &PlantPackage, urdf_folder: &Path) -> Result<Vec<u8>, String> {
     let mut package = package.clone();
     let mut entries = vec![Entry::binary(ARM_MODEL_NAME, PLATFORM, ARM_SHARED_LIBRARY)];
-    if let ArmDefinition::Urdf { file, .. } = &mut package.arm {
-        let source = urdf_folder.join(&*file);
-        let bytes = std::fs::read(&source)
-            .map_err(|e| format!("cannot read the arm's URDF {}: {e}", source.display()))?;
-        let name = source
-            .file_name()
-            .map(|name| name.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "arm.urdf".into());
-        entries.push(Entry::file(&format!("resources/{name}"), bytes));
-        *file = name;
+    if let ArmDefinition::Urdf { chain, .. } = &mut package.arm {
+        entries.push(urdf_entry(&mut chain.file, urdf_folder)?);
     }
     let (description, _) = plant_description(&package);
     let json = serde_json::to_string_pretty(&package).expect("a package always serializes");

@@ -1,6 +1,8 @@
 //! Scenarios shared by the integration tests.
 #![allow(dead_code)]
 
+pub mod robots;
+
 use ftc_law::{Controller, Discretization, Parameters};
 use ftc_sim::plant::PlanarArm;
 use ftc_sim::reference::Sinusoids;
@@ -126,6 +128,7 @@ pub fn planar_scenario(
         arm: Arm::Planar(arm),
         master: Master::Jacobi,
         nominal: None,
+        nominal_chain: None,
         trajectory: Trajectory::Sines(reference),
         config,
         parameters,
@@ -210,4 +213,15 @@ pub fn torque_difference(a: &ftc_sim::Trace, b: &ftc_sim::Trace) -> f64 {
         t.samples.iter().map(|s| s.v().to_vec()).collect()
     };
     largest_difference(&torques(a), &torques(b))
+}
+
+/// The number a script printed after `label` on a line of `stdout`.
+pub fn printed_figure(stdout: &str, label: &str) -> f64 {
+    stdout
+        .lines()
+        .find_map(|line| line.strip_prefix(label))
+        .unwrap_or_else(|| panic!("no '{label}' in {stdout}"))
+        .trim()
+        .parse()
+        .unwrap_or_else(|e| panic!("'{label}' in {stdout}: {e}"))
 }

@@ -52,14 +52,10 @@ def configuration(model, angles):
     return np.array(q)
 
 
-def main():
-    parser = argparse.ArgumentParser()
-    parser.add_argument("robot", choices=sorted(ROBOTS))
-    parser.add_argument("out")
-    parser.add_argument("--samples", type=int, default=20)
-    parser.add_argument("--seed", type=int, default=1)
-    args = parser.parse_args()
-    relative, controlled, locked = ROBOTS[args.robot]
+def reduced_model(robot):
+    """The robot's model moved by its controlled joints, the others locked:
+    (model, URDF path, controlled joints, locked values)."""
+    relative, controlled, locked = ROBOTS[robot]
     path = urdf_path(relative)
     full = pin.buildModelFromUrdf(path)
     reference = pin.neutral(full)
@@ -69,6 +65,17 @@ def main():
     to_lock = [full.getJointId(n) for n in full.names[1:] if n not in controlled]
     model = pin.buildReducedModel(full, to_lock, reference)
     assert list(model.names[1:]) == controlled, list(model.names[1:])
+    return model, path, controlled, locked
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("robot", choices=sorted(ROBOTS))
+    parser.add_argument("out")
+    parser.add_argument("--samples", type=int, default=20)
+    parser.add_argument("--seed", type=int, default=1)
+    args = parser.parse_args()
+    model, path, controlled, locked = reduced_model(args.robot)
     data = model.createData()
     rng = np.random.default_rng(args.seed)
     n = model.nv

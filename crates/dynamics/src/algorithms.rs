@@ -9,8 +9,10 @@ use nalgebra::{DMatrix, DVectorViewMut, Vector3};
 /// Everything the algorithms compute, per joint; one per model.
 #[derive(Debug, Clone)]
 pub struct Data {
-    /// From the parent body's frame to joint i's body frame, at the last `q`.
+    /// From the parent body's frame to joint i's body frame, at `transforms_q`
+    /// (NaN until the first evaluation): evaluations at the same `q` share them.
     transforms: Vec<Transform>,
+    transforms_q: Vec<f64>,
     /// Body velocities and accelerations, and their time derivatives.
     velocities: Vec<Motion>,
     accelerations: Vec<Motion>,
@@ -30,6 +32,7 @@ impl Data {
         let n = model.joints.len();
         Data {
             transforms: vec![Transform::identity(); n],
+            transforms_q: vec![f64::NAN; n],
             velocities: vec![Motion::zero(); n],
             accelerations: vec![Motion::zero(); n],
             acceleration_rates: vec![Motion::zero(); n],
@@ -63,6 +66,10 @@ fn subspace(kind: JointKind, axis: Vector3<f64>) -> Motion {
 }
 
 fn update_transforms(model: &Model, data: &mut Data, q: &[f64]) {
+    if data.transforms_q == q {
+        return;
+    }
+    data.transforms_q.copy_from_slice(q);
     for (i, joint) in model.joints.iter().enumerate() {
         data.transforms[i] = joint.tree.then(&joint.motion_transform(q[i]));
     }

@@ -9,8 +9,10 @@
 //! One [`Model`] per arm, one [`Data`] per evaluator (as Pinocchio pairs them).
 
 mod algorithms;
+mod chain;
 mod model;
 pub mod spatial;
 
 pub use algorithms::{crba, forward_dynamics, inverse_dynamics_rate, rnea, Data, JointMotion};
+pub use chain::ChainDefinition;
 pub use model::{Joint, JointKind, Model, ModelError, STANDARD_GRAVITY};

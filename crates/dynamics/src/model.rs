@@ -152,8 +152,9 @@ impl Model {
         let mut stack = vec![(root.name.as_str(), None::<usize>, Transform::identity())];
         while let Some((link_name, body, to_link)) = stack.pop() {
             let link = link_named[link_name];
+            let inertia = link_inertia(link)?;
             if let Some(body) = body {
-                found[body].inertia += link_inertia(link).back(&to_link);
+                found[body].inertia += inertia.back(&to_link);
             }
             for joint in children.get(link_name).into_iter().flatten() {
                 let origin = Transform::to_child(
@@ -228,14 +229,35 @@ fn order_as_listed(
         .map(|(i, name)| (name.as_str(), i))
         .collect();
     let listed_index = |found_index: usize| position[found[found_index].name.as_str()];
+    for (found_index, joint) in found.iter().enumerate() {
+        let index = listed_index(found_index);
+        if let Some(parent) = joint.parent.map(listed_index).filter(|&p| p >= index) {
+            return error(format!(
+                "joint {:?} is listed before {:?}, which it hangs from; list the joints from the base out",
+                joint.name, controlled[parent]
+            ));
+        }
+    }
     let mut joints: Vec<Option<Joint>> = vec![None; controlled.len()];
     for (found_index, joint) in found.iter().enumerate() {
         let index = listed_index(found_index);
         let parent = joint.parent.map(listed_index);
-        if let Some(parent) = parent.filter(|&p| p >= index) {
+        let serial = if index == 0 { None } else { Some(index - 1) };
+        if parent != serial {
+            let from = |p: Option<usize>| {
+                p.map_or("the base".to_string(), |p| format!("{:?}", controlled[p]))
+            };
             return error(format!(
-                "joint {:?} is listed before {:?}, which it hangs from; list the joints from the base out",
-                joint.name, controlled[parent]
+                "joint {:?} hangs from {}, not from {}: the controlled joints must form one serial chain from the base out",
+                joint.name,
+                from(parent),
+                from(serial)
+            ));
+        }
+        if joint.inertia.mass <= 0.0 {
+            return error(format!(
+                "joint {:?} moves no mass: its link and the links locked to it have no <inertial>",
+                joint.name
             ));
         }
         joints[index] = Some(Joint {
@@ -258,17 +280,32 @@ fn finite_or(x: f64, otherwise: f64) -> f64 {
     }
 }
 
-/// A link's spatial inertia in its own frame.
-fn link_inertia(link: &urdf_rs::Link) -> Inertia {
+/// A link's spatial inertia in its own frame. A link with mass needs a
+/// positive definite inertia about its center; one without (a frame, a
+/// mount) adds nothing.
+fn link_inertia(link: &urdf_rs::Link) -> Result<Inertia, ModelError> {
     let inertial = &link.inertial;
     let i = &inertial.inertia;
     let in_inertial_frame = Matrix3::new(
         i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
     );
+    let mass = inertial.mass.value;
+    if !(mass.is_finite() && mass >= 0.0) {
+        return error(format!(
+            "link {:?}: <mass value=\"{mass}\"/>; expected a finite number >= 0",
+            link.name
+        ));
+    }
+    if mass > 0.0 && in_inertial_frame.cholesky().is_none() {
+        return error(format!(
+            "link {:?}: <inertia ixx=\"{}\" ixy=\"{}\" ixz=\"{}\" iyy=\"{}\" iyz=\"{}\" izz=\"{}\"/> is not positive definite; a link of mass {mass} kg needs one",
+            link.name, i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz
+        ));
+    }
     let r = rotation_from_rpy(inertial.origin.rpy.0);
-    Inertia::from_center(
-        inertial.mass.value,
+    Ok(Inertia::from_center(
+        mass,
         Vector3::from(inertial.origin.xyz.0),
         r * in_inertial_frame * r.transpose(),
-    )
+    ))
 }

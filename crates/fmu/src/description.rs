@@ -6,18 +6,26 @@ use super::variables::{
     MAX_DOF, UNITS,
 };
 use crate::parameters::{self, Field, Value};
+use ftc_dynamics::ChainDefinition;
 pub use ftc_fmi2_export::description::path_from_file_uri;
 use ftc_fmi2_export::description::{self, format_real, ModelInfo, Unknown, VariableRow};
 use ftc_law::{Parameter, Parameters};
 use quick_xml::events::Event;
 use quick_xml::Reader;
+use std::path::PathBuf;
 
 pub const MODEL_NAME: &str = "FiniteTimeController";
 
 /// The description for `n` joints, and its GUID.
 pub fn model_description(n: usize) -> (String, String) {
+    model_description_for(n, false)
+}
+
+/// The description for `n` joints, with or without a nominal model packaged
+/// in the resources (which makes `inertia_estimate` start at 2), and its GUID.
+pub fn model_description_for(n: usize, packaged_model: bool) -> (String, String) {
     let list = variables(n);
-    let defaults = parameters::start_parameters();
+    let defaults = parameters::start_parameters(packaged_model);
     let info = ModelInfo {
         name: MODEL_NAME,
         description: "Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque",
@@ -115,11 +123,17 @@ fn start_value(variable: &Variable, n: usize, defaults: &Parameters) -> Option<V
 }
 
 /// What the binary learns from the description packaged beside its resources.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct PackagedDescription {
     pub dof: usize,
     pub guid: String,
+    /// The nominal model in the resources, and the folder its URDF file is
+    /// read from.
+    pub nominal_model: Option<(ChainDefinition, PathBuf)>,
 }
+
+/// The packaged nominal model's definition, in `resources/`.
+pub const NOMINAL_MODEL_FILE: &str = "nominal_model.json";
 
 /// Reads `modelDescription.xml` next to the resources folder, counts the joints
 /// (`q[i]` inputs) and checks the file is exactly what this binary would write
@@ -143,14 +157,28 @@ pub fn read_packaged_description(resource_location: &str) -> Result<PackagedDesc
             path.display()
         ));
     }
-    let (expected, expected_guid) = model_description(dof);
+    let nominal_path = resources.join(NOMINAL_MODEL_FILE);
+    let nominal_model = if nominal_path.exists() {
+        let text = std::fs::read_to_string(&nominal_path)
+            .map_err(|e| format!("cannot read {}: {e}", nominal_path.display()))?;
+        let chain: ChainDefinition =
+            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", nominal_path.display()))?;
+        Some((chain, resources.clone()))
+    } else {
+        None
+    };
+    let (expected, expected_guid) = model_description_for(dof, nominal_model.is_some());
     if text != expected {
         return Err(format!(
             "{}: this binary writes another description for {dof} joints (guid {expected_guid}, file has {guid}); repackage the FMU with this binary",
             path.display()
         ));
     }
-    Ok(PackagedDescription { dof, guid })
+    Ok(PackagedDescription {
+        dof,
+        guid,
+        nominal_model,
+    })
 }
 
 fn scan_description(text: &str) -> Result<(usize, String), String> {

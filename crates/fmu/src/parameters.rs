@@ -4,21 +4,27 @@
 
 use ftc_law::{
     AccelerationSource, AccelerationTiming, Discretization, InertiaEstimate, JumpEstimate,
-    Parameter, ParameterError, Parameters, Source, TorqueOutput,
+    NominalSource, Parameter, ParameterError, Parameters, Source, TorqueOutput,
 };
 use std::fmt;
 
 /// The parameters an instance starts with (the description's start values):
-/// the law's defaults, with `acceleration_timing = 1`. Most masters step the
+/// the law's defaults, with `acceleration_timing = 1`, and with a nominal
+/// model packaged in the FMU `inertia_estimate = 2`. Most masters step the
 /// FMUs of a system side by side (Jacobi: fmpy's SSP runner, libcosim,
 /// OMSimulator's weakly coupled systems), and an arm FMU there reports the
 /// acceleration of the step that just ended; a master or loop that hands the
 /// acceleration under the torque acting from now on sets 0.
-pub fn start_parameters() -> Parameters {
-    Parameters {
+pub fn start_parameters(packaged_model: bool) -> Parameters {
+    let mut parameters = Parameters {
         acceleration_timing: AccelerationTiming::PreviousTorque,
         ..Parameters::default()
+    };
+    if packaged_model {
+        parameters.inertia_estimate = InertiaEstimate::Model;
+        parameters.estimation.nominal = NominalSource::Packaged;
     }
+    parameters
 }
 
 /// One parameter variable of the FMU.
@@ -76,7 +82,7 @@ impl Field {
     fn codes(self) -> &'static str {
         match self {
             Field::InertiaEstimate => {
-                "must be 0 (scalar mu I from the eigenvalue bounds) or 1 (the M_hat input)"
+                "must be 0 (scalar mu I from the eigenvalue bounds), 1 (the M_hat and F_hat inputs) or 2 (the nominal model packaged in the FMU)"
             }
             Field::Discretization => {
                 "must be 0 (implicit), 1 (explicit) or 2 (implicit, predicting s with the last step's disturbance)"
@@ -138,10 +144,13 @@ pub fn get(parameters: &Parameters, field: Field) -> Value {
     let code = match field {
         Field::Law(parameter) if parameter.is_integral() => parameters.value(parameter) as i32,
         Field::Law(parameter) => return Value::Real(parameters.value(parameter)),
-        Field::InertiaEstimate => match parameters.inertia_estimate {
-            InertiaEstimate::Scalar => 0,
-            InertiaEstimate::Model => 1,
-        },
+        Field::InertiaEstimate => {
+            match (parameters.inertia_estimate, parameters.estimation.nominal) {
+                (InertiaEstimate::Scalar, _) => 0,
+                (InertiaEstimate::Model, NominalSource::Inputs) => 1,
+                (InertiaEstimate::Model, NominalSource::Packaged) => 2,
+            }
+        }
         Field::Discretization => match parameters.discretization {
             Discretization::Implicit => 0,
             Discretization::Explicit => 1,
@@ -186,7 +195,7 @@ pub fn set(parameters: &mut Parameters, field: Field, value: Value) -> Result<()
         return parameters.set(parameter, value.number());
     }
     let largest = match field {
-        Field::AccelerationSource | Field::Discretization => 2,
+        Field::AccelerationSource | Field::Discretization | Field::InertiaEstimate => 2,
         _ => 1,
     };
     if !(0..=largest).contains(&code) {
@@ -203,7 +212,12 @@ pub fn set(parameters: &mut Parameters, field: Field, value: Value) -> Result<()
                 InertiaEstimate::Scalar
             } else {
                 InertiaEstimate::Model
-            }
+            };
+            parameters.estimation.nominal = if code == 2 {
+                NominalSource::Packaged
+            } else {
+                NominalSource::Inputs
+            };
         }
         Field::Discretization => {
             parameters.discretization = match code {

@@ -309,12 +309,12 @@ const ROWS: &[Row] = &[
     parameter(
         Field::InertiaEstimate,
         None,
-        "0: Mh = mu I from the eigenvalue bounds; 1: Mh = the M_hat input",
+        "0: Mh = mu I from the eigenvalue bounds; 1: Mh = the M_hat input, with the F_hat input; 2: M_hat and F_hat from the nominal model packaged in the FMU (resources/nominal_model.json and its URDF), evaluated at each step",
     ),
     parameter(
         Field::Law(Parameter::RhoModel),
         None,
-        "declared bound on ||M^-1 M_hat - I|| (< 1), used when inertia_estimate = 1",
+        "declared bound on ||M^-1 M_hat - I|| (< 1), used when inertia_estimate = 1 or 2",
     ),
     parameter(
         Field::Discretization,
@@ -419,7 +419,7 @@ const ROWS: &[Row] = &[
     input(
         InputKind::FHat,
         "N.m/s",
-        "known estimate of F in M q''' + F = v' (0 when no model is known)",
+        "known estimate of F in M q''' + F = v' (0 when no model is known; not read when inertia_estimate = 2)",
     ),
     input(
         InputKind::MHat,

@@ -14,7 +14,7 @@ pub use controller::{
 };
 pub use parameters::{
     AccelerationSource, AccelerationTiming, Discretization, Estimation, Exponents, InertiaEstimate,
-    JumpEstimate, Parameter, ParameterError, Parameters, Source, TorqueOutput,
+    JumpEstimate, NominalSource, Parameter, ParameterError, Parameters, Source, TorqueOutput,
 };
 pub use power::{signed_power, signed_powers};
 pub use watch::{DivergenceWatch, Symptom};

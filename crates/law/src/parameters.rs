@@ -122,11 +122,23 @@ pub enum AccelerationSource {
     StepMeans,
 }
 
-/// The sources of `q''` and of `q_d', q_d'', q_d'''`, and the Lipschitz
-/// constants of the differentiators that estimate them.
+/// Where `M_hat` and `F_hat` come from with [`InertiaEstimate::Model`]
+/// (read by the FMU; the law takes the matrix it is given).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum NominalSource {
+    /// The `M_hat` and `F_hat` inputs.
+    Inputs,
+    /// The nominal model packaged in the FMU, evaluated at each step's
+    /// `q, q', q''`.
+    Packaged,
+}
+
+/// The sources of `q''`, of `q_d', q_d'', q_d'''` and of the nominal model,
+/// and the Lipschitz constants of the differentiators that estimate them.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Estimation {
     pub acceleration: AccelerationSource,
+    pub nominal: NominalSource,
     /// The reference's derivatives from the inputs, or from an order-4 differentiator of `q_d`.
     pub reference: Source,
     /// Bound on the jerk `|q'''|`, for the differentiator. Not on `q''''`: `v` is piecewise linear, so
@@ -140,6 +152,7 @@ impl Default for Estimation {
     fn default() -> Self {
         Estimation {
             acceleration: AccelerationSource::Input,
+            nominal: NominalSource::Inputs,
             reference: Source::Input,
             lipschitz_acceleration: 1000.0,
             lipschitz_reference: 10.0,

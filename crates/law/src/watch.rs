@@ -86,7 +86,7 @@ impl fmt::Display for Symptom {
              step that just ended, as in a Jacobi master; 0 when it is under the torque acting \
              from now on; with jump_estimate = 1 a wrong timing makes the loop diverge), or rho \
              near 1 (a badly conditioned arm: supply a nominal M_hat with \
-             inertia_estimate = 1)"
+             inertia_estimate = 1, or package its URDF in the FMU for inertia_estimate = 2)"
         )
     }
 }

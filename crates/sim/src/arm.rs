@@ -3,9 +3,8 @@
 
 use super::plant::{Disturbance, PlanarArm, Plant};
 use super::urdf::UrdfArm;
-use ftc_dynamics::Model;
+use ftc_dynamics::ChainDefinition;
 use serde::{Deserialize, Serialize};
-use std::collections::BTreeMap;
 use std::path::Path;
 
 /// A planar arm given link by link, or a serial chain of a URDF file.
@@ -14,17 +13,8 @@ use std::path::Path;
 pub enum ArmDefinition {
     Planar(PlanarArm),
     Urdf {
-        /// The URDF file, relative to the folder the definition is read from.
-        file: String,
-        /// The controlled joints, from the base out.
-        joints: Vec<String>,
-        /// The other joints, held at these values (0 for any not named).
-        locked: BTreeMap<String, f64>,
-        /// m/s^2, the base's z axis pointing up.
-        gravity: f64,
-        /// Body `i`'s mass and inertias multiplied by `mass_scales[i]`
-        /// (empty: the file's values).
-        mass_scales: Vec<f64>,
+        #[serde(flatten)]
+        chain: ChainDefinition,
         disturbance: Disturbance,
     },
 }
@@ -53,17 +43,8 @@ impl ArmDefinition {
     pub fn build(&self, folder: &Path) -> Result<Box<dyn Plant>, String> {
         match self {
             ArmDefinition::Planar(arm) => Ok(Box::new(arm.clone())),
-            ArmDefinition::Urdf {
-                file,
-                joints,
-                locked,
-                gravity,
-                mass_scales,
-                disturbance,
-            } => {
-                let mut model = Model::from_urdf_file(&folder.join(file), joints, locked)
-                    .map_err(|e| e.to_string())?;
-                model.set_gravity([0.0, 0.0, -gravity]);
+            ArmDefinition::Urdf { chain, disturbance } => {
+                let model = chain.load(folder).map_err(|e| e.to_string())?;
                 let arm = UrdfArm::new(model, disturbance.clone());
                 if disturbance.amplitudes.len() != arm.dof() {
                     return Err(format!(
@@ -72,18 +53,7 @@ impl ArmDefinition {
                         arm.dof()
                     ));
                 }
-                Ok(Box::new(if mass_scales.is_empty() {
-                    arm
-                } else {
-                    if mass_scales.len() != arm.dof() {
-                        return Err(format!(
-                            "{} mass scales for {} bodies",
-                            mass_scales.len(),
-                            arm.dof()
-                        ));
-                    }
-                    arm.with_mass_scales(mass_scales)
-                }))
+                Ok(Box::new(arm))
             }
         }
     }

@@ -32,11 +32,10 @@ impl UrdfArm {
     /// A nominal model of this arm: body `i`'s mass and inertia (its link and
     /// those locked to it) multiplied by `scales[i]`.
     pub fn with_mass_scales(&self, scales: &[f64]) -> UrdfArm {
-        assert_eq!(scales.len(), self.dof(), "one scale per body");
-        let mut model = self.model.clone();
-        for (joint, &scale) in model.joints.iter_mut().zip(scales) {
-            joint.inertia = joint.inertia.scaled(scale);
-        }
+        let model = self
+            .model
+            .with_mass_scales(scales)
+            .expect("one positive scale per body");
         UrdfArm::new(model, self.disturbance.clone())
     }
 

@@ -76,18 +76,33 @@ impl Instance {
                 used_reference.copy_from_slice(&inputs[start..start + 3 * n]);
             }
         }
+        let (q, qdot) = (input(InputKind::Position), input(InputKind::Velocity));
+        let packaged = match &mut self.nominal {
+            Some(model) if self.parameters.estimation.nominal == NominalSource::Packaged => {
+                model.evaluate(q, qdot, &used[..n]);
+                Some(&*model)
+            }
+            _ => None,
+        };
+        let (f_hat, m_hat) = match packaged {
+            Some(model) => (model.f_hat(), Some(model.m_hat())),
+            None => (
+                input(InputKind::FHat),
+                (self.parameters.inertia_estimate == InertiaEstimate::Model)
+                    .then(|| input(InputKind::MHat)),
+            ),
+        };
         let measurement = Measurement {
             t,
-            q: input(InputKind::Position),
-            qdot: input(InputKind::Velocity),
+            q,
+            qdot,
             qddot: &used[..n],
             q_d: input(InputKind::DesiredPosition),
             q_d_dot: &used[n..2 * n],
             q_d_ddot: &used[2 * n..3 * n],
             q_d_dddot: &used[3 * n..],
-            f_hat: input(InputKind::FHat),
-            m_hat: (self.parameters.inertia_estimate == InertiaEstimate::Model)
-                .then(|| input(InputKind::MHat)),
+            f_hat,
+            m_hat,
         };
         controller
             .step(&measurement, h)

@@ -5,9 +5,11 @@
 mod fmu_state;
 mod lifecycle;
 mod model;
+mod nominal;
 mod values;
 
 pub use fmu_state::Snapshot;
+use nominal::NominalModel;
 pub use values::default_input;
 use values::{consecutive_torques, contiguous_inputs, input_count, PackedVariable, NOT_AN_INPUT};
 
@@ -20,7 +22,7 @@ use ftc_law::estimation::{AccelerationEstimator, Differentiator};
 use ftc_law::DivergenceWatch;
 use ftc_law::{
     all_finite, AccelerationSource, Controller, ControllerState, InertiaEstimate, Measurement,
-    Parameters, Source, StepReport,
+    NominalSource, Parameters, Source, StepReport,
 };
 use serde::{Deserialize, Serialize};
 
@@ -49,11 +51,14 @@ pub struct Instance {
     used: Vec<f64>,
     used_candidate: Vec<f64>,
     watch: DivergenceWatch,
+    /// The nominal model packaged in the FMU, if it has one.
+    nominal: Option<NominalModel>,
 }
 
 impl Instance {
-    /// A fresh instance for `n` joints (the FMU learns `n` from its package).
-    pub fn new(n: usize, session: Session) -> Self {
+    /// A fresh instance for `n` joints (the FMU learns `n` from its package),
+    /// with the nominal model packaged beside it.
+    fn new(n: usize, nominal: Option<NominalModel>, session: Session) -> Self {
         let variables = variables(n);
         let access = variables
             .iter()
@@ -81,7 +86,7 @@ impl Instance {
             first_torque_reference,
             session,
             time: 0.0,
-            parameters: crate::parameters::start_parameters(),
+            parameters: crate::parameters::start_parameters(false),
             v_start: Vec::new(),
             torque_limits: Vec::new(),
             inputs: Vec::new(),
@@ -91,6 +96,7 @@ impl Instance {
             used: Vec::new(),
             used_candidate: Vec::new(),
             watch: DivergenceWatch::new(0),
+            nominal,
         };
         instance.set_start_values();
         instance
@@ -100,7 +106,7 @@ impl Instance {
         let n = self.n;
         self.session.machine = MachineState::Instantiated;
         self.time = 0.0;
-        self.parameters = crate::parameters::start_parameters();
+        self.parameters = crate::parameters::start_parameters(self.nominal.is_some());
         self.v_start = vec![0.0; n];
         self.torque_limits = vec![0.0; n];
         self.inputs = (0..input_count(n)).map(|i| default_input(n, i)).collect();

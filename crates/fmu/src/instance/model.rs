@@ -18,7 +18,11 @@ impl Model for Instance {
                 packaged.guid, packaged.dof
             ));
         }
-        Ok(Instance::new(packaged.dof, session))
+        let nominal = match &packaged.nominal_model {
+            Some((chain, folder)) => Some(NominalModel::load(chain, folder, packaged.dof)?),
+            None => None,
+        };
+        Ok(Instance::new(packaged.dof, nominal, session))
     }
 
     fn session(&self) -> &Session {

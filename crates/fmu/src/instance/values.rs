@@ -271,6 +271,13 @@ impl Instance {
                         .map_err(|e| FmiError::error(e.to_string()))?;
                 }
             }
+            if parameters.estimation.nominal == NominalSource::Packaged && self.nominal.is_none() {
+                return Err(FmiError::error(
+                    "inertia_estimate = 2: this FMU has no nominal model packaged in it \
+                     (write one with finite-time-controller package --urdf FILE --joints ...); \
+                     use 1 to give M_hat and F_hat as inputs",
+                ));
+            }
             self.parameters = parameters;
         }
         for (k, &vr) in value_references.iter().enumerate() {
