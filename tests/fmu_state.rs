@@ -231,3 +231,32 @@ fn a_state_of_another_format_version_is_refused_by_its_header() {
         "{error}"
     );
 }
+
+/// A state asking for the packaged nominal model (inertia_estimate = 2) is
+/// refused by an FMU packaged without one, and leaves it as it was.
+#[test]
+fn a_state_asking_for_a_packaged_model_the_fmu_lacks_is_refused() {
+    let packaged = common::package(2);
+    let fmu = Fmu::load(&packaged.path).unwrap();
+    let slave = started(&fmu);
+    step(&fmu, &slave, 0);
+    let taken = slave.get_state().unwrap();
+    let bytes = slave.serialize_state(&taken).unwrap();
+    let mut snapshot = ftc_fmu::state::deserialize(&bytes).unwrap();
+    snapshot.parameters.inertia_estimate = ftc_law::InertiaEstimate::Model;
+    snapshot.parameters.estimation.nominal = ftc_law::NominalSource::Packaged;
+    let error = slave
+        .deserialize_state(&ftc_fmu::state::serialize(&snapshot))
+        .err()
+        .expect("refused when read");
+    assert!(
+        error
+            .messages
+            .iter()
+            .any(|m| m.contains("inertia_estimate = 2 needs a nominal model packaged in the FMU")),
+        "{error}"
+    );
+    let after_refusal = step(&fmu, &slave, 1);
+    slave.set_state(&taken).unwrap();
+    assert_eq!(after_refusal, step(&fmu, &slave, 1));
+}

@@ -50,6 +50,14 @@ impl Instance {
                 snapshot.dof
             ));
         }
+        if snapshot.parameters.estimation.nominal == NominalSource::Packaged
+            && self.nominal.is_none()
+        {
+            return refuse(
+                "its inertia_estimate = 2 needs a nominal model packaged in the FMU, which this one does not have"
+                    .into(),
+            );
+        }
         if snapshot.v_start.len() != n
             || snapshot.torque_limits.len() != n
             || snapshot.used.len() != 4 * n
@@ -81,12 +89,17 @@ impl Instance {
                 &state.z,
                 &state.e_ddot_0,
                 &state.v,
+                &state.output,
                 &report.qddot,
                 &report.qddot_jump,
                 &report.e,
                 &report.s,
+                &report.u0,
+                &report.u,
                 &report.vdot,
+                &report.disturbance,
                 &report.v_start,
+                &report.output_start,
             ]
             .iter()
             .all(|v| v.len() == n)
