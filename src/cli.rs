@@ -66,6 +66,11 @@ pub enum Command {
         /// out/ArmPlant.fmu with --plant, or out/SCENARIO.ssp with --system].
         #[arg(long, value_name = "PATH")]
         out: Option<PathBuf>,
+        /// Write the controller FMU this scenario's runs use: for its number
+        /// of joints, with its nominal model packaged when it says
+        /// inertia_estimate = "packaged".
+        #[arg(long = "controller-for", value_name = "SCENARIO", conflicts_with_all = ["dof", "urdf", "binaries"])]
+        controller_for: Option<PathBuf>,
         /// Write the arm FMU (ArmPlant) of this scenario's arm, initial state
         /// and sub-steps instead of the controller.
         #[arg(long, value_name = "SCENARIO", conflicts_with_all = ["dof", "binaries"])]
@@ -92,7 +97,16 @@ pub enum Command {
         variables: bool,
     },
     /// Run a scenario file through the FMU.
-    Simulate(ScenarioRun),
+    Simulate {
+        #[command(flatten)]
+        run: ScenarioRun,
+        /// Print one JSON object instead (status, the FMU's error message if
+        /// the run failed, the summary, the largest ||e|| over the second half
+        /// of the run, the wall time), for scripts and campaign workers;
+        /// nothing is written under --out.
+        #[arg(long)]
+        json: bool,
+    },
     /// Run a scenario with this law and every baseline controller.
     Compare(ScenarioRun),
     /// Estimate the bounds the law needs for a built-in arm (or a scenario's),
@@ -196,6 +210,21 @@ pub fn run(cli: Cli) -> Result<String, String> {
         }
         Some(Command::Package {
             out,
+            controller_for: Some(scenario_path),
+            ..
+        }) => {
+            let scenario = Scenario::load(&scenario_path).map_err(|e| e.to_string())?;
+            let out = out.unwrap_or_else(ftc_packaging::default_fmu_path);
+            write_controller_for(&scenario, &out)?;
+            Ok(format!(
+                "wrote {} (the controller of {}, {} joints)\n",
+                out.display(),
+                scenario_path.display(),
+                scenario.dof()
+            ))
+        }
+        Some(Command::Package {
+            out,
             urdf: Some(path),
             joints,
             locks,
@@ -236,7 +265,12 @@ pub fn run(cli: Cli) -> Result<String, String> {
             ))
         }
         Some(Command::Describe { dof, variables }) => description_text(dof, variables),
-        Some(Command::Simulate(run)) => simulate(&run.scenario, run.fmu.as_deref(), &run.out),
+        Some(Command::Simulate { run, json: false }) => {
+            simulate(&run.scenario, run.fmu.as_deref(), &run.out)
+        }
+        Some(Command::Simulate { run, json: true }) => {
+            simulate_json(&run.scenario, run.fmu.as_deref())
+        }
         Some(Command::Compare(run)) => compare(&run.scenario, run.fmu.as_deref(), &run.out),
         Some(Command::Bounds {
             arm,
@@ -504,6 +538,17 @@ fn description_text(dof: usize, variables: bool) -> Result<String, String> {
     })
 }
 
+/// The controller FMU for `scenario`'s joints, with its nominal model
+/// packaged when the scenario asks for it.
+fn write_controller_for(scenario: &Scenario, out: &Path) -> Result<(), String> {
+    match &scenario.nominal_chain {
+        Some(chain) if scenario.parameters.estimation.nominal == NominalSource::Packaged => {
+            ftc_packaging::write_fmu_with_model(chain, Path::new(""), out)
+        }
+        _ => ftc_packaging::write_fmu(scenario.dof(), out),
+    }
+}
+
 /// The FMU given, checked against the scenario's joints, or one packaged for
 /// them under `out`.
 fn fmu_for(
@@ -515,14 +560,7 @@ fn fmu_for(
         Some(path) => path.to_path_buf(),
         None => {
             let path = out.join(format!("FiniteTimeController_{}dof.fmu", scenario.dof()));
-            match &scenario.nominal_chain {
-                Some(chain)
-                    if scenario.parameters.estimation.nominal == NominalSource::Packaged =>
-                {
-                    ftc_packaging::write_fmu_with_model(chain, Path::new(""), &path)?
-                }
-                _ => ftc_packaging::write_fmu(scenario.dof(), &path)?,
-            }
+            write_controller_for(scenario, &path)?;
             path
         }
     };
@@ -640,6 +678,35 @@ fn simulate(scenario_path: &Path, fmu: Option<&Path>, out: &Path) -> Result<Stri
         report::summary_table(&[(label, Ok(trace.summary()))]),
         folder.display()
     ))
+}
+
+/// `simulate --json`: the FMUs packaged into a temporary folder, the run's
+/// outcome as one JSON object. A run the FMUs refuse or that diverges is an
+/// object with `"status": "error"` and the message, not a failure of the
+/// command.
+fn simulate_json(scenario_path: &Path, fmu: Option<&Path>) -> Result<String, String> {
+    let start = std::time::Instant::now();
+    let scenario = Scenario::load(scenario_path).map_err(|e| e.to_string())?;
+    let folder = tempfile::tempdir().map_err(|e| format!("cannot make a temporary folder: {e}"))?;
+    let (fmu, _) = fmu_for(&scenario, fmu, folder.path())?;
+    let arm = arm_fmu_for(&scenario, folder.path())?;
+    let arm_fmu = arm.as_ref().map(|(arm, _)| arm);
+    let outcome = compare::law_run(&fmu, arm_fmu, &scenario, &scenario.parameters, &mut |_| {});
+    let mut object = serde_json::json!({ "scenario": scenario.name });
+    match outcome {
+        Ok(trace) => {
+            object["status"] = "ok".into();
+            object["summary"] =
+                serde_json::to_value(trace.summary()).expect("a summary serializes");
+            object["late_error"] = trace.max_error_after(scenario.config.duration / 2.0).into();
+        }
+        Err(message) => {
+            object["status"] = "error".into();
+            object["error"] = message.into();
+        }
+    }
+    object["seconds"] = start.elapsed().as_secs_f64().into();
+    Ok(format!("{object}\n"))
 }
 
 fn compare(scenario_path: &Path, fmu: Option<&Path>, out: &Path) -> Result<String, String> {

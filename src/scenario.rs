@@ -94,6 +94,10 @@ struct ArmSpec {
     base_length: Option<f64>,
     length_ratio: Option<f64>,
     rotor_inertia: Option<f64>,
+    /// Every body's mass and inertias times these factors, one per body:
+    /// the true arm off what the rest of the section gives (a `[model]`
+    /// stays relative to the latter).
+    mass_scales: Option<Vec<f64>>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -138,6 +142,8 @@ struct TrajectorySpec {
 #[serde(deny_unknown_fields)]
 struct InitialSpec {
     q: Option<Vec<f64>>,
+    /// Added to `q` (or to the trajectory's start): an initial tracking error.
+    error: Option<Vec<f64>>,
     qdot: Option<Vec<f64>>,
     v: Option<InitialTorque>,
 }
@@ -572,18 +578,38 @@ impl Context<'_> {
                 "is 0; expected at least 1 RK4 step per communication step",
             );
         }
-        let mut arm = self.arm(&file.arm)?;
-        let n = arm.plant().dof();
+        let described = self.arm(&file.arm)?;
+        let n = described.plant().dof();
+        let true_scales = match file.arm.mass_scales.clone() {
+            Some(scales) => {
+                let scales = self.vector(scales, n, "arm.mass_scales")?;
+                for (i, &scale) in scales.iter().enumerate() {
+                    self.positive(scale, &format!("arm.mass_scales[{i}]"))?;
+                }
+                scales
+            }
+            None => Vec::new(),
+        };
+        let mut arm = if true_scales.is_empty() {
+            described.clone()
+        } else {
+            described.with_mass_scales(&true_scales)
+        };
         if let Some(spec) = file.disturbance {
             arm.set_disturbance(self.disturbance(spec, n)?);
         }
-        let arm_definition = self.arm_definition(&file.arm, &arm);
+        let arm_definition = self.arm_definition(&file.arm, &arm, &true_scales);
         let trajectory = self.trajectory(file.trajectory, n, duration)?;
         let start = trajectory.sample(0.0);
-        let q0 = match file.initial.q {
+        let mut q0 = match file.initial.q {
             Some(q) => self.vector(q, n, "initial.q")?,
             None => start.q,
         };
+        if let Some(error) = file.initial.error {
+            for (q, e) in q0.iter_mut().zip(self.vector(error, n, "initial.error")?) {
+                *q += e;
+            }
+        }
         let qdot0 = match file.initial.qdot {
             Some(qdot) => self.vector(qdot, n, "initial.qdot")?,
             None => start.qdot,
@@ -603,7 +629,7 @@ impl Context<'_> {
         };
         let nominal = nominal_scales
             .as_ref()
-            .map(|scales| arm.with_mass_scales(scales));
+            .map(|scales| described.with_mass_scales(scales));
         let nominal_chain = match (&arm_definition, nominal_scales) {
             (ArmDefinition::Urdf { chain, .. }, Some(scales)) => Some(ChainDefinition {
                 mass_scales: scales,
@@ -725,7 +751,7 @@ impl Context<'_> {
         Ok(arm)
     }
 
-    fn arm_definition(&self, spec: &ArmSpec, arm: &Arm) -> ArmDefinition {
+    fn arm_definition(&self, spec: &ArmSpec, arm: &Arm, mass_scales: &[f64]) -> ArmDefinition {
         match arm {
             Arm::Planar(arm) => ArmDefinition::Planar(arm.clone()),
             Arm::Urdf(urdf) => ArmDefinition::Urdf {
@@ -740,7 +766,7 @@ impl Context<'_> {
                     joints: urdf.model.joints.iter().map(|j| j.name.clone()).collect(),
                     locked: spec.locked.clone().unwrap_or_default(),
                     gravity: -urdf.model.gravity[2],
-                    mass_scales: Vec::new(),
+                    mass_scales: mass_scales.to_vec(),
                 },
                 disturbance: urdf.disturbance.clone(),
             },

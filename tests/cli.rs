@@ -325,3 +325,59 @@ fn the_installed_binary_packages_and_simulates_outside_the_source_tree() {
     );
     assert!(folder.path().join("results/mine/trace.csv").exists());
 }
+
+/// `simulate --json`: one JSON object per run, for scripts and campaign
+/// workers; a run that fails is an object with the FMU's message, and the
+/// command still succeeds.
+#[test]
+fn simulate_json_reports_a_run_as_one_object() {
+    let out = tempfile::tempdir().unwrap();
+    let scenario =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios/two_link_sines.json");
+    let output = run(&[
+        "simulate",
+        "--scenario",
+        scenario.to_str().unwrap(),
+        "--json",
+        "--out",
+        out.path().to_str().unwrap(),
+    ]);
+    let (stdout, stderr) = text(&output);
+    assert!(output.status.success(), "{stderr}");
+    let object: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(object["status"], "ok", "{stdout}");
+    let late = object["late_error"].as_f64().unwrap();
+    assert!(late > 0.0 && late <= 2e-5, "{stdout}");
+    assert!(object["summary"]["max_torque_step"].as_f64().unwrap() <= 0.5);
+    assert!(
+        std::fs::read_dir(out.path()).unwrap().next().is_none(),
+        "--json writes nothing under --out"
+    );
+
+    let folder = tempfile::tempdir().unwrap();
+    let diverging = folder.path().join("diverging.toml");
+    std::fs::write(
+        &diverging,
+        "duration = 2.0\nhold = \"zero-order\"\n[arm]\nkind = \"two-link\"\n\
+         [disturbance]\namplitudes = [1e7, 1e7]\n\
+         [trajectory]\nkind = \"sines\"\namplitudes = [0.5, 0.4]\nfrequencies = [1.0, 1.5]\n",
+    )
+    .unwrap();
+    let output = run(&[
+        "simulate",
+        "--scenario",
+        diverging.to_str().unwrap(),
+        "--json",
+    ]);
+    let (stdout, stderr) = text(&output);
+    assert!(output.status.success(), "{stderr}");
+    let object: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(object["status"], "error", "{stdout}");
+    assert!(
+        object["error"]
+            .as_str()
+            .unwrap()
+            .contains("the arm's state is not finite after the step"),
+        "{stdout}"
+    );
+}

@@ -380,3 +380,50 @@ fn nominal_models_scale_each_body_or_draw_from_a_band() {
         "expected mass_scale or mass_band",
     );
 }
+
+/// `[arm] mass_scales` makes the true arm heavier or lighter than the arm the
+/// section describes, while a `[model]` stays relative to the described arm:
+/// a nominal model fixed while the true arm varies, as in a campaign.
+#[test]
+fn the_true_arm_can_be_scaled_apart_from_its_nominal_model() {
+    let text = MINIMAL.replace(
+        "kind = \"two-link\"",
+        "kind = \"two-link\"\nmass_scales = [1.3, 0.7]",
+    );
+    let scaled = parse(&format!("{text}\n[model]\nmass_scale = 1.0\n")).unwrap();
+    let described = parse(MINIMAL).unwrap();
+    let (Arm::Planar(arm), Some(Arm::Planar(model)), Arm::Planar(plain)) =
+        (&scaled.arm, &scaled.nominal, &described.arm)
+    else {
+        panic!("planar arms");
+    };
+    let ratios: Vec<f64> = arm
+        .links
+        .iter()
+        .zip(&plain.links)
+        .map(|(a, p)| a.mass / p.mass)
+        .collect();
+    assert!(
+        (ratios[0] - 1.3).abs() < 1e-12 && (ratios[1] - 0.7).abs() < 1e-12,
+        "{ratios:?}"
+    );
+    assert_eq!(
+        model.links, plain.links,
+        "the nominal model is the described arm's"
+    );
+    let ftc_sim::arm::ArmDefinition::Planar(packaged) = &scaled.arm_definition else {
+        panic!("a planar definition");
+    };
+    assert_eq!(&packaged.links, &arm.links, "the arm FMU gets the true arm");
+    let offset = parse(&format!("{MINIMAL}\n[initial]\nerror = [0.1, -0.2]\n")).unwrap();
+    let start = described.trajectory.sample(0.0).q;
+    assert_eq!(offset.config.q0, vec![start[0] + 0.1, start[1] - 0.2]);
+    refused(
+        &MINIMAL.replace(
+            "kind = \"two-link\"",
+            "kind = \"two-link\"\nmass_scales = [1.3]",
+        ),
+        "arm.mass_scales",
+        "has 1 entries",
+    );
+}

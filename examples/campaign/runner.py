@@ -13,7 +13,6 @@ summary.json and distributions.png.
 import argparse
 import csv
 import hashlib
-import json
 import math
 import os
 import random
@@ -24,6 +23,7 @@ import tomllib
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from arm import Arm, reference  # noqa: E402
+from campaign_report import number, write_report  # noqa: E402
 
 PARAMETERS = ["mass_scale", "length_scale", "rotor_scale", "payload", "disturbance_amplitude",
               "disturbance_growth_power", "initial_error_1", "initial_error_2", "step_size", "hold"]
@@ -160,10 +160,6 @@ def read_rows(path):
         return list(csv.DictReader(f))
 
 
-def number(text):
-    return float(text) if text not in ("", "None") else None
-
-
 def summarize(rows, wall_seconds, new_runs, workers):
     ok = [r for r in rows if r["status"] == "ok"]
     failed = [r for r in rows if r["status"] != "ok"]
@@ -187,25 +183,6 @@ def summarize(rows, wall_seconds, new_runs, workers):
         "worst_final_error_run": worst_final_row["run"] if worst_final_row else None,
         "failure_cases": [{k: r[k] for k in ["run", "seed", "status", "error"] + PARAMETERS} for r in failed],
     }
-
-
-def plot(rows, path):
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    finals = [float(r["final_error"]) for r in rows if r["status"] != "error"]
-    settles = [float(r["settle_1e-3"]) for r in rows if r["status"] != "error" and number(r["settle_1e-3"]) is not None]
-    figure, (left, right) = plt.subplots(1, 2, figsize=(11, 4))
-    left.hist([math.log10(max(x, 1e-12)) for x in finals], bins=30)
-    left.set_xlabel("log10 final ||e|| [rad]")
-    left.set_ylabel("runs")
-    right.hist(settles, bins=30)
-    right.set_xlabel("time after which ||e|| <= 1e-3 [s]")
-    figure.suptitle(f"{len(rows)} runs")
-    figure.tight_layout()
-    figure.savefig(path, dpi=110)
 
 
 def main():
@@ -260,12 +237,7 @@ def main():
 
     rows = read_rows(results)
     summary = summarize(rows, wall, len(todo), workers)
-    with open(os.path.join(args.out, "summary.json"), "w") as f:
-        json.dump(summary, f, indent=2)
-    plot(rows, os.path.join(args.out, "distributions.png"))
-    rate = f"{summary['runs_per_second']:.2f} runs/s" if summary["runs_per_second"] else "no new runs"
-    print(f"{summary['runs']} runs on {workers} workers: {summary['ok']} ok, {summary['failed']} failed, "
-          f"{summary['errors']} errors; {rate}")
+    print(write_report(args.out, rows, summary, "final_error", "final ||e||", ".2f"))
     if summary["worst_final_error"] is not None:
         print(f"worst time to ||e|| <= 1e-3: {summary['worst_settle_1e-3']} s ({summary['never_below_1e-3']} never); "
               f"worst final ||e||: {summary['worst_final_error']:.3e} (run {summary['worst_final_error_run']})")

@@ -239,7 +239,11 @@ fn write_file(out: &Path, bytes: &[u8]) -> Result<(), String> {
 /// A zip archive of `entries`, in memory.
 fn archive(entries: &[Entry]) -> Result<Vec<u8>, String> {
     let mut zip = zip::ZipWriter::new(std::io::Cursor::new(Vec::new()));
-    let options = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    // The fastest deflate level: an archive is written for every run of a
+    // campaign.
+    let options = SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .compression_level(Some(1));
     let fail = |e: &dyn std::fmt::Display| format!("writing an archive: {e}");
     for entry in entries {
         let options = if entry.executable {
