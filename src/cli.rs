@@ -367,6 +367,7 @@ fn urdf_chain(
         locked,
         gravity: -STANDARD_GRAVITY[2],
         mass_scales: Vec::new(),
+        payload: None,
     })
 }
 

@@ -2,7 +2,7 @@
 //! controller's parameters, the steps and the duration, in TOML or JSON.
 //! Every refusal names the file, the key and the reason.
 
-use ftc_dynamics::{ChainDefinition, Model};
+use ftc_dynamics::{ChainDefinition, Model, Payload};
 use ftc_fmu::parameters::{self, Field, Value};
 use ftc_law::{AccelerationTiming, NominalSource, Parameters, TorqueOutput};
 use ftc_master::Coupling;
@@ -98,6 +98,12 @@ struct ArmSpec {
     /// the true arm off what the rest of the section gives (a `[model]`
     /// stays relative to the latter).
     mass_scales: Option<Vec<f64>>,
+    /// kg, a point mass the true arm carries (a `[model]` does not know
+    /// it): at the tip of a planar arm's last link, or for a URDF arm at
+    /// `payload_at` (m, in the last controlled joint's frame; default its
+    /// origin).
+    payload: Option<f64>,
+    payload_at: Option<[f64; 3]>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -337,6 +343,18 @@ impl Arm {
             Arm::Planar(arm) => arm.disturbance = disturbance,
             Arm::Urdf(arm) => arm.disturbance = disturbance,
         }
+    }
+
+    /// This arm carrying `payload`: at a planar arm's tip, or where it says
+    /// on a URDF arm's last body.
+    fn with_payload(&self, payload: Payload) -> Result<Arm, String> {
+        Ok(match self {
+            Arm::Planar(arm) => Arm::Planar(arm.with_tip_payload(payload.mass)),
+            Arm::Urdf(arm) => {
+                let model = arm.model.with_payload(payload).map_err(|e| e.to_string())?;
+                Arm::Urdf(Box::new(UrdfArm::new(model, arm.disturbance.clone())))
+            }
+        })
     }
 
     /// A nominal model of this arm: body `i`'s mass and inertias multiplied by
@@ -595,10 +613,39 @@ impl Context<'_> {
         } else {
             described.with_mass_scales(&true_scales)
         };
+        let payload = match (file.arm.payload, file.arm.payload_at, &arm) {
+            (None, Some(_), _) => {
+                return self.fail("arm.payload_at", "is given without arm.payload")
+            }
+            (Some(_), Some(_), Arm::Planar(_)) => {
+                return self.fail(
+                    "arm.payload_at",
+                    "is for URDF arms; a planar arm carries its payload at its tip",
+                )
+            }
+            (Some(mass), at, _) => {
+                if !(mass.is_finite() && mass >= 0.0) {
+                    return self.fail(
+                        "arm.payload",
+                        format!("is {mass}; expected a finite mass >= 0 (kg)"),
+                    );
+                }
+                Some(Payload {
+                    mass,
+                    at: at.unwrap_or([0.0; 3]),
+                })
+            }
+            (None, None, _) => None,
+        };
+        if let Some(payload) = payload {
+            arm = arm
+                .with_payload(payload)
+                .or_else(|e| self.fail("arm.payload_at", e))?;
+        }
         if let Some(spec) = file.disturbance {
             arm.set_disturbance(self.disturbance(spec, n)?);
         }
-        let arm_definition = self.arm_definition(&file.arm, &arm, &true_scales);
+        let arm_definition = self.arm_definition(&file.arm, &arm, &true_scales, payload);
         let trajectory = self.trajectory(file.trajectory, n, duration)?;
         let start = trajectory.sample(0.0);
         let mut q0 = match file.initial.q {
@@ -633,6 +680,7 @@ impl Context<'_> {
         let nominal_chain = match (&arm_definition, nominal_scales) {
             (ArmDefinition::Urdf { chain, .. }, Some(scales)) => Some(ChainDefinition {
                 mass_scales: scales,
+                payload: None,
                 ..chain.clone()
             }),
             _ => None,
@@ -751,7 +799,13 @@ impl Context<'_> {
         Ok(arm)
     }
 
-    fn arm_definition(&self, spec: &ArmSpec, arm: &Arm, mass_scales: &[f64]) -> ArmDefinition {
+    fn arm_definition(
+        &self,
+        spec: &ArmSpec,
+        arm: &Arm,
+        mass_scales: &[f64],
+        payload: Option<Payload>,
+    ) -> ArmDefinition {
         match arm {
             Arm::Planar(arm) => ArmDefinition::Planar(arm.clone()),
             Arm::Urdf(urdf) => ArmDefinition::Urdf {
@@ -767,6 +821,7 @@ impl Context<'_> {
                     locked: spec.locked.clone().unwrap_or_default(),
                     gravity: -urdf.model.gravity[2],
                     mass_scales: mass_scales.to_vec(),
+                    payload,
                 },
                 disturbance: urdf.disturbance.clone(),
             },

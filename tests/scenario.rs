@@ -427,3 +427,41 @@ fn the_true_arm_can_be_scaled_apart_from_its_nominal_model() {
         "has 1 entries",
     );
 }
+
+/// `[arm] payload`: a point mass the true arm carries at its last link's
+/// tip, unknown to the nominal model, and in the arm FMU's definition.
+#[test]
+fn the_true_arm_can_carry_a_payload() {
+    let text = MINIMAL.replace("kind = \"two-link\"", "kind = \"two-link\"\npayload = 0.5");
+    let scenario = parse(&format!("{text}\n[model]\nmass_scale = 1.0\n")).unwrap();
+    let plain = parse(MINIMAL).unwrap();
+    let (Arm::Planar(arm), Some(Arm::Planar(model)), Arm::Planar(bare)) =
+        (&scenario.arm, &scenario.nominal, &plain.arm)
+    else {
+        panic!("planar arms");
+    };
+    let (tip, bare_tip) = (arm.links.last().unwrap(), bare.links.last().unwrap());
+    assert!((tip.mass - bare_tip.mass - 0.5).abs() < 1e-12);
+    assert!(tip.center_of_mass > bare_tip.center_of_mass && tip.inertia > bare_tip.inertia);
+    assert_eq!(
+        model.links, bare.links,
+        "the nominal model does not know the payload"
+    );
+    let ftc_sim::arm::ArmDefinition::Planar(packaged) = &scenario.arm_definition else {
+        panic!("a planar definition");
+    };
+    assert_eq!(&packaged.links, &arm.links, "the arm FMU carries it");
+    refused(
+        &MINIMAL.replace(
+            "kind = \"two-link\"",
+            "kind = \"two-link\"\npayload = 0.5\npayload_at = [0.0, 0.0, 0.1]",
+        ),
+        "arm.payload_at",
+        "is for URDF arms",
+    );
+    refused(
+        &MINIMAL.replace("kind = \"two-link\"", "kind = \"two-link\"\npayload = -1.0"),
+        "arm.payload",
+        "expected a finite mass >= 0",
+    );
+}

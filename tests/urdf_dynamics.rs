@@ -581,3 +581,31 @@ fn the_panda_loop_as_an_ssp_file() {
     let fmpy_late = common::printed_figure(&stdout, "largest ||e|| on [3, 6] s:");
     assert!(fmpy_late <= 1e-3, "fmpy: {fmpy_late:e}");
 }
+
+/// A payload on a URDF arm: the arm FMU's chain carries it, and its last
+/// body is that much heavier; the nominal model does not know it.
+#[test]
+fn a_urdf_arm_can_carry_a_payload() {
+    let reference = reference("ur5");
+    let joints: Vec<String> = reference.joints.iter().map(|j| format!("{j:?}")).collect();
+    let text = format!(
+        "duration = 1.0\n[arm]\nkind = \"urdf\"\nfile = \"{}\"\njoints = [{}]\npayload = 2.0\npayload_at = [0.0, 0.0, 0.05]\n\
+         [trajectory]\nkind = \"sines\"\namplitudes = [0.1, 0.1, 0.1, 0.1, 0.1, 0.1]\nfrequencies = [0.5, 0.5, 0.5, 0.5, 0.5, 0.5]\n\
+         [model]\nmass_scale = 1.0\n",
+        reference.urdf.display(),
+        joints.join(", ")
+    );
+    let scenario = Scenario::parse(&text, "toml", Path::new("ur5.toml")).unwrap();
+    let ftc_sim::arm::ArmDefinition::Urdf { chain, .. } = &scenario.arm_definition else {
+        panic!("a URDF definition");
+    };
+    let payload = chain
+        .payload
+        .expect("the arm FMU's chain carries the payload");
+    assert_eq!((payload.mass, payload.at), (2.0, [0.0, 0.0, 0.05]));
+    let carried = chain.load(Path::new("")).unwrap();
+    let bare = Model::from_urdf_file(&reference.urdf, &reference.joints, &BTreeMap::new()).unwrap();
+    let mass = |m: &Model| m.joints.last().unwrap().inertia.mass;
+    assert!((mass(&carried) - mass(&bare) - 2.0).abs() < 1e-12);
+    assert_eq!(scenario.nominal_chain.unwrap().payload, None);
+}

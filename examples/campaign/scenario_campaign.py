@@ -19,13 +19,14 @@ takes, URDF arms included) and the ranges:
     success = 1e-3        # a run succeeds when max ||e|| over its second half is at most this
     [vary]                # uniform in [low, high]
     mass_scale = [0.8, 1.2]        # each body's mass and inertias, drawn body by body
+    payload = [0.0, 0.5]           # kg on the last body (at the tip, or the base's [arm] payload_at)
     disturbance_gain = [0.0, 2.0]  # the scenario's disturbance amplitudes times this
     initial_error = [-0.1, 0.1]    # added to each joint's initial position, rad
 
 The bounds the controller is given hold for the whole family: those the tool
-samples for the base arm (`bounds --scenario`), the eigenvalue bounds widened
-by the mass range, `c3, c4, c5` and the disturbance terms scaled by its
-largest factors. Each run's scenario is kept (OUT/scenarios/) so that any run
+samples for the base arm (`bounds --scenario`, without the payload and with
+the largest), the eigenvalue bounds widened by the mass range, `c3, c4, c5`
+and the disturbance terms scaled by its largest factors. Each run's scenario is kept (OUT/scenarios/) so that any run
 can be repeated with `simulate --scenario`. Results go to OUT/results.csv as
 they arrive; a failed run is recorded with the FMU's message; a restart skips
 the runs in the file. At the end OUT holds summary.json, distributions.png and
@@ -50,7 +51,7 @@ from pathlib import Path
 
 from campaign_report import number, write_report
 
-PARAMETERS = ["disturbance_gain", "mass_scales", "initial_error"]
+PARAMETERS = ["disturbance_gain", "mass_scales", "payload", "initial_error"]
 METRICS = ["late_error", "final_error", "settle_1e-3", "max_torque_step", "total_variation", "seconds"]
 COLUMNS = ["run", "seed", "status", "error"] + PARAMETERS + METRICS
 
@@ -77,8 +78,18 @@ def family_base(scenario_path, campaign, tool):
     trajectory = base.get("trajectory", {})
     if "file" in trajectory:
         trajectory["file"] = str((scenario_path.parent / trajectory["file"]).resolve())
-    sampled = tool_json(tool, "bounds", "--scenario", str(scenario_path), "--json")
     vary = campaign["vary"]
+    sampled = tool_json(tool, "bounds", "--scenario", str(scenario_path), "--json")
+    heaviest = vary.get("payload", [0.0, 0.0])[1]
+    if heaviest > 0.0:
+        # The payload lowers the eigenvalues of M^-1: the bounds hold over both ends.
+        with tempfile.TemporaryDirectory() as folder:
+            loaded = dict(base, arm=dict(arm, payload=heaviest))
+            path = os.path.join(folder, "heaviest.json")
+            with open(path, "w") as f:
+                json.dump(loaded, f)
+            carrying = tool_json(tool, "bounds", "--scenario", path, "--json")
+        sampled = {key: (min if key == "lambda_min_invM" else max)(sampled[key], carrying[key]) for key in sampled}
     low, high = vary.get("mass_scale", [1.0, 1.0])
     gain = max(1.0, vary.get("disturbance_gain", [1.0, 1.0])[1])
     # M^-1 of an arm whose masses are s times the base's is M_base^-1 / s,
@@ -102,11 +113,11 @@ def joints_of(base):
     kind = arm.get("kind")
     if kind == "urdf":
         return len(arm["joints"])
+    if kind == "tapered":
+        return arm["joints"]
     if kind == "planar":
         return len(arm["links"])
-    if kind == "two-link":
-        return 2
-    raise SystemExit(f"a campaign takes a urdf, planar or two-link arm; the scenario's is {kind!r}")
+    return 2  # the built-in two-link arm
 
 
 def draw(campaign, n, run):
@@ -120,6 +131,7 @@ def draw(campaign, n, run):
         "seed": seed,
         "mass_scales": [uniform("mass_scale", 1.0) for _ in range(n)],
         "disturbance_gain": uniform("disturbance_gain", 1.0),
+        "payload": uniform("payload", 0.0),
         "initial_error": [uniform("initial_error", 0.0) for _ in range(n)],
     }
 
@@ -129,6 +141,8 @@ def run_scenario(base, spec):
     scenario = json.loads(json.dumps(base))
     scenario["name"] = f"run {spec['run']} (seed {spec['seed']})"
     scenario["arm"]["mass_scales"] = spec["mass_scales"]
+    if spec["payload"] > 0.0:
+        scenario["arm"]["payload"] = spec["payload"]
     if "disturbance" in scenario:
         d = scenario["disturbance"]
         d["amplitudes"] = [a * spec["disturbance_gain"] for a in d["amplitudes"]]
@@ -209,12 +223,12 @@ def ranked(rows):
 
 
 def write_worst(rows, out, tool):
-    lines = ["| run | seed | status | max ‖e‖ (second half) | disturbance gain | mass scales | initial error | repeat with |",
-             "|---|---|---|---|---|---|---|---|"]
+    lines = ["| run | seed | status | max ‖e‖ (second half) | disturbance gain | mass scales | payload | initial error | repeat with |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for r in ranked(rows)[:10]:
         scenario = out / "scenarios" / f"run_{int(r['run']):05}.json"
         lines.append(f"| {r['run']} | {r['seed']} | {r['status']}{': ' + r['error'] if r['error'] else ''} | "
-                     f"{r['late_error']} | {r['disturbance_gain']} | {r['mass_scales']} | {r['initial_error']} | "
+                     f"{r['late_error']} | {r['disturbance_gain']} | {r['mass_scales']} | {r['payload']} | {r['initial_error']} | "
                      f"`{Path(tool).name} simulate --scenario {scenario}` |")
     (out / "worst.md").write_text("\n".join(lines) + "\n")
 

@@ -30,5 +30,6 @@ pub fn panda_chain(mass_scale: f64) -> Option<ftc_dynamics::ChainDefinition> {
         .into(),
         gravity: 9.81,
         mass_scales: vec![mass_scale; 7],
+        payload: None,
     })
 }

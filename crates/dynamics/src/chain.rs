@@ -3,6 +3,8 @@
 //! [`Model`] it gives.
 
 use crate::model::{Model, ModelError};
+use crate::spatial::Inertia;
+use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -22,6 +24,18 @@ pub struct ChainDefinition {
     /// Body `i`'s mass and inertias multiplied by `mass_scales[i]`
     /// (empty: the file's values).
     pub mass_scales: Vec<f64>,
+    /// A point mass carried by the last body.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub payload: Option<Payload>,
+}
+
+/// A point mass fixed to the last controlled body.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Payload {
+    /// kg
+    pub mass: f64,
+    /// m, in the frame of the last controlled joint.
+    pub at: [f64; 3],
 }
 
 impl ChainDefinition {
@@ -34,15 +48,36 @@ impl ChainDefinition {
             .map_err(|e| ModelError(format!("{}: {e}", path.display())))?;
         let mut model = Model::from_urdf(&robot, &self.joints, &self.locked).map_err(in_file)?;
         model.set_gravity([0.0, 0.0, -self.gravity]);
-        if self.mass_scales.is_empty() {
-            Ok(model)
-        } else {
-            model.with_mass_scales(&self.mass_scales).map_err(in_file)
+        if !self.mass_scales.is_empty() {
+            model = model.with_mass_scales(&self.mass_scales).map_err(in_file)?;
+        }
+        match self.payload {
+            Some(payload) => model.with_payload(payload).map_err(in_file),
+            None => Ok(model),
         }
     }
 }
 
 impl Model {
+    /// This model with `payload` added to its last body.
+    pub fn with_payload(&self, payload: Payload) -> Result<Model, ModelError> {
+        if !(payload.mass.is_finite()
+            && payload.mass >= 0.0
+            && payload.at.iter().all(|x| x.is_finite()))
+        {
+            return Err(ModelError(format!(
+                "payload of {} kg at {:?} m: expected a finite mass >= 0 at a finite point",
+                payload.mass, payload.at
+            )));
+        }
+        let mut model = self.clone();
+        if let Some(last) = model.joints.last_mut() {
+            last.inertia +=
+                Inertia::from_center(payload.mass, Vector3::from(payload.at), Matrix3::zeros());
+        }
+        Ok(model)
+    }
+
     /// This model with body `i`'s mass and inertia (its link and those
     /// locked to it) multiplied by `scales[i]`.
     pub fn with_mass_scales(&self, scales: &[f64]) -> Result<Model, ModelError> {

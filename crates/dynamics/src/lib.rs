@@ -14,5 +14,5 @@ mod model;
 pub mod spatial;
 
 pub use algorithms::{crba, forward_dynamics, inverse_dynamics_rate, rnea, Data, JointMotion};
-pub use chain::ChainDefinition;
+pub use chain::{ChainDefinition, Payload};
 pub use model::{Joint, JointKind, Model, ModelError, STANDARD_GRAVITY};

@@ -299,6 +299,20 @@ impl PlanarArm {
         model
     }
 
+    /// This arm with a point mass of `mass` kg at the tip of its last link.
+    pub fn with_tip_payload(&self, mass: f64) -> PlanarArm {
+        let mut arm = self.clone();
+        if let Some(link) = arm.links.last_mut() {
+            let total = link.mass + mass;
+            let center = (link.mass * link.center_of_mass + mass * link.length) / total;
+            link.inertia += link.mass * (link.center_of_mass - center).powi(2)
+                + mass * (link.length - center).powi(2);
+            link.mass = total;
+            link.center_of_mass = center;
+        }
+        arm
+    }
+
     /// The arm of docs/law.md section 7: m = (2, 1) kg, l = (1, 0.8) m, rods,
     /// 0.5 kg m^2 rotor inertia per joint, gravity, the growing disturbance.
     pub fn section7() -> Self {
