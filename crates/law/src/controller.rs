@@ -179,6 +179,16 @@ pub fn norm(x: &[f64]) -> f64 {
     x.iter().map(|xi| xi * xi).sum::<f64>().sqrt()
 }
 
+/// `torque` clamped to `|torque| <= limit`, or as it is for `limit = 0`
+/// (none). Limits are >= 0 (checked when set), so max/min is a clamp.
+fn within(limit: f64, torque: f64) -> f64 {
+    if limit > 0.0 {
+        torque.max(-limit).min(limit)
+    } else {
+        torque
+    }
+}
+
 /// The gain of the predictive rule's disturbance estimate for the bound
 /// `||R - I|| <= rho` (docs/law.md section 10): stable for every `R` the
 /// bound allows, with a margin.
@@ -360,12 +370,7 @@ impl Controller {
             .zip(&self.torque_limits)
         {
             let unlimited = *v + h * *vdot;
-            // Limits are >= 0 (checked when set), so max/min is a clamp.
-            let limited = if limit > 0.0 {
-                unlimited.max(-limit).min(limit)
-            } else {
-                unlimited
-            };
+            let limited = within(limit, unlimited);
             if limited != unlimited {
                 saturated += 1;
                 *vdot = (limited - *v) / h;
@@ -384,12 +389,7 @@ impl Controller {
             .zip(&report.vdot)
             .zip(&self.torque_limits)
         {
-            let held = v + ahead * vdot;
-            *output = if limit > 0.0 {
-                held.max(-limit).min(limit)
-            } else {
-                held
-            };
+            *output = within(limit, v + ahead * vdot);
         }
         report.saturated = saturated;
         Ok(())
@@ -576,9 +576,6 @@ impl Controller {
                 squared += predicted[i] * predicted[i];
             }
             predicted_norm = squared.sqrt();
-        } else {
-            disturbance.fill(0.0);
-            predicted.copy_from_slice(s);
         }
         let unit_gain = if predicted_norm == 0.0 {
             0.0
@@ -591,7 +588,12 @@ impl Controller {
                 Discretization::Explicit => gain,
             }
         };
-        let s = &*predicted;
+        // The implicit rule acts on s, or on its prediction.
+        let s: &[f64] = if p.discretization == Discretization::Predictive {
+            predicted
+        } else {
+            s
+        };
         let (u, vdot, v_start) = (&mut r.u[..n], &mut r.vdot[..n], &mut r.v_start[..n]);
         let v = &state.v[..n];
         r.output_start[..n].copy_from_slice(&state.output[..n]);
