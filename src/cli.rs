@@ -2,13 +2,12 @@
 //! `compare`, `bounds`. Each command returns the text to print.
 
 use crate::compare::{self, Run, CONTROLLERS};
-use crate::cosimulation::{plant_package, write_system};
+use crate::cosimulation::{controller_fmu_for, plant_package, write_system};
 use crate::demo;
 use crate::report::{self, Quantity};
 use crate::scenario::{Arm, Master, Scenario};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use ftc_dynamics::{ChainDefinition, STANDARD_GRAVITY};
-use ftc_law::NominalSource;
 use ftc_master::Fmu;
 use ftc_packaging::binaries::PlatformBinary;
 use ftc_sim::bounds;
@@ -539,15 +538,9 @@ fn description_text(dof: usize, variables: bool) -> Result<String, String> {
     })
 }
 
-/// The controller FMU for `scenario`'s joints, with its nominal model
-/// packaged when the scenario asks for it.
+/// Writes the controller FMU `scenario`'s runs use to `out`.
 fn write_controller_for(scenario: &Scenario, out: &Path) -> Result<(), String> {
-    match &scenario.nominal_chain {
-        Some(chain) if scenario.parameters.estimation.nominal == NominalSource::Packaged => {
-            ftc_packaging::write_fmu_with_model(chain, Path::new(""), out)
-        }
-        _ => ftc_packaging::write_fmu(scenario.dof(), out),
-    }
+    ftc_packaging::write_file(out, &controller_fmu_for(scenario)?)
 }
 
 /// The FMU given, checked against the scenario's joints, or one packaged for

@@ -138,6 +138,18 @@ pub fn system_structure(
     }
 }
 
+/// The controller FMU `scenario`'s runs use, as the bytes of its archive: for
+/// its joints, with its nominal model packaged when it says
+/// `inertia_estimate = "packaged"`.
+pub fn controller_fmu_for(scenario: &Scenario) -> Result<Vec<u8>, String> {
+    match &scenario.nominal_chain {
+        Some(chain) if scenario.parameters.estimation.nominal == NominalSource::Packaged => {
+            ftc_packaging::controller_fmu_with_model(chain, Path::new(""), &[])
+        }
+        _ => ftc_packaging::controller_fmu(scenario.dof(), &[]),
+    }
+}
+
 /// Writes `scenario` as an SSP file whose system is named after the file's
 /// stem: the controller, arm and trajectory FMUs, their connections, and the
 /// controller's parameters with the `acceleration_timing` of the scenario's
@@ -163,14 +175,8 @@ pub fn write_system(scenario: &Scenario, urdf_folder: &Path, out: &Path) -> Resu
     };
     let stem = out.file_stem().unwrap_or_default().to_string_lossy();
     let structure = system_structure(scenario, &identifier(&stem), &parameters);
-    let controller = match &scenario.nominal_chain {
-        Some(chain) if packaged => {
-            ftc_packaging::controller_fmu_with_model(chain, Path::new(""), &[])?
-        }
-        _ => ftc_packaging::controller_fmu(scenario.dof(), &[])?,
-    };
     let fmus = vec![
-        controller,
+        controller_fmu_for(scenario)?,
         ftc_packaging::plant_fmu(&plant_package(scenario), urdf_folder)?,
         ftc_packaging::trajectory_fmu(&scenario.trajectory)?,
     ];

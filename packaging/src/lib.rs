@@ -228,7 +228,7 @@ impl<'a> Entry<'a> {
 }
 
 /// Writes `bytes` to `out`, creating its folder.
-fn write_file(out: &Path, bytes: &[u8]) -> Result<(), String> {
+pub fn write_file(out: &Path, bytes: &[u8]) -> Result<(), String> {
     if let Some(parent) = out.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent)
             .map_err(|e| format!("cannot create {}: {e}", parent.display()))?;
