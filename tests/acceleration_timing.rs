@@ -205,17 +205,7 @@ fn a_diverging_loop_is_announced_before_it_fails() {
 fn the_default_serves_jacobi_masters_and_the_other_loops_set_0() {
     let packaged = package(2);
     let fmu = Fmu::load(&packaged.path).unwrap();
-    let fresh = fmu.instantiate("fresh", false).unwrap();
-    fresh.setup_experiment(0.0, None).unwrap();
-    fresh.enter_initialization_mode().unwrap();
-    let mut timing = [0];
-    fresh
-        .get_integer(
-            &[fmu.value_reference("acceleration_timing").unwrap()],
-            &mut timing,
-        )
-        .unwrap();
-    assert_eq!(timing, [1]);
+    assert_eq!(integer_start(&fmu, "acceleration_timing"), 1);
 
     let config = SimConfig::section7(Hold::ZeroOrder);
     let run = |timing| {

@@ -3,6 +3,7 @@
 
 use finite_time_controller::scenario::{Arm, Scenario, ScenarioError};
 use ftc_law::{Discretization, InertiaEstimate, Parameters};
+use ftc_sim::plant::PlanarArm;
 use ftc_sim::reference::Reference;
 use ftc_sim::{Hold, StepSchedule};
 use std::path::{Path, PathBuf};
@@ -381,42 +382,51 @@ fn nominal_models_scale_each_body_or_draw_from_a_band() {
     );
 }
 
+/// The true arm of the minimal scenario with `arm_keys` added to its `[arm]`
+/// section and a `[model]` of scale 1, and the arm the section describes.
+/// Asserts what every such scenario keeps: the nominal model is the
+/// described arm, and the arm FMU gets the true arm.
+fn true_and_described(arm_keys: &str) -> (PlanarArm, PlanarArm) {
+    let text = MINIMAL.replace(
+        "kind = \"two-link\"",
+        &format!("kind = \"two-link\"\n{arm_keys}"),
+    );
+    let scenario = parse(&format!("{text}\n[model]\nmass_scale = 1.0\n")).unwrap();
+    let plain = parse(MINIMAL).unwrap();
+    let (Arm::Planar(arm), Some(Arm::Planar(model)), Arm::Planar(described)) =
+        (&scenario.arm, &scenario.nominal, &plain.arm)
+    else {
+        panic!("planar arms");
+    };
+    assert_eq!(
+        model.links, described.links,
+        "the nominal model is the described arm's"
+    );
+    let ftc_sim::arm::ArmDefinition::Planar(packaged) = &scenario.arm_definition else {
+        panic!("a planar definition");
+    };
+    assert_eq!(&packaged.links, &arm.links, "the arm FMU gets the true arm");
+    (arm.clone(), described.clone())
+}
+
 /// `[arm] mass_scales` makes the true arm heavier or lighter than the arm the
 /// section describes, while a `[model]` stays relative to the described arm:
 /// a nominal model fixed while the true arm varies, as in a campaign.
 #[test]
 fn the_true_arm_can_be_scaled_apart_from_its_nominal_model() {
-    let text = MINIMAL.replace(
-        "kind = \"two-link\"",
-        "kind = \"two-link\"\nmass_scales = [1.3, 0.7]",
-    );
-    let scaled = parse(&format!("{text}\n[model]\nmass_scale = 1.0\n")).unwrap();
-    let described = parse(MINIMAL).unwrap();
-    let (Arm::Planar(arm), Some(Arm::Planar(model)), Arm::Planar(plain)) =
-        (&scaled.arm, &scaled.nominal, &described.arm)
-    else {
-        panic!("planar arms");
-    };
+    let (arm, described) = true_and_described("mass_scales = [1.3, 0.7]");
     let ratios: Vec<f64> = arm
         .links
         .iter()
-        .zip(&plain.links)
+        .zip(&described.links)
         .map(|(a, p)| a.mass / p.mass)
         .collect();
     assert!(
         (ratios[0] - 1.3).abs() < 1e-12 && (ratios[1] - 0.7).abs() < 1e-12,
         "{ratios:?}"
     );
-    assert_eq!(
-        model.links, plain.links,
-        "the nominal model is the described arm's"
-    );
-    let ftc_sim::arm::ArmDefinition::Planar(packaged) = &scaled.arm_definition else {
-        panic!("a planar definition");
-    };
-    assert_eq!(&packaged.links, &arm.links, "the arm FMU gets the true arm");
     let offset = parse(&format!("{MINIMAL}\n[initial]\nerror = [0.1, -0.2]\n")).unwrap();
-    let start = described.trajectory.sample(0.0).q;
+    let start = parse(MINIMAL).unwrap().trajectory.sample(0.0).q;
     assert_eq!(offset.config.q0, vec![start[0] + 0.1, start[1] - 0.2]);
     refused(
         &MINIMAL.replace(
@@ -432,25 +442,10 @@ fn the_true_arm_can_be_scaled_apart_from_its_nominal_model() {
 /// tip, unknown to the nominal model, and in the arm FMU's definition.
 #[test]
 fn the_true_arm_can_carry_a_payload() {
-    let text = MINIMAL.replace("kind = \"two-link\"", "kind = \"two-link\"\npayload = 0.5");
-    let scenario = parse(&format!("{text}\n[model]\nmass_scale = 1.0\n")).unwrap();
-    let plain = parse(MINIMAL).unwrap();
-    let (Arm::Planar(arm), Some(Arm::Planar(model)), Arm::Planar(bare)) =
-        (&scenario.arm, &scenario.nominal, &plain.arm)
-    else {
-        panic!("planar arms");
-    };
-    let (tip, bare_tip) = (arm.links.last().unwrap(), bare.links.last().unwrap());
+    let (arm, described) = true_and_described("payload = 0.5");
+    let (tip, bare_tip) = (arm.links.last().unwrap(), described.links.last().unwrap());
     assert!((tip.mass - bare_tip.mass - 0.5).abs() < 1e-12);
     assert!(tip.center_of_mass > bare_tip.center_of_mass && tip.inertia > bare_tip.inertia);
-    assert_eq!(
-        model.links, bare.links,
-        "the nominal model does not know the payload"
-    );
-    let ftc_sim::arm::ArmDefinition::Planar(packaged) = &scenario.arm_definition else {
-        panic!("a planar definition");
-    };
-    assert_eq!(&packaged.links, &arm.links, "the arm FMU carries it");
     refused(
         &MINIMAL.replace(
             "kind = \"two-link\"",

@@ -298,21 +298,29 @@ fn fmpy_loop_torques(path: &Path, folder: &Path, extra: &[&str]) -> Vec<Vec<f64>
     torque_rows(&torques).split_off(1)
 }
 
-/// The largest differences of `torques`, one row after each step of a run of
-/// the SSP file at `path`, from the Rust master's (`rust`, the same file under
-/// Jacobi order) and from fmpy's hand-written Jacobi loop on its FMUs.
-fn differences_from_rust_and_fmpy(
-    torques: &[Vec<f64>],
+/// Asserts that `torques` (written by `master`, one row after each step of a
+/// run of the SSP file at `path`) are the Rust master's (`rust`, the same
+/// file under Jacobi order) and those of fmpy's hand-written Jacobi loop on
+/// its FMUs, to 1e-10 N m.
+fn assert_rust_and_fmpy_torques(
+    master: &str,
+    torques: &Path,
     rust: &Trace,
     path: &Path,
     folder: &Path,
-) -> (f64, f64) {
+) {
+    let torques = torque_rows(torques);
     let rust: Vec<&[f64]> = rust.samples[1..].iter().map(|s| s.v()).collect();
     let fmpy = fmpy_loop_torques(path, folder, &[]);
-    (
-        largest_difference(torques, &rust),
-        largest_difference(torques, &fmpy),
-    )
+    let (against_rust, against_fmpy) = (
+        largest_difference(&torques, &rust),
+        largest_difference(&torques, &fmpy),
+    );
+    println!(
+        "largest torque difference, {master} against the Rust master {against_rust:e} N m, against fmpy {against_fmpy:e} N m"
+    );
+    assert!(against_rust <= 1e-10, "{master}: {against_rust:e} N m");
+    assert!(against_fmpy <= 1e-10, "{master}: {against_fmpy:e} N m");
 }
 
 /// libcosim loads the file itself (components, connections, the parameter
@@ -334,13 +342,7 @@ fn libcosim_runs_the_file_as_the_rust_master_and_fmpy_do() {
         stdout.contains("acceleration_timing = 1"),
         "the binding should be applied: {stdout}"
     );
-    let (against_rust, against_fmpy) =
-        differences_from_rust_and_fmpy(&torque_rows(&torques), &rust, &path, folder.path());
-    println!(
-        "largest torque difference, libcosim against the Rust master {against_rust:e} N m, against fmpy {against_fmpy:e} N m"
-    );
-    assert!(against_rust <= 1e-10, "{against_rust:e} N m");
-    assert!(against_fmpy <= 1e-10, "{against_fmpy:e} N m");
+    assert_rust_and_fmpy_torques("libcosim", &torques, &rust, &path, folder.path());
 }
 
 /// The file's three FMUs made into one FMU container (fmu-manipulation-toolbox:
@@ -359,13 +361,7 @@ fn an_fmu_container_of_the_files_fmus_runs_the_loop_as_the_rust_master_does() {
         )
     );
     let rust = through_ssp(&path, Coupling::Jacobi, 1e-3).unwrap();
-    let (against_rust, against_fmpy) =
-        differences_from_rust_and_fmpy(&torque_rows(&torques), &rust, &path, folder.path());
-    println!(
-        "largest torque difference, the container against the Rust master {against_rust:e} N m, against fmpy {against_fmpy:e} N m"
-    );
-    assert!(against_rust <= 1e-10, "{against_rust:e} N m");
-    assert!(against_fmpy <= 1e-10, "{against_fmpy:e} N m");
+    assert_rust_and_fmpy_torques("the container", &torques, &rust, &path, folder.path());
 }
 
 /// fmpy's SSP runner drives the file's FMUs as a hand-written fmpy Jacobi

@@ -399,16 +399,7 @@ fn the_nominal_model_packaged_in_the_fmu_replaces_the_inputs() {
     ftc_packaging::write_plant_fmu(&plant_package(&scenario), Path::new("."), &arm_path).unwrap();
     let arm = Fmu::load(&arm_path).unwrap();
 
-    let slave = packaged.instantiate("start", false).unwrap();
-    slave.enter_initialization_mode().unwrap();
-    let mut code = [0];
-    slave
-        .get_integer(
-            &[packaged.value_reference("inertia_estimate").unwrap()],
-            &mut code,
-        )
-        .unwrap();
-    assert_eq!(code, [2]);
+    assert_eq!(common::integer_start(&packaged, "inertia_estimate"), 2);
 
     let run = |controller: &Fmu, nominal: NominalSource| {
         let mut parameters = Parameters {

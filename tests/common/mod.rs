@@ -146,6 +146,19 @@ pub fn initialized<'f>(fmu: &'f ftc_master::Fmu) -> ftc_master::Slave<'f> {
     slave
 }
 
+/// The start value of the Integer variable `name` of a fresh instance of
+/// `fmu`, read in initialization mode.
+pub fn integer_start(fmu: &ftc_master::Fmu, name: &str) -> i32 {
+    let slave = fmu.instantiate("start values", false).unwrap();
+    slave.setup_experiment(0.0, None).unwrap();
+    slave.enter_initialization_mode().unwrap();
+    let mut value = [0];
+    slave
+        .get_integer(&[fmu.value_reference(name).unwrap()], &mut value)
+        .unwrap();
+    value[0]
+}
+
 /// The messages of a call that must be refused.
 pub fn refusal(result: Result<ftc_fmi2::Status, ftc_master::CallError>) -> String {
     result
