@@ -80,6 +80,7 @@ fn law_step(c: &mut Criterion) {
                         q: &x[0],
                         qdot: &x[1],
                         qddot: &x[2],
+                        qddot_estimate: None,
                         q_d: &x[3],
                         q_d_dot: &x[4],
                         q_d_ddot: &x[5],

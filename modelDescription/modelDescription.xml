@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FiniteTimeController" guid="{9075232a-32ea-36d7-c7dd-0f12f1560bbc}" description="Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque" version="0.1.0" generationTool="finite-time-controller 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FiniteTimeController" guid="{d2c9c622-d6d4-ca87-918b-bc8f3981ec93}" description="Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque" version="0.1.0" generationTool="finite-time-controller 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FiniteTimeController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -91,17 +91,17 @@
     <ScalarVariable name="reaching_steps" valueReference="16" description="implicit step: u1 = -min(kappa, ||s|| / (reaching_steps h)) s/||s||; 1 for a measured qddot or the step means, about 10 with the differentiator" causality="parameter" variability="fixed" initial="exact">
       <Real start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="acceleration_source" valueReference="17" description="0: q&apos;&apos; from the qddot input; 1: estimated from qdot by an order-1 robust exact differentiator; 2: estimated from qdot&apos;s change over each step and the law&apos;s own torque changes (no timing: acceleration_timing then does not apply)" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="0"/>
+    <ScalarVariable name="acceleration_source" valueReference="17" description="0: q&apos;&apos; from the qddot input; 1: estimated from qdot by an order-1 robust exact differentiator; 2: estimated from qdot&apos;s change over each step and the law&apos;s own torque changes (no timing: acceleration_timing then does not apply); 3 (the start value): inferred, the qddot input while it carries the arm&apos;s acceleration, 2 while it stays unchanged as qdot moves (not connected, or disconnected)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="3"/>
     </ScalarVariable>
     <ScalarVariable name="reference_derivatives" valueReference="18" description="0: the q_d_dot, q_d_ddot, q_d_dddot inputs; 1: estimated from q_d (order-4 robust exact differentiator)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>
     </ScalarVariable>
-    <ScalarVariable name="acceleration_timing" valueReference="19" description="0: the qddot input is the acceleration under the torque acting from this instant on; 1: under the torque of the step that just ended (an arm FMU&apos;s output in a Jacobi master), to which the law adds Mh^-1 (v_k - v_(k-1))" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="1"/>
+    <ScalarVariable name="acceleration_timing" valueReference="19" description="0: the qddot input is the acceleration under the torque acting from this instant on; 1: under the torque of the step that just ended (an arm FMU&apos;s output in a Jacobi master), to which the law adds Mh^-1 (v_k - v_(k-1)); 2 (the start value): inferred from how qdot&apos;s change over each step departs from the qddot handed, in step with the torque&apos;s changes" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="2"/>
     </ScalarVariable>
-    <ScalarVariable name="jump_estimate" valueReference="20" description="with acceleration_timing = 1 and inertia_estimate = 0: 0: the torque&apos;s change over mu; 1: the arm&apos;s response M^-1 identified from its own jumps while the loop runs (only under a master that does hand the acceleration of the step just ended)" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="0"/>
+    <ScalarVariable name="jump_estimate" valueReference="20" description="with acceleration_timing = 1 and inertia_estimate = 0: 0: the torque&apos;s change over mu; 1: the arm&apos;s response M^-1 identified from its own jumps while the loop runs (only under a master that does hand the acceleration of the step just ended; the start value)" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="1"/>
     </ScalarVariable>
     <ScalarVariable name="torque_output" valueReference="21" description="0: the output v is the torque reached at the step&apos;s end, v(t + h), to ramp with its derivative (first-order hold); 1: v(t + h) + h v&apos;/2, the mean over the next step of the torque continued at its rate, for a master that holds each output over a step (zero-order hold)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="0"/>

@@ -673,14 +673,10 @@ fn write_plots(folder: &Path, prefix: &str, runs: &[(&str, &Trace)]) -> String {
 
 fn describe(scenario: &Scenario, fmu_path: &Path, arm_path: Option<&Path>) -> String {
     let coupling = match (scenario.master, arm_path) {
-        (Master::Jacobi, Some(arm)) => format!(
-            "with arm FMU {}, Jacobi master (acceleration_timing = previous-torque)",
-            arm.display()
-        ),
-        (Master::GaussSeidel, Some(arm)) => format!(
-            "with arm FMU {}, Gauss-Seidel master (acceleration_timing = current)",
-            arm.display()
-        ),
+        (Master::Jacobi, Some(arm)) => format!("with arm FMU {}, Jacobi master", arm.display()),
+        (Master::GaussSeidel, Some(arm)) => {
+            format!("with arm FMU {}, Gauss-Seidel master", arm.display())
+        }
         _ => "in the tool's loop".into(),
     };
     format!(

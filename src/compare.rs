@@ -40,8 +40,7 @@ fn closed_loop(
 }
 
 /// The scenario's law as its `[cosimulation]` master runs it: the pair of
-/// `fmu` and `arm` (told the acceleration timing the coupling gives), or `fmu`
-/// in the tool's own loop.
+/// `fmu` and `arm`, or `fmu` in the tool's own loop.
 pub fn law_run<'a>(
     fmu: impl Into<ControllerFmu<'a>>,
     arm: Option<&Fmu>,
@@ -50,18 +49,14 @@ pub fn law_run<'a>(
     progress: Progress,
 ) -> Result<Trace, String> {
     let fmu = fmu.into();
-    let Some((coupling, timing)) = scenario.master.coupling() else {
+    let Some(coupling) = scenario.master.coupling() else {
         return match fmu {
             ControllerFmu::Fmi2(fmu) => through_fmu(fmu, scenario, parameters, progress),
             ControllerFmu::Fmi3(fmu) => through_fmu3(fmu, scenario, parameters, progress),
         };
     };
     let arm = arm.ok_or("a pair of FMUs needs the arm FMU")?;
-    let parameters = Parameters {
-        acceleration_timing: timing,
-        ..parameters.clone()
-    };
-    through_pair(fmu, arm, scenario, &parameters, coupling, progress)
+    through_pair(fmu, arm, scenario, parameters, coupling, progress)
 }
 
 /// The scenario with `parameters`, through an instance of `fmu` in the

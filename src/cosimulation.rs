@@ -9,11 +9,11 @@
 //! [`through_ssp`] runs one.
 
 use crate::fmu_controller::{initialize, initialize3, joints, m_hat_names};
-use crate::scenario::Scenario;
+use crate::scenario::{QddotConnection, Scenario};
 use ftc_arm_fmu::PlantPackage;
 use ftc_fmu::parameters::{self, Field, Value};
 use ftc_fmu::variables::InputKind;
-use ftc_law::{AccelerationTiming, InertiaEstimate, NominalSource, Parameters};
+use ftc_law::{InertiaEstimate, NominalSource, Parameters};
 use ftc_master::fmi3::{Elements, Fmu3};
 use ftc_master::ssp::{
     identifier, ComponentSource, Parameter, ParameterValue, SspFile, SystemStructure,
@@ -89,15 +89,20 @@ fn port(component: &str, base: &str, i: usize) -> Port {
     }
 }
 
-/// The pair's connections for `n` joints: the arm's `q, qdot, qddot` into the
-/// controller, the controller's `v` into the arm.
-pub fn pair_connections(n: usize) -> Vec<Connection> {
+/// The pair's connections for `n` joints: the arm's `q, qdot` and (where
+/// `qddot` says so) `qddot` into the controller, the controller's `v` into
+/// the arm.
+pub fn pair_connections(n: usize, qddot: QddotConnection) -> Vec<Connection> {
+    let signals: &[&str] = match qddot {
+        QddotConnection::Connected => &["q", "qdot", "qddot"],
+        QddotConnection::NotConnected => &["q", "qdot"],
+    };
     let mut connections = Vec::with_capacity(4 * n);
     for i in 1..=n {
-        for (output, input) in [("q", "q"), ("qdot", "qdot"), ("qddot", "qddot")] {
+        for &signal in signals {
             connections.push(Connection {
-                from: port(ARM, output, i),
-                to: port(CONTROLLER, input, i),
+                from: port(ARM, signal, i),
+                to: port(CONTROLLER, signal, i),
             });
         }
         connections.push(Connection {
@@ -112,7 +117,7 @@ pub fn pair_connections(n: usize) -> Vec<Connection> {
 /// `q_d, q_d_dot, q_d_ddot, q_d_dddot` into the controller's inputs of the
 /// same names.
 pub fn system_connections(n: usize) -> Vec<Connection> {
-    let mut connections = pair_connections(n);
+    let mut connections = pair_connections(n, QddotConnection::Connected);
     for kind in REFERENCE_INPUTS {
         for i in 1..=n {
             connections.push(Connection {
@@ -214,14 +219,9 @@ pub fn controller_fmu_for(scenario: &Scenario, version: FmiVersion) -> Result<Ve
 
 /// Writes `scenario` as an SSP file whose system is named after the file's
 /// stem: the controller, arm and trajectory FMUs, their connections, and the
-/// controller's parameters with the `acceleration_timing` of the scenario's
-/// master (Jacobi unless it says Gauss-Seidel). A URDF arm's file is read
-/// relative to `urdf_folder`.
+/// controller's parameters. A URDF arm's file is read relative to
+/// `urdf_folder`.
 pub fn write_system(scenario: &Scenario, urdf_folder: &Path, out: &Path) -> Result<(), String> {
-    let (_, timing) = scenario
-        .master
-        .coupling()
-        .unwrap_or((Coupling::Jacobi, AccelerationTiming::PreviousTorque));
     let packaged = scenario.parameters.estimation.nominal == NominalSource::Packaged;
     if scenario.parameters.inertia_estimate == InertiaEstimate::Model && !packaged {
         return Err(
@@ -231,12 +231,8 @@ pub fn write_system(scenario: &Scenario, urdf_folder: &Path, out: &Path) -> Resu
                 .into(),
         );
     }
-    let parameters = Parameters {
-        acceleration_timing: timing,
-        ..scenario.parameters.clone()
-    };
     let stem = out.file_stem().unwrap_or_default().to_string_lossy();
-    let structure = system_structure(scenario, &identifier(&stem), &parameters);
+    let structure = system_structure(scenario, &identifier(&stem), &scenario.parameters);
     let fmus = vec![
         controller_fmu_for(scenario, FmiVersion::Two)?,
         ftc_packaging::plant_fmu(&plant_package(scenario), urdf_folder)?,
@@ -425,7 +421,7 @@ pub fn through_pair<'a>(
                 slave: arm.into(),
             },
         ],
-        &pair_connections(n),
+        &pair_connections(n, scenario.qddot),
         coupling,
     )
     .map_err(|e| e.to_string())?;

@@ -4,7 +4,7 @@
 
 use ftc_dynamics::{ChainDefinition, Model, Payload};
 use ftc_fmu::parameters::{self, Field, Value};
-use ftc_law::{AccelerationTiming, NominalSource, Parameters, TorqueOutput};
+use ftc_law::{NominalSource, Parameters, TorqueOutput};
 use ftc_master::Coupling;
 use ftc_sim::arm::ArmDefinition;
 use ftc_sim::bounds;
@@ -268,7 +268,7 @@ struct ScenarioFile {
 #[serde(rename_all = "kebab-case")]
 pub enum Master {
     /// The pair of FMUs, stepped in Jacobi order: the arm's `qddot` is the one
-    /// of the step just ended, and the law is told so (`acceleration_timing`).
+    /// of the step just ended.
     #[default]
     Jacobi,
     /// The pair of FMUs in Gauss-Seidel order, the controller first: its
@@ -280,12 +280,11 @@ pub enum Master {
 }
 
 impl Master {
-    /// The coupling order of a pair of FMUs, and the `acceleration_timing`
-    /// it gives the controller; `None` for the in-process loop.
-    pub fn coupling(self) -> Option<(Coupling, AccelerationTiming)> {
+    /// The coupling order of a pair of FMUs; `None` for the in-process loop.
+    pub fn coupling(self) -> Option<Coupling> {
         match self {
-            Master::Jacobi => Some((Coupling::Jacobi, AccelerationTiming::PreviousTorque)),
-            Master::GaussSeidel => Some((Coupling::GaussSeidel, AccelerationTiming::Current)),
+            Master::Jacobi => Some(Coupling::Jacobi),
+            Master::GaussSeidel => Some(Coupling::GaussSeidel),
             Master::InProcess => None,
         }
     }
@@ -296,6 +295,18 @@ impl Master {
 struct CosimulationSpec {
     #[serde(default)]
     master: Master,
+    #[serde(default)]
+    qddot: QddotConnection,
+}
+
+/// Whether a pair's arm FMU `qddot` is connected to the controller's
+/// (an arm that reports no acceleration leaves it at its start value).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum QddotConnection {
+    #[default]
+    Connected,
+    NotConnected,
 }
 
 fn one() -> f64 {
@@ -375,6 +386,8 @@ pub struct Scenario {
     /// The arm as data, for the arm FMU.
     pub arm_definition: ArmDefinition,
     pub master: Master,
+    /// Whether the pair's master connects the arm's `qddot`.
+    pub qddot: QddotConnection,
     /// The model that supplies `M_hat` and `F_hat`, if the file gives one.
     pub nominal: Option<Arm>,
     /// For a URDF arm, that model as a chain the controller FMU can carry
@@ -699,7 +712,7 @@ impl Context<'_> {
             }
             None => vec![0.0; n],
         };
-        let mut parameters = Parameters::default();
+        let mut parameters = ftc_fmu::parameters::start_parameters(false);
         if let Some(spec) = file.bounds {
             if spec.samples == 0 {
                 return self.fail("bounds.samples", "is 0; expected at least 1");
@@ -767,6 +780,7 @@ impl Context<'_> {
             arm,
             arm_definition,
             master: file.cosimulation.master,
+            qddot: file.cosimulation.qddot,
             nominal,
             nominal_chain,
             trajectory,
@@ -1189,9 +1203,9 @@ fn choices(field: Field) -> &'static [&'static str] {
     match field {
         Field::InertiaEstimate => &["scalar", "model", "packaged"],
         Field::Discretization => &["implicit", "explicit", "predictive"],
-        Field::AccelerationSource => &["input", "differentiator", "step-means"],
+        Field::AccelerationSource => &["input", "differentiator", "step-means", "inferred"],
         Field::ReferenceDerivatives => &["input", "estimated"],
-        Field::AccelerationTiming => &["current", "previous-torque"],
+        Field::AccelerationTiming => &["current", "previous-torque", "inferred"],
         Field::JumpEstimate => &["inertia", "identified"],
         Field::TorqueOutput => &["reached", "held-mean"],
         _ => &[],

@@ -198,14 +198,14 @@ fn a_diverging_loop_is_announced_before_it_fails() {
     );
 }
 
-/// The FMU starts with `acceleration_timing = 1`, the meaning a Jacobi master
-/// with an arm FMU needs; a loop that hands the acceleration under the torque
-/// acting from now on must set 0, or it pays for it.
+/// The FMU starts with `acceleration_timing = 2`, inferred: in a loop that
+/// hands the acceleration under the torque acting from now on it gives what
+/// 0 gives, where 1 pays for it.
 #[test]
-fn the_default_serves_jacobi_masters_and_the_other_loops_set_0() {
+fn the_default_infers_what_a_loop_handing_the_current_acceleration_needs() {
     let packaged = package(2);
     let fmu = Fmu::load(&packaged.path).unwrap();
-    assert_eq!(integer_start(&fmu, "acceleration_timing"), 1);
+    assert_eq!(integer_start(&fmu, "acceleration_timing"), 2);
 
     let config = SimConfig::section7(Hold::ZeroOrder);
     let run = |timing| {
@@ -216,8 +216,10 @@ fn the_default_serves_jacobi_masters_and_the_other_loops_set_0() {
     };
     let (_, right) = run(AccelerationTiming::Current);
     let (_, wrong) = run(AccelerationTiming::PreviousTorque);
-    println!("current q'', 2 joints: {right:e} told 0, {wrong:e} told 1");
+    let (_, inferred) = run(AccelerationTiming::Inferred);
+    println!("current q'', 2 joints: {right:e} told 0, {wrong:e} told 1, {inferred:e} inferred");
     assert!(wrong > 5.0 * right, "{wrong:e} against {right:e}");
+    assert!(inferred <= 1.1 * right, "{inferred:e} against {right:e}");
 
     let [right, wrong] = seven_joint_runs(AccelerationTiming::Current);
     println!(

@@ -89,17 +89,14 @@ fn both_versions(scenario: &Scenario) -> ftc_sim::Trace {
             through_fmu(&fmi2, scenario, &scenario.parameters, &mut |_| {}).unwrap(),
             through_fmu3(&fmi3, scenario, &scenario.parameters, &mut |_| {}).unwrap(),
         ),
-        Some((coupling, timing)) => {
+        Some(coupling) => {
             let arm_path = folder.path().join("arm.fmu");
             ftc_packaging::write_plant_fmu(&plant_package(scenario), folder.path(), &arm_path)
                 .unwrap();
             let arm = Fmu::load(&arm_path).unwrap();
-            let parameters = ftc_law::Parameters {
-                acceleration_timing: timing,
-                ..scenario.parameters.clone()
-            };
+            let parameters = &scenario.parameters;
             let run = |fmu: finite_time_controller::cosimulation::ControllerFmu| {
-                through_pair(fmu, &arm, scenario, &parameters, coupling, &mut |_| {}).unwrap()
+                through_pair(fmu, &arm, scenario, parameters, coupling, &mut |_| {}).unwrap()
             };
             (run((&fmi2).into()), run((&fmi3).into()))
         }

@@ -212,8 +212,8 @@ fn estimation_parameters_have_their_rules() {
         );
     }
     assert_eq!(
-        set_refused(Field::AccelerationSource, Value::Integer(3)),
-        "acceleration_source = 3: must be 0 (the qddot input), 1 (estimated from qdot by a differentiator) or 2 (estimated from qdot's change over each step)"
+        set_refused(Field::AccelerationSource, Value::Integer(4)),
+        "acceleration_source = 4: must be 0 (the qddot input), 1 (estimated from qdot by a differentiator), 2 (estimated from qdot's change over each step) or 3 (inferred: the qddot input while it carries the arm's acceleration, 2 while it does not)"
     );
     assert_eq!(
         set_refused(Field::ReferenceDerivatives, Value::Integer(-1)),

@@ -69,7 +69,10 @@ fn defaults_fill_what_a_file_leaves_out() {
     assert_eq!(scenario.name, "my");
     assert_eq!(scenario.config.steps, StepSchedule::Fixed(1e-3));
     assert_eq!(scenario.config.substeps, 4);
-    assert_eq!(scenario.parameters, Parameters::default());
+    assert_eq!(
+        scenario.parameters,
+        ftc_fmu::parameters::start_parameters(false)
+    );
     // The arm starts on the trajectory, at rest torque 0.
     let start = scenario.trajectory.sample(0.0);
     assert_eq!(scenario.config.q0, start.q);

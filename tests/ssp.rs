@@ -84,7 +84,8 @@ fn a_gauss_seidel_scenario_writes_a_file_for_gauss_seidel_masters() {
         .iter()
         .find(|p| p.at.variable == "acceleration_timing")
         .map(|p| p.value);
-    assert_eq!(timing, Some(ftc_master::ssp::ParameterValue::Integer(0)));
+    // The file is the same for every master: the FMU infers the timing.
+    assert_eq!(timing, Some(ftc_master::ssp::ParameterValue::Integer(2)));
     let trace = through_ssp(&path, Coupling::GaussSeidel, 1e-3).unwrap();
     let late = trace.max_error_after(3.0);
     println!("SSP file, Rust master, Gauss-Seidel: ||e|| on [3, 6] s {late:e}");
@@ -339,7 +340,7 @@ fn libcosim_runs_the_file_as_the_rust_master_and_fmpy_do() {
     );
     println!("{stdout}");
     assert!(
-        stdout.contains("acceleration_timing = 1"),
+        stdout.contains("acceleration_timing = 2"),
         "the binding should be applied: {stdout}"
     );
     assert_rust_and_fmpy_torques("libcosim", &torques, &rust, &path, folder.path());

@@ -114,25 +114,34 @@ pub fn config_for(n: usize, q0: Vec<f64>, duration: f64, hold: Hold) -> SimConfi
     }
 }
 
-/// A scenario made in code: a planar arm following sinusoids.
+/// A scenario made in code: a planar arm following sinusoids, with the
+/// acceleration's source and timing inferred, as a scenario file has them.
 pub fn planar_scenario(
     arm: PlanarArm,
     reference: Sinusoids,
     config: ftc_sim::SimConfig,
     parameters: Parameters,
 ) -> finite_time_controller::scenario::Scenario {
-    use finite_time_controller::scenario::{Arm, Master, Scenario};
+    use finite_time_controller::scenario::{Arm, Master, QddotConnection, Scenario};
     use ftc_sim::reference::Trajectory;
     Scenario {
         name: "planar".into(),
         arm_definition: ftc_sim::arm::ArmDefinition::Planar(arm.clone()),
         arm: Arm::Planar(arm),
         master: Master::Jacobi,
+        qddot: QddotConnection::Connected,
         nominal: None,
         nominal_chain: None,
         trajectory: Trajectory::Sines(reference),
         config,
-        parameters,
+        parameters: Parameters {
+            acceleration_timing: ftc_law::AccelerationTiming::Inferred,
+            estimation: ftc_law::Estimation {
+                acceleration: ftc_law::AccelerationSource::Inferred,
+                ..parameters.estimation
+            },
+            ..parameters
+        },
         baselines: Default::default(),
     }
 }

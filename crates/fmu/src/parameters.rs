@@ -9,17 +9,18 @@ use ftc_law::{
 use std::fmt;
 
 /// The parameters an instance starts with (the description's start values):
-/// the law's defaults, with `acceleration_timing = 1`, and with a nominal
-/// model packaged in the FMU `inertia_estimate = 2`. Most masters step the
-/// FMUs of a system side by side (Jacobi: fmpy's SSP runner, libcosim,
-/// OMSimulator's weakly coupled systems), and an arm FMU there reports the
-/// acceleration of the step that just ended; a master or loop that hands the
-/// acceleration under the torque acting from now on sets 0.
+/// the law's defaults, with the acceleration's source and timing inferred
+/// from the signals (a master's order, and whether its arm reports `q''`,
+/// are not for the user to declare), the jump of `q''` a torque change makes
+/// identified from the arm's response where the law corrects for it, and
+/// with a nominal model packaged in the FMU `inertia_estimate = 2`.
 pub fn start_parameters(packaged_model: bool) -> Parameters {
     let mut parameters = Parameters {
-        acceleration_timing: AccelerationTiming::PreviousTorque,
+        acceleration_timing: AccelerationTiming::Inferred,
+        jump_estimate: JumpEstimate::Identified,
         ..Parameters::default()
     };
+    parameters.estimation.acceleration = AccelerationSource::Inferred;
     if packaged_model {
         parameters.inertia_estimate = InertiaEstimate::Model;
         parameters.estimation.nominal = NominalSource::Packaged;
@@ -88,13 +89,13 @@ impl Field {
                 "must be 0 (implicit), 1 (explicit) or 2 (implicit, predicting s with the last step's disturbance)"
             }
             Field::AccelerationSource => {
-                "must be 0 (the qddot input), 1 (estimated from qdot by a differentiator) or 2 (estimated from qdot's change over each step)"
+                "must be 0 (the qddot input), 1 (estimated from qdot by a differentiator), 2 (estimated from qdot's change over each step) or 3 (inferred: the qddot input while it carries the arm's acceleration, 2 while it does not)"
             }
             Field::ReferenceDerivatives => {
                 "must be 0 (the q_d_dot, q_d_ddot, q_d_dddot inputs) or 1 (estimated from q_d)"
             }
             Field::AccelerationTiming => {
-                "must be 0 (qddot under the torque acting from this instant on) or 1 (under the torque of the step that just ended)"
+                "must be 0 (qddot under the torque acting from this instant on), 1 (under the torque of the step that just ended) or 2 (inferred from the signals)"
             }
             Field::JumpEstimate => {
                 "must be 0 (Mh^-1 times the torque's change) or 1 (the arm's response identified while the loop runs)"
@@ -160,11 +161,13 @@ pub fn get(parameters: &Parameters, field: Field) -> Value {
             AccelerationSource::Input => 0,
             AccelerationSource::Differentiator => 1,
             AccelerationSource::StepMeans => 2,
+            AccelerationSource::Inferred => 3,
         },
         Field::ReferenceDerivatives => source_code(parameters.estimation.reference),
         Field::AccelerationTiming => match parameters.acceleration_timing {
             AccelerationTiming::Current => 0,
             AccelerationTiming::PreviousTorque => 1,
+            AccelerationTiming::Inferred => 2,
         },
         Field::JumpEstimate => match parameters.jump_estimate {
             JumpEstimate::Inertia => 0,
@@ -195,7 +198,8 @@ pub fn set(parameters: &mut Parameters, field: Field, value: Value) -> Result<()
         return parameters.set(parameter, value.number());
     }
     let largest = match field {
-        Field::AccelerationSource | Field::Discretization | Field::InertiaEstimate => 2,
+        Field::AccelerationSource => 3,
+        Field::Discretization | Field::InertiaEstimate | Field::AccelerationTiming => 2,
         _ => 1,
     };
     if !(0..=largest).contains(&code) {
@@ -230,15 +234,16 @@ pub fn set(parameters: &mut Parameters, field: Field, value: Value) -> Result<()
             parameters.estimation.acceleration = match code {
                 0 => AccelerationSource::Input,
                 1 => AccelerationSource::Differentiator,
-                _ => AccelerationSource::StepMeans,
+                2 => AccelerationSource::StepMeans,
+                _ => AccelerationSource::Inferred,
             }
         }
         Field::ReferenceDerivatives => parameters.estimation.reference = source,
         Field::AccelerationTiming => {
-            parameters.acceleration_timing = if code == 0 {
-                AccelerationTiming::Current
-            } else {
-                AccelerationTiming::PreviousTorque
+            parameters.acceleration_timing = match code {
+                0 => AccelerationTiming::Current,
+                1 => AccelerationTiming::PreviousTorque,
+                _ => AccelerationTiming::Inferred,
             }
         }
         Field::JumpEstimate => {

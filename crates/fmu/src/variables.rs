@@ -350,7 +350,7 @@ const ROWS: &[Row] = &[
     parameter(
         Field::AccelerationSource,
         None,
-        "0: q'' from the qddot input; 1: estimated from qdot by an order-1 robust exact differentiator; 2: estimated from qdot's change over each step and the law's own torque changes (no timing: acceleration_timing then does not apply)",
+        "0: q'' from the qddot input; 1: estimated from qdot by an order-1 robust exact differentiator; 2: estimated from qdot's change over each step and the law's own torque changes (no timing: acceleration_timing then does not apply); 3 (the start value): inferred, the qddot input while it carries the arm's acceleration, 2 while it stays unchanged as qdot moves (not connected, or disconnected)",
     ),
     parameter(
         Field::ReferenceDerivatives,
@@ -360,12 +360,12 @@ const ROWS: &[Row] = &[
     parameter(
         Field::AccelerationTiming,
         None,
-        "0: the qddot input is the acceleration under the torque acting from this instant on; 1: under the torque of the step that just ended (an arm FMU's output in a Jacobi master), to which the law adds Mh^-1 (v_k - v_(k-1))",
+        "0: the qddot input is the acceleration under the torque acting from this instant on; 1: under the torque of the step that just ended (an arm FMU's output in a Jacobi master), to which the law adds Mh^-1 (v_k - v_(k-1)); 2 (the start value): inferred from how qdot's change over each step departs from the qddot handed, in step with the torque's changes",
     ),
     parameter(
         Field::JumpEstimate,
         None,
-        "with acceleration_timing = 1 and inertia_estimate = 0: 0: the torque's change over mu; 1: the arm's response M^-1 identified from its own jumps while the loop runs (only under a master that does hand the acceleration of the step just ended)",
+        "with acceleration_timing = 1 and inertia_estimate = 0: 0: the torque's change over mu; 1: the arm's response M^-1 identified from its own jumps while the loop runs (only under a master that does hand the acceleration of the step just ended; the start value)",
     ),
     parameter(
         Field::TorqueOutput,

@@ -1,5 +1,6 @@
 //! The sampled law of docs/law.md section 6, one communication step at a time.
 
+use super::coupling::{Coupling, CouplingInference};
 use super::parameters::{
     AccelerationSource, AccelerationTiming, Discretization, Exponents, InertiaEstimate,
     JumpEstimate, ParameterError, Parameters, TorqueOutput,
@@ -17,6 +18,10 @@ pub struct Measurement<'a> {
     pub q: &'a [f64],
     pub qdot: &'a [f64],
     pub qddot: &'a [f64],
+    /// `q''` estimated from `q'`, which the law takes in place of `qddot`
+    /// while it infers that `qddot` is not the arm's acceleration
+    /// ([`AccelerationSource::Inferred`]).
+    pub qddot_estimate: Option<&'a [f64]>,
     pub q_d: &'a [f64],
     pub q_d_dot: &'a [f64],
     pub q_d_ddot: &'a [f64],
@@ -76,6 +81,8 @@ pub struct ControllerState {
     /// The arm's response to a torque change, identified while the loop runs
     /// (used with [`JumpEstimate::Identified`]).
     pub response: TorqueResponse,
+    /// What the master hands the law, inferred from the signals.
+    pub coupling: CouplingInference,
 }
 
 /// The law's quantities at the start of the last accepted step.
@@ -200,6 +207,11 @@ fn disturbance_gain(rho: f64) -> f64 {
     }
 }
 
+/// The steps the implicit rule reaches `s = 0` over, at least, while the
+/// inferred source has the law estimate `q''` from `q'`: the estimate is half
+/// a step old, and a deadbeat reach on it rings on arms of many joints.
+const ESTIMATED_REACHING_STEPS: f64 = 3.0;
+
 /// The finite-time controller for `n` joints. Allocates at construction only.
 #[derive(Debug, Clone)]
 pub struct Controller {
@@ -233,6 +245,9 @@ pub struct Controller {
     disturbance_gain: f64,
     /// The change of the torque handed out at the step's start.
     applied_change: Vec<f64>,
+    /// The inference as the step being evaluated leaves it, taken into the
+    /// state when the step is accepted.
+    coupling_next: CouplingInference,
 }
 
 impl Controller {
@@ -255,6 +270,7 @@ impl Controller {
                 v: v_start.to_vec(),
                 output: v_start.to_vec(),
                 response: TorqueResponse::new(n, parameters.mu()),
+                coupling: CouplingInference::new(n),
             },
             reports: [StepReport::zeros(n), StepReport::zeros(n)],
             current: 0,
@@ -272,6 +288,7 @@ impl Controller {
             predicted: vec![0.0; n],
             disturbance_gain: disturbance_gain(parameters.rho()),
             applied_change: vec![0.0; n],
+            coupling_next: CouplingInference::new(n),
         };
         controller.reports[0].v_start.copy_from_slice(v_start);
         controller.reports[0].output_start.copy_from_slice(v_start);
@@ -332,6 +349,25 @@ impl Controller {
         &self.state
     }
 
+    /// What the master hands the law, as last inferred.
+    pub fn coupling(&self) -> Coupling {
+        self.state.coupling.verdict()
+    }
+
+    /// The acceleration source and timing in force: the declared ones, or
+    /// what the inference says where they ask for it.
+    pub fn acceleration_in_force(&self) -> (AccelerationSource, AccelerationTiming) {
+        self.coupling().resolve(
+            self.parameters.estimation.acceleration,
+            self.parameters.acceleration_timing,
+        )
+    }
+
+    fn infers(&self) -> bool {
+        self.parameters.estimation.acceleration == AccelerationSource::Inferred
+            || self.parameters.acceleration_timing == AccelerationTiming::Inferred
+    }
+
     /// Restores a state taken from a controller with the same parameters and `n`.
     pub fn restore(&mut self, state: ControllerState, report: StepReport) {
         assert_eq!(
@@ -354,6 +390,9 @@ impl Controller {
         self.current = 1 - self.current;
         if self.response_observed {
             std::mem::swap(&mut self.state.response, &mut self.response_next);
+        }
+        if self.infers() {
+            std::mem::swap(&mut self.state.coupling, &mut self.coupling_next);
         }
         let state = &mut self.state;
         let report = &mut self.reports[self.current];
@@ -412,6 +451,13 @@ impl Controller {
         if let Some(m_hat) = m.m_hat {
             assert_eq!(m_hat.len(), n * n, "M_hat must have n * n entries");
         }
+        if let Some(estimate) = m.qddot_estimate {
+            assert_eq!(
+                estimate.len(),
+                n,
+                "measurement qddot_estimate has the wrong length"
+            );
+        }
     }
 
     /// Sections 4-6 into the report after the current one, from the committed
@@ -419,6 +465,7 @@ impl Controller {
     /// and the finiteness check are accumulated in it, norms in the order
     /// `norm` sums them), so that one step walks the inputs three times.
     fn evaluate(&mut self, m: &Measurement, h: f64) -> Result<(), StepError> {
+        let infers = self.infers();
         let p = &self.parameters;
         let n = self.n;
         let state = &self.state;
@@ -438,14 +485,40 @@ impl Controller {
                 Some(m_hat)
             }
         };
+        let applied = &mut self.applied_change[..n];
+        for ((a, y), y_before) in applied
+            .iter_mut()
+            .zip(&state.output)
+            .zip(&last.output_start)
+        {
+            *a = if state.started { y - y_before } else { 0.0 };
+        }
+        let coupling = if infers {
+            let next = &mut self.coupling_next;
+            next.copy_from(&state.coupling);
+            next.observe(&m.qdot[..n], &m.qddot[..n], applied, h);
+            next.verdict()
+        } else {
+            Coupling::START
+        };
+        let (source, timing) = coupling.resolve(p.estimation.acceleration, p.acceleration_timing);
+        let reaching_steps = match (p.estimation.acceleration, source) {
+            (AccelerationSource::Inferred, AccelerationSource::StepMeans) => {
+                p.reaching_steps.max(ESTIMATED_REACHING_STEPS)
+            }
+            _ => p.reaching_steps,
+        };
+        let given = match (source, m.qddot_estimate) {
+            (AccelerationSource::Input, _) | (_, None) => m.qddot,
+            (_, Some(estimate)) => estimate,
+        };
         let used_qddot = &mut r.qddot[..n];
-        used_qddot.copy_from_slice(&m.qddot[..n]);
+        used_qddot.copy_from_slice(&given[..n]);
         // An acceleration estimated from q' has no timing: it is the one
         // before the torque's change, whatever acceleration_timing says.
         // A measured one is corrected to the torque v the law reached, from
         // the torque it was measured under.
-        let source = p.estimation.acceleration;
-        let measured_under = match (source, p.acceleration_timing, p.torque_output) {
+        let measured_under = match (source, timing, p.torque_output) {
             (AccelerationSource::Input, AccelerationTiming::PreviousTorque, _) => {
                 Some(&last.output_start)
             }
@@ -456,20 +529,16 @@ impl Controller {
         };
         let corrects = measured_under.is_some();
         let jump = &mut r.qddot_jump[..n];
-        let applied = &mut self.applied_change[..n];
         self.response_observed = false;
-        if state.started && (corrects || source == AccelerationSource::StepMeans) {
+        // The step means' next estimate needs the jump at this instant, also
+        // while the inference takes the input (it may not be next step).
+        let estimates = source == AccelerationSource::StepMeans
+            || p.estimation.acceleration == AccelerationSource::Inferred;
+        if state.started && (corrects || estimates) {
             // The torque handed out changed by y_k - y_(k-1) at this instant,
             // and the acceleration measured under it differs from the one
             // under v by M^-1 (v - y): both estimated with Mh^-1, or with the
             // scalar Mh through the identified response.
-            for ((a, y), y_before) in applied
-                .iter_mut()
-                .zip(&state.output)
-                .zip(&last.output_start)
-            {
-                *a = y - y_before;
-            }
             match measured_under {
                 Some(under) => {
                     for ((c, v), y) in jump.iter_mut().zip(&state.v).zip(under) {
@@ -583,7 +652,7 @@ impl Controller {
             let gain = r.kappa / predicted_norm;
             match p.discretization {
                 Discretization::Implicit | Discretization::Predictive => {
-                    gain.min(1.0 / (p.reaching_steps * h))
+                    gain.min(1.0 / (reaching_steps * h))
                 }
                 Discretization::Explicit => gain,
             }

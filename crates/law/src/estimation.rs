@@ -223,14 +223,12 @@ impl AccelerationEstimator {
         lipschitz: f64,
         channels: usize,
     ) -> Result<Option<Self>, String> {
-        Ok(match source {
-            AccelerationSource::Input => None,
-            AccelerationSource::Differentiator => Some(AccelerationEstimator::Differentiator(
-                Differentiator::new(1, lipschitz, channels)?,
-            )),
-            AccelerationSource::StepMeans => {
-                Some(AccelerationEstimator::StepMeans(StepMeans::new(channels)))
-            }
+        Ok(match source.estimator() {
+            None => None,
+            Some(AccelerationSource::Differentiator) => Some(
+                AccelerationEstimator::Differentiator(Differentiator::new(1, lipschitz, channels)?),
+            ),
+            Some(_) => Some(AccelerationEstimator::StepMeans(StepMeans::new(channels))),
         })
     }
 

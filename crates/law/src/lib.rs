@@ -2,6 +2,7 @@
 //! allocation in [`Controller::step`].
 
 mod controller;
+pub mod coupling;
 pub mod estimation;
 mod parameters;
 mod power;

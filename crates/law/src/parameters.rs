@@ -41,6 +41,9 @@ pub enum AccelerationTiming {
     /// `q''` under the torque of the step that just ended; the law adds
     /// `Mh^-1 (v_k - v_(k-1))`, the change its own last step made.
     PreviousTorque,
+    /// One of the two, inferred from the signals while the loop runs
+    /// ([`crate::coupling`]); until the evidence says, [`Self::Current`].
+    Inferred,
 }
 
 /// How the law estimates the jump of `q''` that its torque's change makes,
@@ -120,6 +123,21 @@ pub enum AccelerationSource {
     /// the step's end with the torque changes the law made
     /// ([`crate::estimation::StepMeans`]).
     StepMeans,
+    /// The `qddot` input while it carries the arm's acceleration, the step
+    /// means while it does not (not connected, or disconnected): inferred
+    /// from the signals while the loop runs ([`crate::coupling`]).
+    Inferred,
+}
+
+impl AccelerationSource {
+    /// The estimator of `q''` from `q'` this source runs, if any.
+    pub fn estimator(self) -> Option<AccelerationSource> {
+        match self {
+            AccelerationSource::Input => None,
+            AccelerationSource::Inferred => Some(AccelerationSource::StepMeans),
+            estimated => Some(estimated),
+        }
+    }
 }
 
 /// Where `M_hat` and `F_hat` come from with [`InertiaEstimate::Model`]

@@ -355,9 +355,11 @@ pub fn simulate_observed(
             }
         }
         .min(config.duration - t);
+        // The loop hands the acceleration under the current torque unless
+        // it stands in for a master that hands the previous one.
         let measured_under = match config.acceleration_timing {
-            AccelerationTiming::Current => &v_now,
             AccelerationTiming::PreviousTorque => &v_held,
+            AccelerationTiming::Current | AccelerationTiming::Inferred => &v_now,
         };
         plant.acceleration_into(t, &q, &qdot, measured_under, &mut qddot);
         reference.sample_into(t, &mut r);
@@ -372,6 +374,7 @@ pub fn simulate_observed(
             q: &q_measured,
             qdot: &qdot_measured,
             qddot: &qddot,
+            qddot_estimate: None,
             q_d: &r.q,
             q_d_dot: &r.qdot,
             q_d_ddot: &r.qddot,

@@ -103,7 +103,8 @@ impl Instance {
             ]
             .iter()
             .all(|v| v.len() == n)
-                && state.response.fits(n);
+                && state.response.fits(n)
+                && state.coupling.fits(n);
             if !lengths_ok {
                 return refuse("its law state has the wrong lengths".into());
             }
@@ -114,7 +115,7 @@ impl Instance {
             let acceleration = &snapshot.acceleration_estimator;
             let reference = &snapshot.reference_estimator;
             if acceleration.as_ref().map(AccelerationEstimator::source)
-                != (e.acceleration != AccelerationSource::Input).then_some(e.acceleration)
+                != e.acceleration.estimator()
                 || acceleration.as_ref().is_some_and(|a| a.channels() != n)
                 || reference.is_some() != (e.reference == Source::Estimated)
                 || reference.as_ref().is_some_and(|d| d.channels() != n)

@@ -56,6 +56,8 @@ impl Instance {
             .expect("stepping is reached only by exiting initialization, which builds the law");
         let used = &mut self.used_candidate;
         let (used_acceleration, used_reference) = used.split_at_mut(n);
+        // With the source inferred, the law takes the input or the estimate.
+        let inferred = self.parameters.estimation.acceleration == AccelerationSource::Inferred;
         match &self.acceleration_estimator {
             Some(estimator) => estimator.estimate_into(
                 input(InputKind::Velocity),
@@ -77,9 +79,14 @@ impl Instance {
             }
         }
         let (q, qdot) = (input(InputKind::Position), input(InputKind::Velocity));
+        // The acceleration the law takes, as its last inference says.
+        let taken = match controller.acceleration_in_force().0 {
+            AccelerationSource::Input if inferred => input(InputKind::Acceleration),
+            _ => &used[..n],
+        };
         let packaged = match &mut self.nominal {
             Some(model) if self.parameters.estimation.nominal == NominalSource::Packaged => {
-                model.evaluate(q, qdot, &used[..n]);
+                model.evaluate(q, qdot, taken);
                 Some(&*model)
             }
             _ => None,
@@ -96,7 +103,12 @@ impl Instance {
             t,
             q,
             qdot,
-            qddot: &used[..n],
+            qddot: if inferred {
+                input(InputKind::Acceleration)
+            } else {
+                &used[..n]
+            },
+            qddot_estimate: inferred.then(|| &used[..n]),
             q_d: input(InputKind::DesiredPosition),
             q_d_dot: &used[n..2 * n],
             q_d_ddot: &used[2 * n..3 * n],

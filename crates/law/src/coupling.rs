@@ -1,0 +1,240 @@
+//! What the master hands the law, inferred from the signals while the loop
+//! runs (docs/law.md section 11): whether the `qddot` input is the arm's
+//! acceleration at all, and if it is, under which torque it was taken.
+//!
+//! `q'` is the arm's state, the same whatever order a master steps its FMUs
+//! in, while `q''` has direct feedthrough from the torque. At the point
+//! `t_(k+1)`, after a step `h` over which the torque `y_k` was held, the
+//! trapezoid rule leaves the residual
+//!
+//! ```text
+//! r = (q'_(k+1) - q'_k) / h - (a_k + a_(k+1)) / 2
+//!   ~ +M^-1 d_k / 2        a handed under the torque of the step that ended (Jacobi)
+//!   ~ -M^-1 d_(k+1) / 2    a handed under the torque acting from now on (Gauss-Seidel)
+//!   ~ 0                    a torque ramped without jumps (first-order hold)
+//! ```
+//!
+//!
+//! and, where a Gauss-Seidel master steps the controller first and the arm
+//! then under the torque just computed, `r ~ +M^-1 d_(k+1) / 2`: `q''` is
+//! then the one of the torque acting over the step that ended, as in the
+//! first case, but that torque is the law's newest.
+//!
+//! Here `d_k = y_k - y_(k-1)` is the torque's change at `t_k`, far above the
+//! rule's own `O(h^2)` error. `M^-1` is positive definite, so the normalized
+//! correlations of `r` with `d_k` and with `d_(k+1)` tell the cases apart:
+//! the first is the larger in the first case, the second in the last, and
+//! the second is negative in the second case. Only the first case needs the
+//! law's correction; in the others the acceleration handed is the one the
+//! law needs as it is. (In the third both are about 0 and the verdict
+//! stays as it is: a master that ramps the torque is told apart from one
+//! that holds it by nothing this module weighs.) While the torque
+//! changes smoothly `d_k ~ d_(k+1)` and the two correlations agree: the
+//! evidence that tells the first case from the last comes where the changes
+//! differ (the first steps, a transient), and the verdict holds between. The
+//! sums are smoothed over [`MEMORY`] steps, and the verdict changes with
+//! hysteresis.
+//!
+//! An input that stays bit for bit the same at consecutive points while `q'`
+//! moves is not connected (or was disconnected: a master then holds its last
+//! value). The law then goes on from `q'` alone.
+
+use crate::parameters::{AccelerationSource, AccelerationTiming};
+use serde::{Deserialize, Serialize};
+
+/// Steps: the time constant of the smoothed sums, in steps of the loop.
+pub const MEMORY: f64 = 8.0;
+/// The score (the correlation of `r` with the change a case points to) above
+/// which that case is taken, if it leads the others' by the margin.
+const DECISIVE: f64 = 0.5;
+const MARGIN: f64 = 0.05;
+/// The smoothed sums kept for each joint.
+const SUMS: usize = 5;
+/// Points at which the input did not change while `q'` did, after which it
+/// is taken as not connected.
+const UNCHANGED_POINTS: u32 = 2;
+
+/// What the master hands, as the law last inferred it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Coupling {
+    /// The `qddot` input carries the arm's acceleration.
+    pub measured: bool,
+    /// Under which torque it was taken (meaningful while `measured`).
+    pub timing: AccelerationTiming,
+}
+
+impl Coupling {
+    /// Before any evidence: the input taken as measured under the current
+    /// torque, which no order of the master makes unstable.
+    pub const START: Coupling = Coupling {
+        measured: true,
+        timing: AccelerationTiming::PreviousTorque,
+    };
+
+    /// The acceleration source and timing the law uses with this inference,
+    /// for the declared ones (an inferred choice takes the inferred value).
+    pub fn resolve(
+        self,
+        source: AccelerationSource,
+        timing: AccelerationTiming,
+    ) -> (AccelerationSource, AccelerationTiming) {
+        let source = match source {
+            AccelerationSource::Inferred if self.measured => AccelerationSource::Input,
+            AccelerationSource::Inferred => AccelerationSource::StepMeans,
+            declared => declared,
+        };
+        let timing = match timing {
+            AccelerationTiming::Inferred => self.timing,
+            declared => declared,
+        };
+        (source, timing)
+    }
+}
+
+/// The evidence: the last point's signals and the smoothed sums.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CouplingInference {
+    /// At the last point: `q'`, the `qddot` input, the torque's change
+    /// there, and the step taken from it.
+    qdot: Vec<f64>,
+    qddot: Vec<f64>,
+    change: Vec<f64>,
+    step: f64,
+    recorded: bool,
+    /// Smoothed `r . d_k`, `r . d_(k+1)`, `|r|^2`, `|d_k|^2`, `|d_(k+1)|^2`.
+    sums: [f64; SUMS],
+    /// Consecutive points at which the input did not change while `q'` did.
+    unchanged: u32,
+    verdict: Coupling,
+}
+
+impl CouplingInference {
+    pub fn new(n: usize) -> Self {
+        CouplingInference {
+            qdot: vec![0.0; n],
+            qddot: vec![0.0; n],
+            change: vec![0.0; n],
+            step: 0.0,
+            recorded: false,
+            sums: [0.0; SUMS],
+            unchanged: 0,
+            verdict: Coupling::START,
+        }
+    }
+
+    pub fn verdict(&self) -> Coupling {
+        self.verdict
+    }
+
+    /// Every vector has `n` entries (checked on a restored state).
+    pub fn fits(&self, n: usize) -> bool {
+        [&self.qdot, &self.qddot, &self.change]
+            .iter()
+            .all(|v| v.len() == n)
+    }
+
+    /// The normalized correlations of the residual with `d_k` and with
+    /// `d_(k+1)`, and whether both changes have been seen.
+    pub fn correlations(&self) -> (f64, f64, bool) {
+        let [cross_before, cross_now, residual, changes_before, changes_now] = self.sums;
+        if !(changes_before > 0.0 && changes_now > 0.0 && residual > 0.0) {
+            return (0.0, 0.0, false);
+        }
+        (
+            cross_before / (residual * changes_before).sqrt(),
+            cross_now / (residual * changes_now).sqrt(),
+            true,
+        )
+    }
+
+    /// Becomes a copy of `other` without allocating.
+    pub fn copy_from(&mut self, other: &CouplingInference) {
+        self.qdot.copy_from_slice(&other.qdot);
+        self.qddot.copy_from_slice(&other.qddot);
+        self.change.copy_from_slice(&other.change);
+        self.step = other.step;
+        self.recorded = other.recorded;
+        self.sums = other.sums;
+        self.unchanged = other.unchanged;
+        self.verdict = other.verdict;
+    }
+
+    /// At a new point, with `q'`, the `qddot` input and the torque's
+    /// `change` here: weighs the step that ended here, then records this
+    /// point and `h`, the step to be taken from it.
+    pub fn observe(&mut self, qdot: &[f64], qddot: &[f64], change: &[f64], h: f64) {
+        if self.recorded {
+            self.weigh(qdot, qddot, change);
+        }
+        self.qdot.copy_from_slice(qdot);
+        self.qddot.copy_from_slice(qddot);
+        self.change.copy_from_slice(change);
+        self.step = h;
+        self.recorded = true;
+    }
+
+    /// The timing the evidence points to: the case whose correlation is
+    /// decisive and leads the others' by the margin; the one in force
+    /// while none does, or before both changes have been seen.
+    fn timing(&self) -> AccelerationTiming {
+        let (previous, current, seen) = self.correlations();
+        if !seen {
+            return self.verdict.timing;
+        }
+        // The first case's score, then the second's and the last's.
+        let scores = [previous, -current, current];
+        let (best, runner_up) = if previous >= current.abs() {
+            (0, current.abs())
+        } else {
+            (
+                if current < 0.0 { 1 } else { 2 },
+                previous.max(-current.abs()),
+            )
+        };
+        if scores[best] < DECISIVE || scores[best] < runner_up + MARGIN {
+            return self.verdict.timing;
+        }
+        if best == 0 {
+            AccelerationTiming::PreviousTorque
+        } else {
+            AccelerationTiming::Current
+        }
+    }
+
+    fn weigh(&mut self, qdot: &[f64], qddot: &[f64], change: &[f64]) {
+        let mut step = [0.0; SUMS];
+        let (mut same, mut moved) = (true, false);
+        for i in 0..qdot.len() {
+            let step_mean = (qdot[i] - self.qdot[i]) / self.step;
+            let r = step_mean - 0.5 * (self.qddot[i] + qddot[i]);
+            let (before, now) = (self.change[i], change[i]);
+            for (sum, x) in
+                step.iter_mut()
+                    .zip([r * before, r * now, r * r, before * before, now * now])
+            {
+                *sum += x;
+            }
+            same &= qddot[i].to_bits() == self.qddot[i].to_bits();
+            moved |= qdot[i] != self.qdot[i];
+        }
+        let forget = (-1.0 / MEMORY).exp();
+        for (sum, x) in self.sums.iter_mut().zip(step) {
+            *sum = forget * *sum + (1.0 - forget) * x;
+        }
+        if !self.sums.iter().all(|sum| sum.is_finite()) {
+            // Evidence from inputs too large to weigh is no evidence.
+            self.sums = [0.0; SUMS];
+            return;
+        }
+        self.unchanged = match (same, moved) {
+            (true, true) => self.unchanged.saturating_add(1),
+            (true, false) => self.unchanged,
+            (false, _) => 0,
+        };
+        let measured = self.unchanged < UNCHANGED_POINTS;
+        self.verdict = Coupling {
+            measured,
+            timing: self.timing(),
+        };
+    }
+}
