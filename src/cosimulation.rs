@@ -284,8 +284,10 @@ pub fn through_ssp(path: &Path, coupling: Coupling, h: f64) -> Result<Trace, Str
     for k in 0..=steps {
         let t = structure.start_time + k as f64 * h;
         let component = |name| system.component(name).expect("checked above");
-        read(component(ARM), &arm_state, &mut state)?;
-        read(component(TRAJECTORY), &desired, &mut q_d)?;
+        read(component(ARM), &arm_state, &mut state)
+            .map_err(|e| format!("at t = {t}: {ARM}: {e}"))?;
+        read(component(TRAJECTORY), &desired, &mut q_d)
+            .map_err(|e| format!("at t = {t}: {TRAJECTORY}: {e}"))?;
         let (q, qdot) = state.split_at(n);
         samples.push(record.sample(component(CONTROLLER), t, q, qdot, &q_d)?);
         if k == steps {
@@ -447,7 +449,7 @@ pub fn through_pair<'a>(
             .component(CONTROLLER)
             .expect("the pair has a controller");
         let arm = system.component(ARM).expect("the pair has an arm");
-        read(arm, &arm_state, &mut state)?;
+        read(arm, &arm_state, &mut state).map_err(|e| format!("at t = {t}: {ARM}: {e}"))?;
         scenario.trajectory.sample_into(t, &mut r);
         let (q, rest) = state.split_at(n);
         let (qdot, qddot) = rest.split_at(n);

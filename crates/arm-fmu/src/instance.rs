@@ -127,7 +127,7 @@ impl ArmInstance {
     }
 
     /// `q''` at the current state under the torques set now, into `qddot`.
-    fn update_accelerations(&mut self) {
+    fn update_accelerations(&mut self) -> Result<(), FmiError> {
         self.torque_into();
         let (q, qdot) = if self.before_initialization_ends() {
             (&self.values.q_start, &self.values.qdot_start)
@@ -136,6 +136,14 @@ impl ArmInstance {
         };
         self.plant
             .acceleration_into(self.values.time, q, qdot, &self.torque, &mut self.qddot);
+        if self.qddot.iter().all(|x| x.is_finite()) {
+            Ok(())
+        } else {
+            Err(FmiError::error(format!(
+                "the arm's acceleration is not finite at t = {} under the torque {:?} N m",
+                self.values.time, self.torque
+            )))
+        }
     }
 
     fn check_real(&self, variable: Variable, value: f64) -> Result<(), FmiError> {
@@ -291,7 +299,7 @@ impl Model for ArmInstance {
             )
         });
         if reads_acceleration {
-            self.update_accelerations();
+            self.update_accelerations()?;
         }
         for (&vr, value) in value_references.iter().zip(values.iter_mut()) {
             let variable = self.variable(vr)?;
