@@ -677,6 +677,9 @@ fn describe(scenario: &Scenario, fmu_path: &Path, arm_path: Option<&Path>) -> St
         (Master::GaussSeidel, Some(arm)) => {
             format!("with arm FMU {}, Gauss-Seidel master", arm.display())
         }
+        (Master::DependencyOrder, Some(arm)) => {
+            format!("with arm FMU {}, dependency-order master", arm.display())
+        }
         _ => "in the tool's loop".into(),
     };
     format!(

@@ -185,6 +185,10 @@ pub fn system_structure(
         parameters: values,
         start_time: 0.0,
         stop_time: scenario.config.duration,
+        step_size: match scenario.config.steps {
+            StepSchedule::Fixed(h) => Some(h),
+            StepSchedule::Variable { .. } => None,
+        },
     }
 }
 
@@ -228,6 +232,12 @@ pub fn write_system(scenario: &Scenario, urdf_folder: &Path, out: &Path) -> Resu
             "controller.inertia_estimate = \"model\" takes M_hat and F_hat from a signal source, \
              which an SSP file does not have; set inertia_estimate = \"packaged\" (a URDF arm) \
              or \"scalar\" to write one"
+                .into(),
+        );
+    }
+    if let StepSchedule::Variable { .. } = scenario.config.steps {
+        return Err(
+            "variable_step: a system file runs on one fixed communication step; give step = a number of seconds instead to write one"
                 .into(),
         );
     }

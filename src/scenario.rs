@@ -274,6 +274,10 @@ pub enum Master {
     /// The pair of FMUs in Gauss-Seidel order, the controller first: its
     /// `qddot` is read after the arm got the current torque.
     GaussSeidel,
+    /// The pair of FMUs stepped side by side, each point's inputs set in
+    /// dependency order (OMSimulator's master): the arm's `qddot` is read
+    /// after it got the new torque.
+    DependencyOrder,
     /// The controller FMU in the tool's own loop, the arm in-process: noise,
     /// variable steps and first-order hold are available only here.
     InProcess,
@@ -285,6 +289,7 @@ impl Master {
         match self {
             Master::Jacobi => Some(Coupling::Jacobi),
             Master::GaussSeidel => Some(Coupling::GaussSeidel),
+            Master::DependencyOrder => Some(Coupling::DependencyOrder),
             Master::InProcess => None,
         }
     }

@@ -125,24 +125,129 @@ fn fmpy_runs_the_file_with_its_ssp_runner() {
     }
 }
 
-/// The 7-joint arm of the tests with the response identified, as an SSP
-/// file: fmpy's SSP runner tracks it to the Rust master's figure.
-#[test]
-fn fmpy_runs_a_seven_joint_file_with_the_identified_response() {
+/// The 7-joint arm of the tests, sines about its start, as a scenario.
+fn seven_joint() -> Scenario {
     let arm = common::seven_link_arm();
     let (mut base, _) = common::parameters_for(&arm, 6.0);
     base.jump_estimate = ftc_law::JumpEstimate::Identified;
     let reference = common::joint_sinusoids(7, 0.3, 0.2);
     let q0: Vec<f64> = reference.sample(0.0).q.iter().map(|q| q + 0.1).collect();
     let config = common::config_for(7, q0, 6.0, ftc_sim::Hold::ZeroOrder);
-    let scenario = common::planar_scenario(arm, reference, config, base);
+    common::planar_scenario(arm, reference, config, base)
+}
+
+/// The Panda as the manual's walk-through makes it: `examples/urdf/scenario.py`.
+fn panda() -> Scenario {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/urdf/scenario.py");
+    let output = std::process::Command::new("python3")
+        .arg(&script)
+        .arg("panda")
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let text = String::from_utf8(output.stdout).unwrap();
+    Scenario::parse(&text, "toml", Path::new("panda.toml")).unwrap()
+}
+
+/// The 7-joint arm as an SSP file: fmpy's SSP runner tracks it to the Rust
+/// master's figure.
+#[test]
+fn fmpy_runs_a_seven_joint_file() {
     let folder = tempfile::tempdir().unwrap();
-    let path = system_file(&scenario, folder.path());
+    let path = system_file(&seven_joint(), folder.path());
     let (ok, stdout, stderr) = python("fmpy_ssp.py", &[path.as_os_str()]);
     println!("{stdout}");
     assert!(ok, "{stdout}\n{stderr}");
     let late = common::printed_figure(&stdout, "largest ||e|| on [3, 6] s:");
     assert!(late <= 2e-4, "{late:e}");
+}
+
+/// Runs the SSP file at `path` in OMSimulator (`mode` "cli" or "api") to
+/// its stop time at its step: what it printed, with nothing OMSimulator
+/// logged as a warning or an error, and its torques after each step.
+fn omsimulator(mode: &str, path: &Path, folder: &Path) -> (String, Vec<Vec<f64>>) {
+    let structure = SspFile::open(path).unwrap().structure;
+    let torques = folder.join(format!("omsimulator_{mode}.csv"));
+    let (stop, step) = (
+        structure.stop_time.to_string(),
+        structure.step_size.unwrap().to_string(),
+    );
+    let (ok, stdout, stderr) = python(
+        "omsimulator_ssp.py",
+        &[
+            mode.as_ref(),
+            path.as_os_str(),
+            torques.as_os_str(),
+            stop.as_ref(),
+            step.as_ref(),
+        ],
+    );
+    assert!(ok, "OMSimulator ({mode}): {stdout}\n{stderr}");
+    for line in stdout.lines().chain(stderr.lines()) {
+        assert!(
+            !line.starts_with("warning:") && !line.starts_with("error:"),
+            "OMSimulator ({mode}) logged: {line}"
+        );
+    }
+    (stdout, torque_rows(&torques))
+}
+
+/// OMSimulator's command line on the files of the 2-DOF arm, the 7-joint arm
+/// and the Panda as `package --system` writes them: imported with nothing
+/// logged, the torques of the Rust master stepping the same file in
+/// OMSimulator's order (to the 12 digits of its result file), and the figure
+/// within 1.5x of the Rust master's under Jacobi order, without being told
+/// which order it is in.
+#[test]
+fn omsimulator_runs_the_files_as_written() {
+    for (name, scenario) in [
+        ("2-DOF", section7()),
+        ("7-joint", seven_joint()),
+        ("Panda", panda()),
+    ] {
+        let folder = tempfile::tempdir().unwrap();
+        let path = system_file(&scenario, folder.path());
+        let (stdout, torques) = omsimulator("cli", &path, folder.path());
+        let ordered = through_ssp(&path, Coupling::DependencyOrder, 1e-3).unwrap();
+        let rust: Vec<&[f64]> = ordered.samples[1..].iter().map(|s| s.v()).collect();
+        let scale = rust
+            .iter()
+            .flat_map(|v| v.iter())
+            .fold(1.0f64, |m, x| m.max(x.abs()));
+        let difference = largest_difference(&torques, &rust);
+        let figure = common::printed_figure(&stdout, "largest ||e|| on [3, 6] s:");
+        let jacobi = through_ssp(&path, Coupling::Jacobi, 1e-3)
+            .unwrap()
+            .max_error_after(3.0);
+        println!(
+            "{name}: OMSimulator {figure:.3e}, Rust master Jacobi {jacobi:.3e}; torques against the Rust master in dependency order {difference:.1e} N m (largest {scale:.1} N m)"
+        );
+        assert!(difference <= 1e-10 * scale, "{name}: {difference:e} N m");
+        assert!(
+            figure <= 1.5 * jacobi && jacobi <= 1.5 * figure,
+            "{name}: {figure:e} against {jacobi:e}"
+        );
+        assert!(
+            common::printed_figure(&stdout, "largest torque step:") <= 1.0,
+            "{name}: {stdout}"
+        );
+    }
+}
+
+/// OMSimulator's Python API (`SSP(path).instantiate()`, as its user would
+/// script it) runs the 2-DOF file as its command line does, bit for bit in
+/// the result file.
+#[test]
+fn omsimulator_s_python_api_runs_the_file_as_its_command_line() {
+    let (folder, path) = section7_file();
+    let (_, cli) = omsimulator("cli", &path, folder.path());
+    let (stdout, api) = omsimulator("api", &path, folder.path());
+    println!("{stdout}");
+    assert_eq!(cli, api);
 }
 
 /// Reads `ssd`, with `ssv` as the text of any parameter file it names.

@@ -496,7 +496,7 @@ impl Controller {
         let coupling = if infers {
             let next = &mut self.coupling_next;
             next.copy_from(&state.coupling);
-            next.observe(&m.qdot[..n], &m.qddot[..n], applied, h);
+            next.observe(&m.qdot[..n], &m.qddot[..n], applied, h, p.lambda_min_inv_m);
             next.verdict()
         } else {
             Coupling::START

@@ -35,6 +35,13 @@
 //! sums are smoothed over [`MEMORY`] steps, and the verdict changes with
 //! hysteresis.
 //!
+//! The first step the torque changes after is decided on its own, since a
+//! wrong timing for the few steps the correlations need can already lose an
+//! arm whose law predicts and holds its torque: there `d_k = 0`, so in the
+//! first case `r` is the rule's error alone, while in the others its part
+//! along `d_(k+1)` is at least `lambda_min(M^-1) |d_(k+1)|^2 / 2`. Half of
+//! that, with the declared `lambda_min_invM`, is the threshold.
+//!
 //! An input that stays bit for bit the same at consecutive points while `q'`
 //! moves is not connected (or was disconnected: a master then holds its last
 //! value). The law then goes on from `q'` alone.
@@ -64,8 +71,9 @@ pub struct Coupling {
 }
 
 impl Coupling {
-    /// Before any evidence: the input taken as measured under the current
-    /// torque, which no order of the master makes unstable.
+    /// Before any evidence: the input taken as measured, under the torque of
+    /// the step that ended. Until the torque first changes the two timings
+    /// ask the same of the law, and the first change decides.
     pub const START: Coupling = Coupling {
         measured: true,
         timing: AccelerationTiming::PreviousTorque,
@@ -161,10 +169,18 @@ impl CouplingInference {
 
     /// At a new point, with `q'`, the `qddot` input and the torque's
     /// `change` here: weighs the step that ended here, then records this
-    /// point and `h`, the step to be taken from it.
-    pub fn observe(&mut self, qdot: &[f64], qddot: &[f64], change: &[f64], h: f64) {
+    /// point and `h`, the step to be taken from it. `response_floor` is the
+    /// declared lower bound of the eigenvalues of `M^-1`.
+    pub fn observe(
+        &mut self,
+        qdot: &[f64],
+        qddot: &[f64],
+        change: &[f64],
+        h: f64,
+        response_floor: f64,
+    ) {
         if self.recorded {
-            self.weigh(qdot, qddot, change);
+            self.weigh(qdot, qddot, change, response_floor);
         }
         self.qdot.copy_from_slice(qdot);
         self.qddot.copy_from_slice(qddot);
@@ -201,7 +217,7 @@ impl CouplingInference {
         }
     }
 
-    fn weigh(&mut self, qdot: &[f64], qddot: &[f64], change: &[f64]) {
+    fn weigh(&mut self, qdot: &[f64], qddot: &[f64], change: &[f64], response_floor: f64) {
         let mut step = [0.0; SUMS];
         let (mut same, mut moved) = (true, false);
         for i in 0..qdot.len() {
@@ -217,6 +233,7 @@ impl CouplingInference {
             same &= qddot[i].to_bits() == self.qddot[i].to_bits();
             moved |= qdot[i] != self.qdot[i];
         }
+        let first_change = self.sums[3] == 0.0 && step[3] == 0.0 && step[4] > 0.0;
         let forget = (-1.0 / MEMORY).exp();
         for (sum, x) in self.sums.iter_mut().zip(step) {
             *sum = forget * *sum + (1.0 - forget) * x;
@@ -232,9 +249,16 @@ impl CouplingInference {
             (false, _) => 0,
         };
         let measured = self.unchanged < UNCHANGED_POINTS;
-        self.verdict = Coupling {
-            measured,
-            timing: self.timing(),
+        let timing = if first_change {
+            // step[1] is r . d_(k+1), step[4] |d_(k+1)|^2.
+            if step[1].abs() >= 0.25 * response_floor * step[4] {
+                AccelerationTiming::Current
+            } else {
+                AccelerationTiming::PreviousTorque
+            }
+        } else {
+            self.timing()
         };
+        self.verdict = Coupling { measured, timing };
     }
 }

@@ -4,8 +4,9 @@
 //!
 //! What is written: components that are FMUs, connections between their
 //! connectors, each component's parameters as an inline parameter set bound
-//! to it (the form libcosim, OMSimulator and fmpy's reader all take), and the
-//! default experiment. What is read: the same, and parameter sets in `.ssv`
+//! to it (the form libcosim, OMSimulator and fmpy's reader all take), the
+//! default experiment, and the communication step in OpenModelica's
+//! annotation of the system. What is read: the same, and parameter sets in `.ssv`
 //! files bound to a component or to the system (names then qualified as
 //! `component.variable`). Nested systems, signal dictionaries,
 //! transformations and parameter mappings are refused with their element's
@@ -20,7 +21,8 @@ use std::path::{Path, PathBuf};
 const NAMESPACES: &str = concat!(
     r#"xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" "#,
     r#"xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" "#,
-    r#"xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues""#
+    r#"xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" "#,
+    r#"xmlns:oms="https://raw.githubusercontent.com/OpenModelica/OMSimulator/master/schema/oms.xsd""#
 );
 
 /// The name of the one system of the files written here, under the file's
@@ -75,6 +77,10 @@ pub struct SystemStructure {
     pub parameters: Vec<Parameter>,
     pub start_time: f64,
     pub stop_time: f64,
+    /// The communication step the system is meant to run at, written as
+    /// OpenModelica's annotation of the system (OMSimulator gives a system its
+    /// master and step only from it; other readers skip it).
+    pub step_size: Option<f64>,
 }
 
 fn escape(text: &str) -> String {
@@ -216,12 +222,28 @@ impl SystemStructure {
                 escape(&c.to.variable)
             );
         }
-        x.push_str("    </ssd:Connections>\n  </ssd:System>\n");
-        let _ = writeln!(
+        x.push_str("    </ssd:Connections>\n");
+        if let Some(step) = self.step_size {
+            x.push_str(&openmodelica_annotation(&format!(
+                "<oms:SimulationInformation><oms:FixedStepMaster description=\"oms-ma\" stepSize=\"{step:?}\"/></oms:SimulationInformation>"
+            )));
+        }
+        x.push_str("  </ssd:System>\n");
+        let _ = write!(
             x,
-            "  <ssd:DefaultExperiment startTime=\"{:?}\" stopTime=\"{:?}\"/>\n</ssd:SystemStructureDescription>",
+            "  <ssd:DefaultExperiment startTime=\"{:?}\" stopTime=\"{:?}\"",
             self.start_time, self.stop_time
         );
+        if self.step_size.is_some() {
+            x.push_str(">\n");
+            x.push_str(&openmodelica_annotation(&format!(
+                "<oms:SimulationInformation resultFile=\"{name}_res.mat\" loggingInterval=\"0.0\" bufferSize=\"10\"/>"
+            )));
+            x.push_str("  </ssd:DefaultExperiment>\n");
+        } else {
+            x.push_str("/>\n");
+        }
+        x.push_str("</ssd:SystemStructureDescription>\n");
         x
     }
 
@@ -239,6 +261,7 @@ impl SystemStructure {
             parameters: Vec::new(),
             start_time: 0.0,
             stop_time: 1.0,
+            step_size: None,
         };
         let mut systems = 0;
         // The component being read, and the parameter whose value comes next.
@@ -320,6 +343,11 @@ impl SystemStructure {
                         );
                     }
                 }
+                b"FixedStepMaster" => {
+                    if let Some(h) = optional_attribute(element, "stepSize")? {
+                        structure.step_size = Some(number(&h, "stepSize")?);
+                    }
+                }
                 b"DefaultExperiment" => {
                     if let Some(t) = optional_attribute(element, "startTime")? {
                         structure.start_time = number(&t, "startTime")?;
@@ -346,6 +374,15 @@ impl SystemStructure {
         structure.check()?;
         Ok(structure)
     }
+}
+
+/// OpenModelica's vendor annotation holding `content`. OMSimulator takes a
+/// system's master and step, and the default experiment's result file, only
+/// from it (and warns on a default experiment without one).
+fn openmodelica_annotation(content: &str) -> String {
+    format!(
+        "    <ssd:Annotations>\n      <ssc:Annotation type=\"org.openmodelica\">\n        <oms:Annotations>{content}</oms:Annotations>\n      </ssc:Annotation>\n    </ssd:Annotations>\n"
+    )
 }
 
 fn optional_attribute(element: &BytesStart, name: &str) -> Result<Option<String>, String> {

@@ -1,8 +1,10 @@
 //! FMUs coupled by connections, stepped as a master steps them: in Jacobi
 //! order (read every connected output, set every connected input, step every
-//! FMU) or in Gauss-Seidel order (one FMU after the other, each input read from
+//! FMU), in Gauss-Seidel order (one FMU after the other, each input read from
 //! its producer just before the consumer steps; where the producer's output
-//! depends directly on its own inputs, those are brought up to date first).
+//! depends directly on its own inputs, those are brought up to date first), or
+//! in dependency order (every input set as Gauss-Seidel sets it, then every FMU
+//! stepped from the same point).
 
 use crate::fmi3::Elements;
 use crate::{CallError, Slave};
@@ -48,6 +50,11 @@ pub struct Connection {
 pub enum Coupling {
     Jacobi,
     GaussSeidel,
+    /// At each communication point the inputs are set in dependency order (an
+    /// output with direct feedthrough is read after the inputs it depends on
+    /// have their new values), then every FMU steps: OMSimulator's weakly
+    /// coupled master.
+    DependencyOrder,
 }
 
 /// A named instance in a system.
@@ -324,7 +331,7 @@ impl<'fmu> System<'fmu> {
                 })
                 .collect();
         }
-        if coupling == Coupling::GaussSeidel {
+        if coupling != Coupling::Jacobi {
             if let Some(cycle) = feedthrough_cycle(&links) {
                 let names: Vec<String> = cycle
                     .iter()
@@ -407,7 +414,9 @@ impl<'fmu> System<'fmu> {
     pub fn exchange(&mut self) -> Result<(), SystemError> {
         match self.coupling {
             Coupling::Jacobi => self.jacobi_exchange(),
-            Coupling::GaussSeidel => (0..self.links.len()).try_for_each(|k| self.refresh(k)),
+            Coupling::GaussSeidel | Coupling::DependencyOrder => {
+                (0..self.links.len()).try_for_each(|k| self.refresh(k))
+            }
         }
     }
 
@@ -431,8 +440,8 @@ impl<'fmu> System<'fmu> {
     /// what the caller set.
     pub fn step(&mut self, t: f64, h: f64) -> Result<(), SystemError> {
         match self.coupling {
-            Coupling::Jacobi => {
-                self.jacobi_exchange()?;
+            Coupling::Jacobi | Coupling::DependencyOrder => {
+                self.exchange()?;
                 for (index, component) in self.components.iter().enumerate() {
                     self.call(index, component.slave.do_step(t, h))?;
                 }
