@@ -39,7 +39,8 @@ pub struct Cli {
 pub enum Command {
     /// Write the controller FMU for N joints (with --urdf, for a URDF arm
     /// with its nominal model packaged in it), with --plant the arm FMU of a
-    /// scenario's arm, or with --system the SSP file of a scenario.
+    /// scenario's arm, with --trajectory its reference as an FMU, or with
+    /// --system the SSP file of a scenario.
     Package {
         /// Number of joints.
         #[arg(long, default_value_t = 2)]
@@ -63,7 +64,8 @@ pub enum Command {
         #[arg(long, default_value_t = 9.81, requires = "urdf")]
         gravity: f64,
         /// Where to write the .fmu [default: out/FiniteTimeController.fmu, or
-        /// out/ArmPlant.fmu with --plant, or out/SCENARIO.ssp with --system].
+        /// out/ArmPlant.fmu with --plant, out/Trajectory.fmu with
+        /// --trajectory, or out/SCENARIO.ssp with --system].
         #[arg(long, value_name = "PATH")]
         out: Option<PathBuf>,
         /// Write the controller FMU this scenario's runs use: for its number
@@ -75,10 +77,15 @@ pub enum Command {
         /// and sub-steps instead of the controller.
         #[arg(long, value_name = "SCENARIO", conflicts_with_all = ["dof", "binaries"])]
         plant: Option<PathBuf>,
-        /// Write the SSP file of this scenario instead: the controller, arm and
-        /// trajectory FMUs, their connections, and the controller's parameters
-        /// for the scenario's master (Jacobi unless it says Gauss-Seidel).
+        /// Write the trajectory FMU of this scenario's reference instead: it
+        /// outputs q_d and its first three derivatives at its time.
         #[arg(long, value_name = "SCENARIO", conflicts_with_all = ["dof", "binaries", "plant"])]
+        trajectory: Option<PathBuf>,
+        /// Write the SSP file of this scenario instead: the controller, arm and
+        /// trajectory FMUs, their connections, the controller's parameters (one
+        /// file for every master: the FMU infers how it is coupled), and the
+        /// communication step.
+        #[arg(long, value_name = "SCENARIO", conflicts_with_all = ["dof", "binaries", "plant", "trajectory"])]
         system: Option<PathBuf>,
         /// A binary of the controller built on another platform, added beside
         /// this platform's: win64=PATH (a .dll) or darwin64=PATH (a .dylib).
@@ -91,7 +98,7 @@ pub enum Command {
         /// --urdf or --controller-for a packaged nominal model, n is fixed at
         /// its joints).
         #[arg(long, value_enum, default_value_t = FmiVersion::Two,
-              conflicts_with_all = ["dof", "plant", "system", "binaries"])]
+              conflicts_with_all = ["dof", "plant", "trajectory", "system", "binaries"])]
         fmi: FmiVersion,
     },
     /// Print the FMU's modelDescription.xml for N joints, or its variable table
@@ -231,6 +238,23 @@ pub fn run(cli: Cli) -> Result<String, String> {
             ftc_packaging::write_plant_fmu(&plant_package(&scenario), Path::new("."), &out)?;
             Ok(format!(
                 "wrote {} (the arm of {}, {} joints)\n",
+                out.display(),
+                scenario_path.display(),
+                scenario.dof()
+            ))
+        }
+        Some(Command::Package {
+            out,
+            trajectory: Some(scenario_path),
+            ..
+        }) => {
+            let scenario = Scenario::load(&scenario_path).map_err(|e| e.to_string())?;
+            let out = out.unwrap_or_else(|| {
+                Path::new("out").join(format!("{}.fmu", ftc_trajectory_fmu::MODEL_NAME))
+            });
+            ftc_packaging::write_trajectory_fmu(&scenario.trajectory, &out)?;
+            Ok(format!(
+                "wrote {} (the reference of {}, {} joints)\n",
                 out.display(),
                 scenario_path.display(),
                 scenario.dof()

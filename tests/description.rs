@@ -77,6 +77,38 @@ fn fmi_schema_parses_every_description() {
     }
 }
 
+/// rust-fmi's FMI 3.0 parser (strict about every attribute and element)
+/// reads both FMI 3.0 descriptions, each unit through a declared type.
+#[test]
+fn fmi_schema_parses_the_fmi3_descriptions() {
+    use fmi_schema::traits::FmiModelDescription;
+    for packaged in [None, Some(7)] {
+        let (text, token) = ftc_fmu::fmi3::description::model_description_for(packaged);
+        let parsed = fmi_schema::fmi3::Fmi3ModelDescription::deserialize(&text)
+            .unwrap_or_else(|e| panic!("{packaged:?}: {e:?}"));
+        assert_eq!(parsed.instantiation_token, token);
+        assert_eq!(parsed.fmi_version, "3.0");
+        let types: Vec<(String, Option<String>)> = parsed
+            .type_definitions
+            .iter()
+            .flat_map(|t| &t.type_definitions)
+            .filter_map(|t| match t {
+                fmi_schema::fmi3::TypeDefinition::Float64(t) => {
+                    Some((t.name.clone(), t.unit.clone()))
+                }
+                _ => None,
+            })
+            .collect();
+        let v = parsed.model_variables.float64();
+        let torque = v.iter().find(|v| v.name == "v").unwrap();
+        let declared = torque.declared_type.clone().unwrap();
+        assert!(
+            types.contains(&(declared.clone(), Some("N.m".into()))),
+            "{declared} in {types:?}"
+        );
+    }
+}
+
 #[test]
 fn the_guid_changes_when_and_only_when_the_description_does() {
     let guids: Vec<String> = (1..=8).map(|n| model_description(n).1).collect();

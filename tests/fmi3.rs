@@ -548,8 +548,8 @@ fn bad_inputs_are_refused_with_a_message_naming_them() {
         &["value reference 999 is not a variable"],
     );
     expect(
-        instance.get_float64("time", &mut one),
-        &["time (value reference 0) is the independent variable"],
+        instance.set_float64("time", &[1.0]),
+        &["time (value reference 0) is the independent variable: it is read as the current time, never set"],
     );
     expect(
         unsafe { fmi3GetFloat64(instance.pointer, &DOF_REFERENCE, 1, one.as_mut_ptr(), 1) },
@@ -616,6 +616,52 @@ fn bad_inputs_are_refused_with_a_message_naming_them() {
     expect(
         instance.restore(&seven.serialized()),
         &["for 7 joints", "has 2"],
+    );
+}
+
+/// `time` reads as the current time, alone or among arrays, as the
+/// standard's reference master records it with the outputs.
+#[test]
+fn the_independent_variable_reads_as_the_current_time() {
+    let instance = Instance::new();
+    instance.initialize();
+    assert_eq!(instance.do_step(0.0), 0);
+    let references = [
+        Instance::vr("v"),
+        Instance::vr("time"),
+        Instance::vr("kappa"),
+    ];
+    let mut values = [f64::NAN; 4];
+    let status = unsafe {
+        fmi3GetFloat64(
+            instance.pointer,
+            references.as_ptr(),
+            3,
+            values.as_mut_ptr(),
+            4,
+        )
+    };
+    assert_eq!(status, 0, "{}", instance.last());
+    let (mut v, mut kappa) = ([0.0; 2], [0.0]);
+    assert_eq!(instance.get_float64("v", &mut v), 0);
+    assert_eq!(instance.get_float64("kappa", &mut kappa), 0);
+    assert_eq!(values, [v[0], v[1], 1e-3, kappa[0]]);
+    let status = unsafe {
+        fmi3GetFloat64(
+            instance.pointer,
+            references.as_ptr(),
+            3,
+            values.as_mut_ptr(),
+            3,
+        )
+    };
+    assert_eq!(status, 3);
+    assert!(
+        instance
+            .last()
+            .contains("nValues = 3: the 3 value references name 4 values (2 joints)"),
+        "{}",
+        instance.last()
     );
 }
 

@@ -96,7 +96,8 @@ fn render(
         ])),
     );
 
-    write_units_categories_experiment(&mut w, info);
+    write_units(&mut w, info);
+    write_categories_experiment(&mut w, info);
 
     write(&mut w, Event::Start(BytesStart::new("ModelVariables")));
     for variable in variables {
@@ -183,8 +184,9 @@ pub fn write_root(
 }
 
 /// What follows the interface element in both versions of the standard:
-/// `UnitDefinitions`, `LogCategories` and `DefaultExperiment`.
-pub fn write_units_categories_experiment(w: &mut Writer<Vec<u8>>, info: &ModelInfo) {
+/// `UnitDefinitions`, then (after FMI 3.0's `TypeDefinitions`) what
+/// [`write_categories_experiment`] writes.
+pub fn write_units(w: &mut Writer<Vec<u8>>, info: &ModelInfo) {
     let write =
         |w: &mut Writer<Vec<u8>>, event: Event| w.write_event(event).expect("writing to memory");
     write(w, Event::Start(BytesStart::new("UnitDefinitions")));
@@ -208,7 +210,12 @@ pub fn write_units_categories_experiment(w: &mut Writer<Vec<u8>>, info: &ModelIn
         write(w, Event::End(BytesEnd::new("Unit")));
     }
     write(w, Event::End(BytesEnd::new("UnitDefinitions")));
+}
 
+/// `LogCategories` and `DefaultExperiment`.
+pub fn write_categories_experiment(w: &mut Writer<Vec<u8>>, info: &ModelInfo) {
+    let write =
+        |w: &mut Writer<Vec<u8>>, event: Event| w.write_event(event).expect("writing to memory");
     write(w, Event::Start(BytesStart::new("LogCategories")));
     for category in Category::ALL {
         write(

@@ -6,7 +6,7 @@ use super::{row_reference, DEFAULT_DOF, DOF_REFERENCE, TIME_REFERENCE};
 use crate::description::{initial_dependencies, model_info, start_text, start_value};
 use crate::parameters;
 use crate::variables::{array_variables, Causality, Shape, Variability, MAX_DOF};
-use ftc_fmi2_export::description::{write_root, write_units_categories_experiment};
+use ftc_fmi2_export::description::{write_categories_experiment, write_root, write_units};
 use ftc_fmi2_export::digest::with_guid;
 use quick_xml::events::{BytesEnd, BytesStart, Event};
 use quick_xml::Writer;
@@ -33,6 +33,11 @@ pub fn model_description_for(packaged: Option<usize>) -> (String, String) {
 pub fn instantiation_token() -> &'static str {
     static TOKEN: OnceLock<String> = OnceLock::new();
     TOKEN.get_or_init(|| model_description().1)
+}
+
+/// The name of the Float64 type of `unit`: `N.m/s2` -> `N m per s2`.
+fn declared_type(unit: &str) -> String {
+    unit.replace('/', " per ").replace('.', " ")
 }
 
 fn render(token: &str, packaged: Option<usize>) -> String {
@@ -66,7 +71,25 @@ fn render(token: &str, packaged: Option<usize>) -> String {
             ("providesEvaluateDiscreteStates", "false"),
         ])),
     );
-    write_units_categories_experiment(&mut w, &info);
+    write_units(&mut w, &info);
+    // A Float64 variable's unit comes from its declared type, the form every
+    // FMI 3.0 reader takes (some refuse `unit` on the variable itself).
+    let mut units: Vec<&str> = rows.iter().filter_map(|row| row.unit).collect();
+    units.sort_unstable();
+    units.dedup();
+    write(&mut w, Event::Start(BytesStart::new("TypeDefinitions")));
+    for unit in &units {
+        let name = declared_type(unit);
+        write(
+            &mut w,
+            Event::Empty(
+                BytesStart::new("Float64Type")
+                    .with_attributes([("name", name.as_str()), ("unit", unit)]),
+            ),
+        );
+    }
+    write(&mut w, Event::End(BytesEnd::new("TypeDefinitions")));
+    write_categories_experiment(&mut w, &info);
 
     write(&mut w, Event::Start(BytesStart::new("ModelVariables")));
     let time_reference = TIME_REFERENCE.to_string();
@@ -113,7 +136,7 @@ fn render(token: &str, packaged: Option<usize>) -> String {
             element.push_attribute(("initial", initial.name()));
         }
         if let Some(unit) = row.unit {
-            element.push_attribute(("unit", unit));
+            element.push_attribute(("declaredType", declared_type(unit).as_str()));
         }
         let start: Option<Vec<String>> = (0..row.shape.len(n))
             .map(|flat| start_value(row.location(n, flat), n, &defaults).map(start_text))

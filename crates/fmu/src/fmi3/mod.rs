@@ -160,7 +160,7 @@ impl Instance3 {
             let Some((index, row)) = self.layout.row(vr) else {
                 if vr == TIME_REFERENCE {
                     return Err(FmiError::error(
-                        "time (value reference 0) is the independent variable: its value is the communication point, not read or set",
+                        "time (value reference 0) is the independent variable: it is read as the current time, never set",
                     ));
                 }
                 let (name, actual) = self.name_and_type(vr)?;
@@ -287,8 +287,38 @@ impl Model for Instance3 {
         value_references: &[u32],
         values: &mut [f64],
     ) -> Result<(), FmiError> {
-        self.expand(value_references, ScalarType::Real, values.len())?;
-        self.inner.get_real(&self.elements, values)
+        if !value_references.contains(&TIME_REFERENCE) {
+            self.expand(value_references, ScalarType::Real, values.len())?;
+            return self.inner.get_real(&self.elements, values);
+        }
+        // The independent variable reads as the current time (masters record
+        // it with the outputs); each reference is then read on its own.
+        let n = self.inner.dof();
+        let count =
+            |layout: &Layout, vr: u32| layout.row(vr).map_or(1, |(_, row)| row.shape.len(n));
+        let named: usize = value_references
+            .iter()
+            .map(|&vr| count(&self.layout, vr))
+            .sum();
+        if named != values.len() {
+            return Err(FmiError::error(format!(
+                "nValues = {}: the {} value references name {named} values ({n} joints)",
+                values.len(),
+                value_references.len()
+            )));
+        }
+        let mut start = 0;
+        for &vr in value_references {
+            let these = &mut values[start..start + count(&self.layout, vr)];
+            start += these.len();
+            if vr == TIME_REFERENCE {
+                these[0] = self.inner.time();
+            } else {
+                self.expand(&[vr], ScalarType::Real, these.len())?;
+                self.inner.get_real(&self.elements, these)?;
+            }
+        }
+        Ok(())
     }
 
     fn set_float64(&mut self, value_references: &[u32], values: &[f64]) -> Result<(), FmiError> {

@@ -1,0 +1,20 @@
+#!/bin/sh
+# What the test suite needs beyond the Rust toolchain: the Python side (pip),
+# and from Debian's packages the font the plots use and the libraries the
+# prebuilt fmusim loads (OMSimulator's are on every Debian 12 machine).
+set -eu
+cd "$(dirname "$0")/.."
+packages="fonts-dejavu-core libxml2 libminizip1 libsundials-cvode6"
+missing=""
+for package in $packages; do
+    dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" || missing="$missing $package"
+done
+if [ -n "$missing" ]; then
+    if [ "$(id -u)" = 0 ]; then
+        apt-get update -qq && apt-get install -y -qq $missing
+    else
+        echo "the tests need the Debian packages:$missing (sudo apt-get install$missing)" >&2
+        exit 1
+    fi
+fi
+python3 -m pip install --quiet --disable-pip-version-check -r tests/python/requirements.txt
