@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FiniteTimeController" guid="{d2c9c622-d6d4-ca87-918b-bc8f3981ec93}" description="Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque" version="0.1.0" generationTool="finite-time-controller 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FiniteTimeController" guid="{b59a7d0a-8d51-54dc-15e7-d43bbcc8916e}" description="Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque" version="0.1.0" generationTool="finite-time-controller 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FiniteTimeController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -36,6 +36,7 @@
   <LogCategories>
     <Category name="logStatusError" description="refused calls and values: which variable, which value, what was expected"/>
     <Category name="logStatusWarning" description="calls accepted with a caveat"/>
+    <Category name="logEvents" description="what the model works out while it runs, once and whenever it changes"/>
     <Category name="logCalls" description="every FMI call and its status (debug logging)"/>
   </LogCategories>
   <DefaultExperiment startTime="0" stopTime="6.0" stepSize="0.001"/>
@@ -241,6 +242,9 @@
     <ScalarVariable name="q_d_dddot_used[2]" valueReference="66" description="q_d&apos;&apos;&apos; the law used: the input, or its estimate" causality="output" variability="continuous" initial="calculated">
       <Real unit="rad/s3"/>
     </ScalarVariable>
+    <ScalarVariable name="acceleration_in_force" valueReference="67" description="how the last step took q&apos;&apos;: 0 estimated from q&apos; (qddot not connected, or told so), 1 the qddot input, taken under the torque of the step that ended (Jacobi order) and corrected, 2 the qddot input, taken under the torque acting now and used as it is" causality="output" variability="discrete" initial="calculated">
+      <Real/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -261,6 +265,7 @@
       <Unknown index="65" dependencies=""/>
       <Unknown index="66" dependencies=""/>
       <Unknown index="67" dependencies=""/>
+      <Unknown index="68" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="25" dependencies="6 7"/>
@@ -282,6 +287,7 @@
       <Unknown index="65" dependencies=""/>
       <Unknown index="66" dependencies=""/>
       <Unknown index="67" dependencies=""/>
+      <Unknown index="68" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

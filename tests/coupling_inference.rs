@@ -1,8 +1,11 @@
 //! The coupling inferred: the same FMU, every choice at its default, under
-//! the Rust master in Jacobi and Gauss-Seidel order, with the arm's `qddot`
+//! the Rust master in Jacobi, Gauss-Seidel and dependency (OMSimulator's)
+//! order, with the arm's `qddot`
 //! connected and not connected. Each figure is held at what docs/performance.md
 //! quotes (within 1.5x either way), and the measured-`qddot` rows against the
 //! best setting told by hand for the same row.
+
+mod common;
 
 use std::path::Path;
 use std::process::Command;
@@ -94,6 +97,14 @@ fn the_defaults_match_the_setting_each_master_needs() {
             1.44e-5,
         ),
         (
+            "2-DOF",
+            TWO_LINK,
+            r#"master = "dependency-order""#,
+            1.42e-5,
+            r#"acceleration_timing = "current""#,
+            1.42e-5,
+        ),
+        (
             "7-link",
             SEVEN_LINK,
             r#"master = "jacobi""#,
@@ -108,6 +119,14 @@ fn the_defaults_match_the_setting_each_master_needs() {
             4.38e-5,
             r#"acceleration_timing = "current""#,
             4.38e-5,
+        ),
+        (
+            "7-link",
+            SEVEN_LINK,
+            r#"master = "dependency-order""#,
+            5.50e-5,
+            r#"acceleration_timing = "current""#,
+            5.50e-5,
         ),
     ];
     for (arm, scenario, master, quoted, told, best) in rows {
@@ -139,4 +158,152 @@ fn an_arm_that_reports_no_acceleration_is_followed_from_qdot() {
             &format!("{arm}, {master}, qddot not connected"),
         );
     }
+}
+
+/// How a hand-written master hands the arm's `qddot` to the controller.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Handing {
+    /// Read before the arm gets the new torque (Jacobi order).
+    BeforeTheTorque,
+    /// Read after the arm got it (OMSimulator's dependency order).
+    AfterTheTorque,
+    /// Not handed any more: the controller keeps the last value.
+    Disconnected,
+}
+
+/// A master that changes its order at 2 s and stops handing `qddot` at 4 s,
+/// on the 2-DOF pair of FMUs: the controller's `acceleration_in_force`
+/// follows each change within 50 ms, logs a warning for each, and the loop
+/// stays on the reference.
+#[test]
+fn a_master_that_changes_its_order_and_disconnects_qddot_is_followed() {
+    use finite_time_controller::cosimulation::plant_package;
+    use finite_time_controller::scenario::Scenario;
+    use ftc_master::Fmu;
+    use ftc_sim::reference::{Reference, ReferenceSample};
+
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scenario = Scenario::load(&root.join("examples/scenarios/two_link_sines.json")).unwrap();
+    let folder = tempfile::tempdir().unwrap();
+    let (controller_path, arm_path) = (folder.path().join("c.fmu"), folder.path().join("a.fmu"));
+    ftc_packaging::write_fmu(2, &controller_path).unwrap();
+    ftc_packaging::write_plant_fmu(&plant_package(&scenario), Path::new("."), &arm_path).unwrap();
+    let (controller_fmu, arm_fmu) = (
+        Fmu::load(&controller_path).unwrap(),
+        Fmu::load(&arm_path).unwrap(),
+    );
+    let (controller, arm) = (
+        common::initialized(&controller_fmu),
+        common::initialized(&arm_fmu),
+    );
+
+    let names = |bases: &[&str]| -> Vec<String> {
+        bases
+            .iter()
+            .flat_map(|b| (1..=2).map(move |i| format!("{b}[{i}]")))
+            .collect()
+    };
+    let refs = |fmu: &Fmu, list: &[String]| {
+        fmu.value_references(&list.iter().map(String::as_str).collect::<Vec<_>>())
+            .unwrap()
+    };
+    let arm_state = refs(&arm_fmu, &names(&["q", "qdot"]));
+    let arm_qddot = refs(&arm_fmu, &names(&["qddot"]));
+    let arm_v = refs(&arm_fmu, &names(&["v"]));
+    let inputs = refs(
+        &controller_fmu,
+        &names(&[
+            "q",
+            "qdot",
+            "qddot",
+            "q_d",
+            "q_d_dot",
+            "q_d_ddot",
+            "q_d_dddot",
+        ]),
+    );
+    let torque = refs(&controller_fmu, &names(&["v"]));
+    let in_force = controller_fmu
+        .value_reference("acceleration_in_force")
+        .unwrap();
+
+    let h = 1e-3;
+    let (mut state, mut qddot, mut v) = ([0.0; 4], [0.0; 2], [0.0; 2]);
+    let mut r = ReferenceSample::zeros(2);
+    let mut codes = Vec::new();
+    let (mut late, mut largest_step, mut previous_v) = (0.0f64, 0.0f64, None::<[f64; 2]>);
+    for k in 0..6000 {
+        let t = k as f64 * h;
+        let handing = match t {
+            t if t < 2.0 => Handing::BeforeTheTorque,
+            t if t < 4.0 => Handing::AfterTheTorque,
+            _ => Handing::Disconnected,
+        };
+        arm.get_real(&arm_state, &mut state).unwrap();
+        controller.get_real(&torque, &mut v).unwrap();
+        if handing == Handing::BeforeTheTorque {
+            arm.get_real(&arm_qddot, &mut qddot).unwrap();
+        }
+        arm.set_real(&arm_v, &v).unwrap();
+        if handing == Handing::AfterTheTorque {
+            arm.get_real(&arm_qddot, &mut qddot).unwrap();
+        }
+        scenario.trajectory.sample_into(t, &mut r);
+        let mut values = state.to_vec();
+        values.extend_from_slice(&qddot);
+        for block in [&r.q, &r.qdot, &r.qddot, &r.qdddot] {
+            values.extend_from_slice(block);
+        }
+        controller.set_real(&inputs, &values).unwrap();
+        controller.do_step(t, h).unwrap();
+        arm.do_step(t, h).unwrap();
+        let mut code = [0.0];
+        controller.get_real(&[in_force], &mut code).unwrap();
+        codes.push((t + h, code[0]));
+        let e = ((state[0] - r.q[0]).powi(2) + (state[1] - r.q[1]).powi(2)).sqrt();
+        if t >= 5.0 {
+            late = late.max(e);
+        }
+        if let Some(before) = previous_v.filter(|_| t > 0.01) {
+            largest_step = largest_step.max((v[0] - before[0]).abs().max((v[1] - before[1]).abs()));
+        }
+        previous_v = Some(v);
+    }
+    // The first time from `switch` on at which the output reads `code` and keeps it.
+    let followed_at = |switch: f64, code: f64| {
+        codes
+            .iter()
+            .position(|&(t, c)| t > switch && c == code)
+            .filter(|&i| {
+                codes[i..]
+                    .iter()
+                    .take_while(|&&(t, _)| t < switch + 1.0)
+                    .all(|&(_, c)| c == code)
+            })
+            .map(|i| codes[i].0 - switch)
+    };
+    let delays = [
+        followed_at(0.0, 1.0),
+        followed_at(2.0, 2.0),
+        followed_at(4.0, 0.0),
+    ];
+    let warnings: Vec<String> = controller
+        .log()
+        .into_iter()
+        .filter(|record| record.message.contains("the master's coupling changed"))
+        .map(|record| record.message)
+        .collect();
+    println!("followed after {delays:?} s; {} warnings: {warnings:#?}; ||e|| on [5, 6] s {late:.2e}, largest torque step {largest_step:.3} N m", warnings.len());
+    for delay in delays {
+        assert!(delay.is_some_and(|d| d <= 0.05), "{delays:?}");
+    }
+    assert_eq!(warnings.len(), 2, "{warnings:?}");
+    assert!(
+        warnings[0].contains("under the torque acting now"),
+        "{}",
+        warnings[0]
+    );
+    assert!(warnings[1].contains("not connected"), "{}", warnings[1]);
+    assert!(late <= 1e-4, "{late:e}");
+    assert!(largest_step <= 1.0, "{largest_step} N m");
 }

@@ -72,6 +72,29 @@ fn fmpy_validates_and_cosimulates_the_fmi3_fmu_like_the_fmi2_fmu() {
     }
 }
 
+/// OMSimulator reads each FMI 3.0 array as one value (its fmi3GetFloat64
+/// asks one value of each array variable), which the FMU refuses with what
+/// is wrong rather than hand out part of an array; OMSimulator goes on and
+/// ends the run normally. So the manual sends OMSimulator's users to the
+/// FMI 2.0 FMU; this test notices when a build of OMSimulator reads arrays.
+#[test]
+fn omsimulator_reads_arrays_as_scalars_and_the_fmu_says_so() {
+    let three = package3();
+    let (ok, stdout, stderr) = common::python("omsimulator_fmi3.py", &[three.path.as_os_str()]);
+    let log = format!("{stdout}{stderr}");
+    println!("{log}");
+    assert!(ok, "{log}");
+    assert!(
+        log.contains(
+            "fmi3GetFloat64: nValues = 1: the 1 value references name 2 values (2 joints)"
+        ),
+        "{log}"
+    );
+    for call in ["instantiate", "initialize", "terminate", "delete"] {
+        assert!(log.contains(&format!("{call}: ok")), "{call}: {log}");
+    }
+}
+
 fn torques(trace: &ftc_sim::Trace) -> Vec<Vec<f64>> {
     trace.samples.iter().map(|s| s.v().to_vec()).collect()
 }

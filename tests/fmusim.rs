@@ -53,6 +53,17 @@ impl Recorded {
             .map(|text| text.split(' ').map(|x| x.parse().unwrap()).collect())
             .collect()
     }
+
+    /// After each step, the scalar variables `names`, one row per step.
+    fn scalars_after_each_step(&self, names: &[&str]) -> Vec<Vec<f64>> {
+        let columns: Vec<Vec<Vec<f64>>> = names
+            .iter()
+            .map(|name| self.after_each_step(name))
+            .collect();
+        (0..self.rows.len() - 1)
+            .map(|k| columns.iter().map(|column| column[k][0]).collect())
+            .collect()
+    }
 }
 
 /// Runs `fmu` in fmusim for `stop` seconds at the step, its inputs from
@@ -262,14 +273,7 @@ fn fmusim_runs_the_arm_and_trajectory_fmus() {
     .unwrap();
     let recorded = run(arm, Some(&inputs), stop);
     let names = ["q[1]", "q[2]", "qdot[1]", "qdot[2]"];
-    let theirs: Vec<Vec<f64>> = (0..steps)
-        .map(|k| {
-            names
-                .iter()
-                .map(|name| recorded.after_each_step(name)[k][0])
-                .collect()
-        })
-        .collect();
+    let theirs = recorded.scalars_after_each_step(&names);
     let v = vec!["v[1]".to_string(), "v[2]".to_string()];
     let rust = rust_master(
         &Fmu::load(arm).unwrap(),
@@ -282,14 +286,7 @@ fn fmusim_runs_the_arm_and_trajectory_fmus() {
 
     let recorded = run(trajectory, None, stop);
     let names = ["q_d[1]", "q_d[2]", "q_d_dot[1]", "q_d_dddot[2]"];
-    let theirs: Vec<Vec<f64>> = (0..steps)
-        .map(|k| {
-            names
-                .iter()
-                .map(|name| recorded.after_each_step(name)[k][0])
-                .collect()
-        })
-        .collect();
+    let theirs = recorded.scalars_after_each_step(&names);
     let rust = rust_master(&Fmu::load(trajectory).unwrap(), &[], &[], &names, steps);
     assert_close(
         "fmusim's trajectory FMU against the Rust master's",

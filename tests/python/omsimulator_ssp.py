@@ -1,7 +1,7 @@
 """An SSP file written by `package --system` run by OpenModelica's OMSimulator
 as a user would run it: by its command line (the file's step and stop time
-given, as its command line needs them) or by its Python API (the file opened
-with `SSP`, instantiated, simulated). Prints what OMSimulator logged (its
+given, as its command line needs them) or by its Python API (the manual's
+example script, which opens the file with `SSP`, instantiates and simulates it). Prints what OMSimulator logged (its
 count of warnings and errors) and the loop's figures, and writes the torques
 after each step: the time, then v[1..n].
 
@@ -36,18 +36,18 @@ def run_command_line(ssp, result, stop, step):
 
 
 def run_python_api(ssp, result, stop, step):
-    sys.path.insert(0, str(OMS / "lib"))
-    from OMSimulator import SSP
-
-    model = SSP(str(ssp), temp_dir=str(result.parent / "oms-temp")).instantiate()
-    model.setResultFile(str(result))
-    model.setStopTime(stop)
-    model.setFixedStepSize(step)
-    model.initialize()
-    model.simulate()
-    model.terminate()
-    model.delete()
-    return ""
+    """The manual's example, examples/openmodelica/simulate_ssp_omsimulator.py,
+    as written (it takes the step and stop time from the file); its result
+    file is moved to `result`."""
+    example = HERE.parents[1] / "examples" / "openmodelica" / "simulate_ssp_omsimulator.py"
+    environment = dict(os.environ, PYTHONPATH=str(OMS / "lib"))
+    done = subprocess.run([sys.executable, str(example), str(ssp)], capture_output=True,
+                          text=True, cwd=result.parent, env=environment)
+    log = done.stdout + done.stderr
+    if done.returncode != 0:
+        raise SystemExit(f"{example.name} exited with {done.returncode}:\n{log}")
+    ssp.with_name(ssp.stem + "_res.csv").replace(result)
+    return log
 
 
 def signal(header, component, base):

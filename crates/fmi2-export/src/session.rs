@@ -10,17 +10,24 @@ use std::fmt;
 pub enum Category {
     Error,
     Warning,
+    Events,
     Calls,
 }
 
 impl Category {
-    pub const ALL: [Category; 3] = [Category::Error, Category::Warning, Category::Calls];
+    pub const ALL: [Category; 4] = [
+        Category::Error,
+        Category::Warning,
+        Category::Events,
+        Category::Calls,
+    ];
 
     /// The name the description declares, as the logger callback receives it.
     pub fn c_name(self) -> &'static std::ffi::CStr {
         match self {
             Category::Error => c"logStatusError",
             Category::Warning => c"logStatusWarning",
+            Category::Events => c"logEvents",
             Category::Calls => c"logCalls",
         }
     }
@@ -35,14 +42,18 @@ impl Category {
                 "refused calls and values: which variable, which value, what was expected"
             }
             Category::Warning => "calls accepted with a caveat",
+            Category::Events => {
+                "what the model works out while it runs, once and whenever it changes"
+            }
             Category::Calls => "every FMI call and its status (debug logging)",
         }
     }
 
-    /// Errors and warnings are logged unless turned off; calls only with debug logging.
+    /// Errors, warnings and events are logged unless turned off; calls only
+    /// with debug logging.
     pub fn enabled_by_default(self, logging_on: bool) -> bool {
         match self {
-            Category::Error | Category::Warning => true,
+            Category::Error | Category::Warning | Category::Events => true,
             Category::Calls => logging_on,
         }
     }

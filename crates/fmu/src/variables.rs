@@ -151,6 +151,8 @@ pub enum OutputKind {
     DesiredVelocityUsed,
     DesiredAccelerationUsed,
     DesiredJerkUsed,
+    /// How the last step took `q''`: the code of [`ftc_law::AccelerationTaken`].
+    AccelerationInForce,
 }
 
 impl OutputKind {
@@ -275,10 +277,14 @@ const fn output(kind: OutputKind, unit: Option<&'static str>, description: &'sta
             OutputKind::DesiredVelocityUsed => "q_d_dot_used",
             OutputKind::DesiredAccelerationUsed => "q_d_ddot_used",
             OutputKind::DesiredJerkUsed => "q_d_dddot_used",
+            OutputKind::AccelerationInForce => "acceleration_in_force",
         },
         shape: if matches!(
             kind,
-            OutputKind::ErrorNorm | OutputKind::Kappa | OutputKind::Saturated
+            OutputKind::ErrorNorm
+                | OutputKind::Kappa
+                | OutputKind::Saturated
+                | OutputKind::AccelerationInForce
         ) {
             Shape::Scalar
         } else {
@@ -497,6 +503,11 @@ const ROWS: &[Row] = &[
         Some("rad/s3"),
         "q_d''' the law used: the input, or its estimate",
     ),
+    output(
+        OutputKind::AccelerationInForce,
+        None,
+        "how the last step took q'': 0 estimated from q' (qddot not connected, or told so), 1 the qddot input, taken under the torque of the step that ended (Jacobi order) and corrected, 2 the qddot input, taken under the torque acting now and used as it is",
+    ),
 ];
 
 /// The largest number of joints one FMU is packaged for.
@@ -518,9 +529,12 @@ impl Row {
             Causality::Parameter => (Variability::Fixed, Some(Initial::Exact)),
             Causality::CalculatedParameter => (Variability::Fixed, Some(Initial::Calculated)),
             Causality::Input => (Variability::Continuous, None),
-            // A count, changed only at communication points.
+            // A count or a code, changed only at communication points.
             Causality::Output
-                if matches!(self.quantity, Quantity::Output(OutputKind::Saturated)) =>
+                if matches!(
+                    self.quantity,
+                    Quantity::Output(OutputKind::Saturated | OutputKind::AccelerationInForce)
+                ) =>
             {
                 (Variability::Discrete, Some(Initial::Calculated))
             }

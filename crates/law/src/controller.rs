@@ -1,6 +1,6 @@
 //! The sampled law of docs/law.md section 6, one communication step at a time.
 
-use super::coupling::{Coupling, CouplingInference};
+use super::coupling::{AccelerationTaken, Coupling, CouplingInference};
 use super::parameters::{
     AccelerationSource, AccelerationTiming, Discretization, Exponents, InertiaEstimate,
     JumpEstimate, ParameterError, Parameters, TorqueOutput,
@@ -361,6 +361,17 @@ impl Controller {
             self.parameters.estimation.acceleration,
             self.parameters.acceleration_timing,
         )
+    }
+
+    /// How the last step took `q''`.
+    pub fn acceleration_taken(&self) -> AccelerationTaken {
+        let (source, timing) = self.acceleration_in_force();
+        AccelerationTaken::of(source, timing)
+    }
+
+    /// Whether the FMU works out its coupling and has seen evidence of it.
+    pub fn coupling_inferred(&self) -> bool {
+        self.infers() && self.state.coupling.decided()
     }
 
     fn infers(&self) -> bool {

@@ -40,12 +40,15 @@
 //! arm whose law predicts and holds its torque: there `d_k = 0`, so in the
 //! first case `r` is the rule's error alone, while in the others its part
 //! along `d_(k+1)` is at least `lambda_min(M^-1) |d_(k+1)|^2 / 2`. Half of
-//! that, with the declared `lambda_min_invM`, is the threshold.
+//! that, with the declared `lambda_min_invM`, is the threshold. A first point
+//! whose `q'` and `q''` are all zero is a master that had not connected its
+//! inputs yet: neither the step from it nor the next is weighed.
 //!
 //! An input that stays bit for bit the same at consecutive points while `q'`
 //! moves is not connected (or was disconnected: a master then holds its last
 //! value). The law then goes on from `q'` alone.
 
+use crate::last_point::LastPoint;
 use crate::parameters::{AccelerationSource, AccelerationTiming};
 use serde::{Deserialize, Serialize};
 
@@ -99,33 +102,74 @@ impl Coupling {
     }
 }
 
+/// How a step took `q''`, as the law used it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AccelerationTaken {
+    /// Estimated from `q'`: the input is not connected, or the law was told
+    /// to estimate it.
+    Estimated,
+    /// The input, taken under the torque of the step that ended, corrected
+    /// to the torque acting now.
+    UnderPreviousTorque,
+    /// The input, taken under the torque acting now, used as it is.
+    UnderCurrentTorque,
+}
+
+impl AccelerationTaken {
+    pub fn of(source: AccelerationSource, timing: AccelerationTiming) -> Self {
+        match (source, timing) {
+            (AccelerationSource::Input, AccelerationTiming::PreviousTorque) => {
+                AccelerationTaken::UnderPreviousTorque
+            }
+            (AccelerationSource::Input, _) => AccelerationTaken::UnderCurrentTorque,
+            _ => AccelerationTaken::Estimated,
+        }
+    }
+
+    /// The code of the FMU's `acceleration_in_force` output.
+    pub fn code(self) -> u8 {
+        match self {
+            AccelerationTaken::Estimated => 0,
+            AccelerationTaken::UnderPreviousTorque => 1,
+            AccelerationTaken::UnderCurrentTorque => 2,
+        }
+    }
+
+    pub fn describe(self) -> &'static str {
+        match self {
+            AccelerationTaken::Estimated => {
+                "qddot is not the arm's acceleration (not connected): the law estimates it from qdot"
+            }
+            AccelerationTaken::UnderPreviousTorque => {
+                "qddot is taken under the torque of the step that ended (Jacobi order): the law corrects it to the torque acting now"
+            }
+            AccelerationTaken::UnderCurrentTorque => {
+                "qddot is taken under the torque acting now (Gauss-Seidel or dependency order): the law uses it as it is"
+            }
+        }
+    }
+}
+
 /// The evidence: the last point's signals and the smoothed sums.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CouplingInference {
-    /// At the last point: `q'`, the `qddot` input, the torque's change
-    /// there, and the step taken from it.
-    qdot: Vec<f64>,
-    qddot: Vec<f64>,
-    change: Vec<f64>,
-    step: f64,
-    recorded: bool,
+    last: LastPoint,
     /// Smoothed `r . d_k`, `r . d_(k+1)`, `|r|^2`, `|d_k|^2`, `|d_(k+1)|^2`.
     sums: [f64; SUMS],
     /// Consecutive points at which the input did not change while `q'` did.
     unchanged: u32,
+    /// Steps still to pass unweighed after a start point of zeros.
+    unconnected_steps: u8,
     verdict: Coupling,
 }
 
 impl CouplingInference {
     pub fn new(n: usize) -> Self {
         CouplingInference {
-            qdot: vec![0.0; n],
-            qddot: vec![0.0; n],
-            change: vec![0.0; n],
-            step: 0.0,
-            recorded: false,
+            last: LastPoint::new(n),
             sums: [0.0; SUMS],
             unchanged: 0,
+            unconnected_steps: 0,
             verdict: Coupling::START,
         }
     }
@@ -134,11 +178,15 @@ impl CouplingInference {
         self.verdict
     }
 
+    /// Some evidence has been weighed: the torque has changed, or the input
+    /// was found not connected.
+    pub fn decided(&self) -> bool {
+        self.sums[3] > 0.0 || self.sums[4] > 0.0 || !self.verdict.measured
+    }
+
     /// Every vector has `n` entries (checked on a restored state).
     pub fn fits(&self, n: usize) -> bool {
-        [&self.qdot, &self.qddot, &self.change]
-            .iter()
-            .all(|v| v.len() == n)
+        self.last.fits(n)
     }
 
     /// The normalized correlations of the residual with `d_k` and with
@@ -157,13 +205,10 @@ impl CouplingInference {
 
     /// Becomes a copy of `other` without allocating.
     pub fn copy_from(&mut self, other: &CouplingInference) {
-        self.qdot.copy_from_slice(&other.qdot);
-        self.qddot.copy_from_slice(&other.qddot);
-        self.change.copy_from_slice(&other.change);
-        self.step = other.step;
-        self.recorded = other.recorded;
+        self.last.copy_from(&other.last);
         self.sums = other.sums;
         self.unchanged = other.unchanged;
+        self.unconnected_steps = other.unconnected_steps;
         self.verdict = other.verdict;
     }
 
@@ -179,14 +224,10 @@ impl CouplingInference {
         h: f64,
         response_floor: f64,
     ) {
-        if self.recorded {
+        if self.last.recorded {
             self.weigh(qdot, qddot, change, response_floor);
         }
-        self.qdot.copy_from_slice(qdot);
-        self.qddot.copy_from_slice(qddot);
-        self.change.copy_from_slice(change);
-        self.step = h;
-        self.recorded = true;
+        self.last.record(qdot, qddot, change, h);
     }
 
     /// The timing the evidence points to: the case whose correlation is
@@ -221,17 +262,36 @@ impl CouplingInference {
         let mut step = [0.0; SUMS];
         let (mut same, mut moved) = (true, false);
         for i in 0..qdot.len() {
-            let step_mean = (qdot[i] - self.qdot[i]) / self.step;
-            let r = step_mean - 0.5 * (self.qddot[i] + qddot[i]);
-            let (before, now) = (self.change[i], change[i]);
+            let last = &self.last;
+            let step_mean = (qdot[i] - last.qdot[i]) / last.step;
+            let r = step_mean - 0.5 * (last.qddot[i] + qddot[i]);
+            let (before, now) = (last.change[i], change[i]);
             for (sum, x) in
                 step.iter_mut()
                     .zip([r * before, r * now, r * r, before * before, now * now])
             {
                 *sum += x;
             }
-            same &= qddot[i].to_bits() == self.qddot[i].to_bits();
-            moved |= qdot[i] != self.qdot[i];
+            same &= qddot[i].to_bits() == last.qddot[i].to_bits();
+            moved |= qdot[i] != last.qdot[i];
+        }
+        // A start point of zeros is a master that had not connected its
+        // inputs yet (fmpy's SSP runner starts every connection at 0, the
+        // arm's torque too): neither that step nor the next, over which the
+        // arm held a torque the law did not hand out, says anything of the
+        // order.
+        if self
+            .last
+            .qdot
+            .iter()
+            .chain(&self.last.qddot)
+            .all(|&x| x == 0.0)
+        {
+            self.unconnected_steps = 2;
+        }
+        if self.unconnected_steps > 0 {
+            self.unconnected_steps -= 1;
+            return;
         }
         let first_change = self.sums[3] == 0.0 && step[3] == 0.0 && step[4] > 0.0;
         let forget = (-1.0 / MEMORY).exp();

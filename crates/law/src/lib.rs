@@ -4,6 +4,7 @@
 mod controller;
 pub mod coupling;
 pub mod estimation;
+mod last_point;
 mod parameters;
 mod power;
 pub mod response;
@@ -13,6 +14,7 @@ pub use controller::{
     all_finite, is_symmetric_positive_definite, norm, Controller, ControllerState, Measurement,
     StepError, StepReport,
 };
+pub use coupling::AccelerationTaken;
 pub use parameters::{
     AccelerationSource, AccelerationTiming, Discretization, Estimation, Exponents, InertiaEstimate,
     JumpEstimate, NominalSource, Parameter, ParameterError, Parameters, Source, TorqueOutput,

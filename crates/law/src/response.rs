@@ -13,6 +13,7 @@
 //! inverse inertia within the declared eigenvalue bounds (halved and
 //! doubled) could give is not used: the law falls back to `dv / mu`.
 
+use crate::last_point::LastPoint;
 use serde::{Deserialize, Serialize};
 
 /// s: how long the fit remembers, so that it follows `M^-1(q)` as the arm moves.
@@ -26,13 +27,7 @@ pub struct TorqueResponse {
     /// `B` and the fit's covariance `P`, row-major `n x n`.
     b: Vec<f64>,
     p: Vec<f64>,
-    /// At the last communication point: `q'`, the `q''` handed there, the
-    /// torque's change there, and the step taken from it.
-    qdot: Vec<f64>,
-    qddot: Vec<f64>,
-    change: Vec<f64>,
-    step: f64,
-    recorded: bool,
+    last: LastPoint,
 }
 
 impl TorqueResponse {
@@ -41,11 +36,7 @@ impl TorqueResponse {
         let mut response = TorqueResponse {
             b: vec![0.0; n * n],
             p: vec![0.0; n * n],
-            qdot: vec![0.0; n],
-            qddot: vec![0.0; n],
-            change: vec![0.0; n],
-            step: 0.0,
-            recorded: false,
+            last: LastPoint::new(n),
         };
         for i in 0..n {
             response.b[i * n + i] = 1.0 / mu;
@@ -55,27 +46,19 @@ impl TorqueResponse {
     }
 
     pub fn dof(&self) -> usize {
-        self.qdot.len()
+        self.last.qdot.len()
     }
 
     /// Every vector has the length `n` asks for (checked on a restored state).
     pub fn fits(&self, n: usize) -> bool {
-        self.b.len() == n * n
-            && self.p.len() == n * n
-            && [&self.qdot, &self.qddot, &self.change]
-                .iter()
-                .all(|v| v.len() == n)
+        self.b.len() == n * n && self.p.len() == n * n && self.last.fits(n)
     }
 
     /// Becomes a copy of `other` without allocating.
     pub fn copy_from(&mut self, other: &TorqueResponse) {
         self.b.copy_from_slice(&other.b);
         self.p.copy_from_slice(&other.p);
-        self.qdot.copy_from_slice(&other.qdot);
-        self.qddot.copy_from_slice(&other.qddot);
-        self.change.copy_from_slice(&other.change);
-        self.step = other.step;
-        self.recorded = other.recorded;
+        self.last.copy_from(&other.last);
     }
 
     /// At a new communication point, with `q'` and the `q''` handed there:
@@ -90,34 +73,31 @@ impl TorqueResponse {
         h: f64,
         scratch: &mut [f64],
     ) {
-        if self.recorded {
+        if self.last.recorded {
             self.learn(qdot, qddot, scratch);
         }
-        self.qdot.copy_from_slice(qdot);
-        self.qddot.copy_from_slice(qddot);
-        self.change.copy_from_slice(change);
-        self.step = h;
-        self.recorded = true;
+        self.last.record(qdot, qddot, change, h);
     }
 
     fn learn(&mut self, qdot: &[f64], qddot: &[f64], scratch: &mut [f64]) {
         let n = self.dof();
-        let x = &self.change;
+        let last = &self.last;
+        let x = &last.change;
         let size: f64 = x.iter().map(|c| c * c).sum();
         if size.is_nan() || size <= 0.0 {
             return;
         }
         let (px, jump) = scratch[..2 * n].split_at_mut(n);
         for i in 0..n {
-            let mean = (qdot[i] - self.qdot[i]) / self.step;
-            jump[i] = 2.0 * mean - qddot[i] - self.qddot[i];
+            let mean = (qdot[i] - last.qdot[i]) / last.step;
+            jump[i] = 2.0 * mean - qddot[i] - last.qddot[i];
             px[i] = self.p[i * n..(i + 1) * n]
                 .iter()
                 .zip(x)
                 .map(|(p, c)| p * c)
                 .sum();
         }
-        let forgetting = (-self.step / TIME_CONSTANT).exp();
+        let forgetting = (-last.step / TIME_CONSTANT).exp();
         let denominator = forgetting + x.iter().zip(px.iter()).map(|(c, p)| c * p).sum::<f64>();
         for (row, &observed) in self.b.chunks_exact_mut(n).zip(jump.iter()) {
             let predicted: f64 = row.iter().zip(x).map(|(b, c)| b * c).sum();

@@ -155,6 +155,11 @@ impl Instance {
             .clone_from(&snapshot.reference_estimator);
         self.used.clone_from(&snapshot.used);
         self.watch.clone_from(&snapshot.watch);
+        self.coupling_logged = self
+            .controller
+            .as_ref()
+            .filter(|c| c.coupling_inferred())
+            .map(|c| (c.acceleration_taken(), f64::NEG_INFINITY));
         Ok(())
     }
 }

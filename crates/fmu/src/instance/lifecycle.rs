@@ -3,6 +3,10 @@
 
 use super::*;
 
+/// s after the first verdict on the coupling during which a change is the
+/// inference settling, not the master changing.
+const SETTLING: f64 = 0.01;
+
 impl Instance {
     /// Checks the parameters as a whole and starts the law at `v = v_start`.
     pub fn exit_initialization_mode(&mut self) -> Result<(), FmiError> {
@@ -19,6 +23,7 @@ impl Instance {
         self.reference_estimator = reference_estimator;
         self.controller = Some(controller);
         self.watch = DivergenceWatch::new(self.n);
+        self.coupling_logged = None;
         Ok(())
     }
 
@@ -127,6 +132,9 @@ impl Instance {
         }
         // The acceleration the law used, corrected for the torque's timing.
         self.used_candidate[..n].copy_from_slice(&controller.report().qddot);
+        let inferred_coupling = controller
+            .coupling_inferred()
+            .then(|| controller.acceleration_taken());
         if let Some(symptom) = self.watch.observe(controller.report()) {
             self.log(
                 Status::Warning,
@@ -134,8 +142,41 @@ impl Instance {
                 &format!("{}: at t = {t}: {symptom}", self.calls.do_step),
             );
         }
+        if let Some(taken) = inferred_coupling {
+            self.log_coupling(taken, t);
+        }
         std::mem::swap(&mut self.used, &mut self.used_candidate);
         self.time = t + h;
         Ok(())
+    }
+
+    /// Logs how `q''` is taken once it is first inferred, and again when it
+    /// changes: as an event while the inference settles (the first
+    /// [`SETTLING`] s after its first verdict), as a warning after that.
+    /// Formatted only for a logger that takes it: the steps of a master
+    /// without one allocate nothing.
+    fn log_coupling(&mut self, taken: AccelerationTaken, t: f64) {
+        let call = self.calls.do_step;
+        let (status, category, message) = match self.coupling_logged {
+            None => (Status::Ok, Category::Events, ""),
+            Some((logged, _)) if logged == taken => return,
+            Some((_, first)) if t < first + SETTLING => {
+                (Status::Ok, Category::Events, "revised while settling: ")
+            }
+            Some(_) => (
+                Status::Warning,
+                Category::Warning,
+                "the master's coupling changed: ",
+            ),
+        };
+        if self.session.logs(category) {
+            self.log(
+                status,
+                category,
+                &format!("{call}: at t = {t}: {message}{}", taken.describe()),
+            );
+        }
+        let first = self.coupling_logged.map_or(t, |(_, first)| first);
+        self.coupling_logged = Some((taken, first));
     }
 }

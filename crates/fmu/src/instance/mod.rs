@@ -21,8 +21,8 @@ use ftc_fmi2_export::{Category, FmiError, MachineState, Session, Status};
 use ftc_law::estimation::{AccelerationEstimator, Differentiator};
 use ftc_law::DivergenceWatch;
 use ftc_law::{
-    all_finite, AccelerationSource, Controller, ControllerState, InertiaEstimate, Measurement,
-    NominalSource, Parameters, Source, StepReport,
+    all_finite, AccelerationSource, AccelerationTaken, Controller, ControllerState,
+    InertiaEstimate, Measurement, NominalSource, Parameters, Source, StepReport,
 };
 use serde::{Deserialize, Serialize};
 
@@ -51,6 +51,9 @@ pub struct Instance {
     used: Vec<f64>,
     used_candidate: Vec<f64>,
     watch: DivergenceWatch,
+    /// How `q''` was taken as last logged, and when the coupling was first
+    /// inferred.
+    coupling_logged: Option<(AccelerationTaken, f64)>,
     /// The nominal model packaged in the FMU, if it has one.
     nominal: Option<NominalModel>,
     /// The standard's function names, as the messages cite them.
@@ -116,6 +119,7 @@ impl Instance {
             used: Vec::new(),
             used_candidate: Vec::new(),
             watch: DivergenceWatch::new(0),
+            coupling_logged: None,
             nominal,
             calls,
         };
@@ -137,6 +141,7 @@ impl Instance {
         self.used = vec![0.0; 4 * n];
         self.used_candidate = vec![0.0; 4 * n];
         self.watch = DivergenceWatch::new(n);
+        self.coupling_logged = None;
     }
 
     pub fn log(&self, status: Status, category: Category, message: &str) {

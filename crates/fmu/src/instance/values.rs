@@ -133,6 +133,11 @@ impl Instance {
                     .as_ref()
                     .map_or(0.0, |c| c.report().saturated as f64),
             ),
+            Location::Output(OutputKind::AccelerationInForce, _) => Value::Real(
+                self.controller
+                    .as_ref()
+                    .map_or(0.0, |c| f64::from(c.acceleration_taken().code())),
+            ),
             Location::Input(index) => Value::Real(self.inputs[index]),
             Location::Mu => Value::Real(self.parameters.mu()),
             Location::Rho => Value::Real(self.parameters.rho()),
@@ -146,7 +151,9 @@ impl Instance {
                         OutputKind::SlidingVariable => report.s[i],
                         OutputKind::ErrorNorm => report.e_norm,
                         OutputKind::Kappa => report.kappa,
-                        OutputKind::Torque | OutputKind::Saturated => unreachable!("read above"),
+                        OutputKind::Torque
+                        | OutputKind::Saturated
+                        | OutputKind::AccelerationInForce => unreachable!("read above"),
                         OutputKind::AccelerationUsed
                         | OutputKind::DesiredVelocityUsed
                         | OutputKind::DesiredAccelerationUsed
