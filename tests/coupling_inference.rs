@@ -210,18 +210,11 @@ fn a_master_that_changes_its_order_and_disconnects_qddot_is_followed() {
     let arm_state = refs(&arm_fmu, &names(&["q", "qdot"]));
     let arm_qddot = refs(&arm_fmu, &names(&["qddot"]));
     let arm_v = refs(&arm_fmu, &names(&["v"]));
-    let inputs = refs(
-        &controller_fmu,
-        &names(&[
-            "q",
-            "qdot",
-            "qddot",
-            "q_d",
-            "q_d_dot",
-            "q_d_ddot",
-            "q_d_dddot",
-        ]),
-    );
+    let motion: Vec<&str> = ftc_fmu::variables::InputKind::MOTION
+        .iter()
+        .map(|kind| kind.name())
+        .collect();
+    let inputs = refs(&controller_fmu, &names(&motion));
     let torque = refs(&controller_fmu, &names(&["v"]));
     let in_force = controller_fmu
         .value_reference("acceleration_in_force")

@@ -39,8 +39,6 @@ def cosimulate(fmu_path, arm, parameters, hold="foh", duration=6.0, h=1e-3):
         fmu.instantiate()
         fmu.setupExperiment(startTime=0.0)
         fmu.enterInitializationMode()
-        # This loop hands the FMU q'' under the torque acting from t on.
-        fmu.setInteger([variables["acceleration_timing"].valueReference], [0])
         for name, value in parameters.items():
             if name not in variables:
                 raise SystemExit(f"--set {name}: the FMU has no such parameter")

@@ -26,9 +26,10 @@
 //! the first is the larger in the first case, the second in the last, and
 //! the second is negative in the second case. Only the first case needs the
 //! law's correction; in the others the acceleration handed is the one the
-//! law needs as it is. (In the third both are about 0 and the verdict
-//! stays as it is: a master that ramps the torque is told apart from one
-//! that holds it by nothing this module weighs.) While the torque
+//! law needs as it is. In the third both are about 0: where `r`'s part
+//! along each change is below a quarter of `lambda_min(M^-1) |d|^2` (half
+//! the least a jump could give), the torque is taken as ramped and `q''` as
+//! it is. While the torque
 //! changes smoothly `d_k ~ d_(k+1)` and the two correlations agree: the
 //! evidence that tells the first case from the last comes where the changes
 //! differ (the first steps, a transient), and the verdict holds between. The
@@ -233,10 +234,18 @@ impl CouplingInference {
     /// The timing the evidence points to: the case whose correlation is
     /// decisive and leads the others' by the margin; the one in force
     /// while none does, or before both changes have been seen.
-    fn timing(&self) -> AccelerationTiming {
+    fn timing(&self, response_floor: f64) -> AccelerationTiming {
         let (previous, current, seen) = self.correlations();
         if !seen {
             return self.verdict.timing;
+        }
+        // A jump of the torque moves r along it by at least
+        // lambda_min |d|^2 / 2; below a quarter of that along both changes,
+        // the master ramps the torque and there is no jump to correct.
+        let [cross_before, cross_now, _, changes_before, changes_now] = self.sums;
+        let floor = 0.25 * response_floor;
+        if cross_before.abs() < floor * changes_before && cross_now.abs() < floor * changes_now {
+            return AccelerationTiming::Current;
         }
         // The first case's score, then the second's and the last's.
         let scores = [previous, -current, current];
@@ -317,7 +326,7 @@ impl CouplingInference {
                 AccelerationTiming::PreviousTorque
             }
         } else {
-            self.timing()
+            self.timing(response_floor)
         };
         self.verdict = Coupling { measured, timing };
     }

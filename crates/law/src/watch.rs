@@ -82,9 +82,8 @@ impl fmt::Display for Symptom {
             ": the loop is losing the sliding condition and may diverge. Likely causes: \
              declared bounds too small for this arm (lambda_min_invM, lambda_max_invM, c3, c4, \
              c5, alpha1_0, alpha1_1: sample them over the workspace and widen them), \
-             acceleration_timing not matching the master (1 when the arm's qddot is from the \
-             step that just ended, as in a Jacobi master; 0 when it is under the torque acting \
-             from now on; with jump_estimate = 1 a wrong timing makes the loop diverge), or rho \
+             a declared acceleration_timing that does not match the master (leave it at 2, \
+             inferred; acceleration_in_force says what each step took), or rho \
              near 1 (a badly conditioned arm: supply a nominal M_hat with \
              inertia_estimate = 1, or package its URDF in the FMU for inertia_estimate = 2)"
         )
