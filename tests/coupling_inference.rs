@@ -287,8 +287,9 @@ fn a_master_that_changes_its_order_and_disconnects_qddot_is_followed() {
         .map(|record| record.message)
         .collect();
     println!("followed after {delays:?} s; {} warnings: {warnings:#?}; ||e|| on [5, 6] s {late:.2e}, largest torque step {largest_step:.3} N m", warnings.len());
+    // The manual quotes: followed within 4 ms, 0.24 N m, 9.3e-6 on [5, 6] s.
     for delay in delays {
-        assert!(delay.is_some_and(|d| d <= 0.05), "{delays:?}");
+        assert!(delay.is_some_and(|d| d <= 0.006), "{delays:?}");
     }
     assert_eq!(warnings.len(), 2, "{warnings:?}");
     assert!(
@@ -297,6 +298,6 @@ fn a_master_that_changes_its_order_and_disconnects_qddot_is_followed() {
         warnings[0]
     );
     assert!(warnings[1].contains("not connected"), "{}", warnings[1]);
-    assert!(late <= 1e-4, "{late:e}");
-    assert!(largest_step <= 1.0, "{largest_step} N m");
+    assert_at(late, 9.3e-6, "followed, qddot disconnected at 4 s");
+    assert!(largest_step <= 1.5 * 0.24, "{largest_step} N m");
 }

@@ -204,10 +204,11 @@ fn omsimulator(mode: &str, path: &Path, folder: &Path) -> (String, Vec<Vec<f64>>
 /// which order it is in.
 #[test]
 fn omsimulator_runs_the_files_as_written() {
-    for (name, scenario) in [
-        ("2-DOF", section7()),
-        ("7-joint", seven_joint()),
-        ("Panda", panda()),
+    // What the manual's table quotes for each file.
+    for (name, scenario, quoted) in [
+        ("2-DOF", section7(), 1.42e-5),
+        ("7-joint", seven_joint(), 6.06e-5),
+        ("Panda", panda(), 3.51e-5),
     ] {
         let folder = tempfile::tempdir().unwrap();
         let path = system_file(&scenario, folder.path());
@@ -230,6 +231,10 @@ fn omsimulator_runs_the_files_as_written() {
         assert!(
             figure <= 1.5 * jacobi && jacobi <= 1.5 * figure,
             "{name}: {figure:e} against {jacobi:e}"
+        );
+        assert!(
+            figure <= 1.5 * quoted && figure >= quoted / 1.5,
+            "{name}: {figure:e}, quoted {quoted:e}"
         );
         assert!(
             common::printed_figure(&stdout, "largest torque step:") <= 1.0,
