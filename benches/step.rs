@@ -156,8 +156,17 @@ fn fmi_step(c: &mut Criterion) {
         let path = folder.path().join(format!("ftc{n}.fmu"));
         ftc_packaging::write_fmu(n, &path).unwrap();
         let fmu = Fmu::load(&path).unwrap();
-        bench_fmi_step(&mut group, "FiniteTimeController", &fmu, n, true);
+        bench_fmi_step(&mut group, "FiniteTimeController", &fmu, n, &[], true);
         bench_fmi3_step(&mut group, &fmu3, n);
+        // The coupling told instead of inferred, with the inertia's jump
+        // estimate: the start values before the FMU inferred its coupling.
+        let told = [
+            ("acceleration_source", 0),
+            ("acceleration_timing", 1),
+            ("jump_estimate", 0),
+        ];
+        let label = "FiniteTimeController, the coupling told (acceleration_source = 0, acceleration_timing = 1, jump_estimate = 0)";
+        bench_fmi_step(&mut group, label, &fmu, n, &told, false);
     }
     match robots::panda_chain(1.1) {
         Some(chain) => {
@@ -165,7 +174,7 @@ fn fmi_step(c: &mut Criterion) {
             ftc_packaging::write_fmu_with_model(&chain, std::path::Path::new(""), &path).unwrap();
             let fmu = Fmu::load(&path).unwrap();
             let label = "FiniteTimeController, the Panda's nominal model packaged (inertia_estimate = 2)";
-            bench_fmi_step(&mut group, label, &fmu, 7, false);
+            bench_fmi_step(&mut group, label, &fmu, 7, &[], false);
         }
         None => eprintln!(
             "no Panda URDF (pip install example-robot-data): the packaged-model step is not measured"
@@ -220,18 +229,25 @@ fn bench_fmi3_step(
     );
 }
 
-/// One FMI step of `fmu` through its C functions, and with `floor` the same
-/// sequence on the trivial FMU-shaped floor.
+/// One FMI step of `fmu` through its C functions, with the Integer
+/// `choices` set at initialization, and with `floor` the same sequence on the
+/// trivial FMU-shaped floor.
 fn bench_fmi_step(
     group: &mut criterion::BenchmarkGroup<criterion::measurement::WallTime>,
     label: &str,
     fmu: &Fmu,
     n: usize,
+    choices: &[(&str, i32)],
     floor: bool,
 ) {
     let slave = fmu.instantiate("bench", false).unwrap();
     slave.setup_experiment(0.0, None).unwrap();
     slave.enter_initialization_mode().unwrap();
+    for &(name, code) in choices {
+        slave
+            .set_integer(&[fmu.value_reference(name).unwrap()], &[code])
+            .unwrap();
+    }
     slave.exit_initialization_mode().unwrap();
     let references: Vec<u32> = InputKind::MOTION
         .iter()
