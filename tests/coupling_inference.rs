@@ -1,7 +1,7 @@
 //! The coupling inferred: the same FMU, every choice at its default, under
 //! the Rust master in Jacobi, Gauss-Seidel and dependency (OMSimulator's)
 //! order, with the arm's `qddot`
-//! connected and not connected. Each figure is held at what docs/performance.md
+//! connected and not connected. Each figure is held at what docs/manual.md
 //! quotes (within 1.5x either way), and the measured-`qddot` rows against the
 //! best setting told by hand for the same row.
 

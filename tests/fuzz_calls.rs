@@ -162,8 +162,16 @@ fn run(calls: &[Call]) -> Result<(), TestCaseError> {
                 "{error}"
             );
         }
-        if let Some(actual) = machine(&slave) {
-            prop_assert_eq!(actual, expected, "after {:?}", call);
+        // fmi2GetFMUstate is allowed in every state but Fatal: where it is
+        // refused, the instance must be in Fatal.
+        match machine(&slave) {
+            Some(actual) => prop_assert_eq!(actual, expected, "after {:?}", call),
+            None => prop_assert_eq!(
+                expected,
+                MachineState::Fatal,
+                "the state could not be read after {:?}",
+                call
+            ),
         }
     }
     let panicked = slave

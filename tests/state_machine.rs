@@ -224,6 +224,15 @@ fn every_function_in_every_state() {
                     !refused_for_sequence,
                     "{function} in {machine:?} must be allowed: {messages:?}"
                 );
+                // What an allowed call answers: fmi2OK, but where the FMU
+                // provides nothing or ignores what it is handed.
+                let expected = match *function {
+                    "fmi2GetDirectionalDerivative" => 3,
+                    "fmi2SetRealInputDerivatives" => 1,
+                    "fmi2GetIntegerStatus" | "fmi2GetStringStatus" => 2,
+                    _ => 0,
+                };
+                assert_eq!(status, expected, "{function} in {machine:?}: {messages:?}");
             } else {
                 assert_eq!(status, 3, "{function} in {machine:?} must return fmi2Error");
                 assert!(
