@@ -64,7 +64,7 @@ pub enum Command {
         #[arg(long, default_value_t = 9.81, requires = "urdf")]
         gravity: f64,
         /// Where to write the .fmu [default: out/FiniteTimeController.fmu, or
-        /// out/ArmPlant.fmu with --plant, out/Trajectory.fmu with
+        /// out/ArmPlant.fmu with --plant, out/JointTrajectory.fmu with
         /// --trajectory, or out/SCENARIO.ssp with --system].
         #[arg(long, value_name = "PATH")]
         out: Option<PathBuf>,
@@ -249,9 +249,7 @@ pub fn run(cli: Cli) -> Result<String, String> {
             ..
         }) => {
             let scenario = Scenario::load(&scenario_path).map_err(|e| e.to_string())?;
-            let out = out.unwrap_or_else(|| {
-                Path::new("out").join(format!("{}.fmu", ftc_trajectory_fmu::MODEL_NAME))
-            });
+            let out = out.unwrap_or_else(ftc_packaging::default_trajectory_path);
             ftc_packaging::write_trajectory_fmu(&scenario.trajectory, &out)?;
             Ok(format!(
                 "wrote {} (the reference of {}, {} joints)\n",

@@ -294,10 +294,8 @@ pub fn through_ssp(path: &Path, coupling: Coupling, h: f64) -> Result<Trace, Str
     for k in 0..=steps {
         let t = structure.start_time + k as f64 * h;
         let component = |name| system.component(name).expect("checked above");
-        read(component(ARM), &arm_state, &mut state)
-            .map_err(|e| format!("at t = {t}: {ARM}: {e}"))?;
-        read(component(TRAJECTORY), &desired, &mut q_d)
-            .map_err(|e| format!("at t = {t}: {TRAJECTORY}: {e}"))?;
+        read(component(ARM), ARM, t, &arm_state, &mut state)?;
+        read(component(TRAJECTORY), TRAJECTORY, t, &desired, &mut q_d)?;
         let (q, qdot) = state.split_at(n);
         samples.push(record.sample(component(CONTROLLER), t, q, qdot, &q_d)?);
         if k == steps {
@@ -336,7 +334,13 @@ impl ControllerRecord {
         qdot: &[f64],
         q_d: &[f64],
     ) -> Result<Sample, String> {
-        read(controller, &self.references, &mut self.values)?;
+        read(
+            controller,
+            CONTROLLER,
+            t,
+            &self.references,
+            &mut self.values,
+        )?;
         let n = q.len();
         let (v, rest) = self.values.split_at(n);
         Ok(Sample::new(
@@ -352,11 +356,19 @@ impl ControllerRecord {
 }
 
 /// Reads `references` of `slave` into `values`.
-fn read(slave: &Member, references: &[u32], values: &mut [f64]) -> Result<(), String> {
+/// Reads `references` of the component `name` at `t`; a refusal says when
+/// and which component.
+fn read(
+    slave: &Member,
+    name: &str,
+    t: f64,
+    references: &[u32],
+    values: &mut [f64],
+) -> Result<(), String> {
     slave
         .get_real(references, values)
         .map(|_| ())
-        .map_err(|e| e.to_string())
+        .map_err(|e| format!("at t = {t}: {name}: {e}"))
 }
 
 /// The scenario run as the pair of FMUs under `coupling`, with the law's
@@ -459,7 +471,7 @@ pub fn through_pair<'a>(
             .component(CONTROLLER)
             .expect("the pair has a controller");
         let arm = system.component(ARM).expect("the pair has an arm");
-        read(arm, &arm_state, &mut state).map_err(|e| format!("at t = {t}: {ARM}: {e}"))?;
+        read(arm, ARM, t, &arm_state, &mut state)?;
         scenario.trajectory.sample_into(t, &mut r);
         let (q, rest) = state.split_at(n);
         let (qdot, qddot) = rest.split_at(n);

@@ -10,15 +10,6 @@ use std::path::Path;
 
 const TOLERANCE: f64 = 1e-10;
 
-fn read_csv(path: &Path) -> Vec<Vec<f64>> {
-    std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .skip(1)
-        .map(|line| line.split(',').map(|x| x.parse().unwrap()).collect())
-        .collect()
-}
-
 #[test]
 fn every_master_gives_fmpys_torques() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -40,16 +31,8 @@ fn every_master_gives_fmpys_torques() {
         "a master differs from fmpy or failed (pip install -r tests/python/requirements.txt):\n{stdout}\n{stderr}"
     );
 
-    let header: Vec<String> = std::fs::read_to_string(&signal_path)
-        .unwrap()
-        .lines()
-        .next()
-        .unwrap()
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    let signal = read_csv(&signal_path);
-    let reference = read_csv(&fmpy_torques);
+    let (header, signal) = common::read_csv(&signal_path);
+    let (_, reference) = common::read_csv(&fmpy_torques);
     let fmu = Fmu::load(&packaged.path).unwrap();
     let slave = fmu.instantiate("rust", false).unwrap();
     slave.setup_experiment(0.0, None).unwrap();

@@ -116,21 +116,10 @@ fn run(fmu: &Path, inputs: Option<&Path>, stop: f64) -> Recorded {
 /// The open-loop signal as fmusim's input file, its arrays as FMI 2.0 scalars
 /// (`q[1]`) or as FMI 3.0 arrays (`q`, elements separated by spaces).
 fn signal_file(folder: &Path, arrays: bool) -> (PathBuf, Vec<String>, Vec<Vec<f64>>) {
-    let text = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/open_loop_2dof.csv"),
-    )
-    .unwrap();
-    let mut lines = text.lines();
-    let names: Vec<String> = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .skip(1)
-        .map(String::from)
-        .collect();
-    let rows: Vec<Vec<f64>> = lines
-        .map(|line| line.split(',').map(|x| x.parse().unwrap()).collect())
-        .collect();
+    let (mut names, rows) = common::read_csv(
+        &Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/open_loop_2dof.csv"),
+    );
+    names.remove(0);
     let base = |name: &str| name.split('[').next().unwrap().to_string();
     let mut columns: Vec<String> = Vec::new();
     for name in &names {

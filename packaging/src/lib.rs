@@ -59,6 +59,11 @@ pub fn default_plant_path() -> PathBuf {
     Path::new("out").join(format!("{ARM_MODEL_NAME}.fmu"))
 }
 
+/// Where the tool writes a trajectory FMU unless told otherwise.
+pub fn default_trajectory_path() -> PathBuf {
+    Path::new("out").join(format!("{}.fmu", ftc_trajectory_fmu::MODEL_NAME))
+}
+
 /// Where the tool writes the FMI 3.0 FMU unless told otherwise.
 pub fn default_fmu3_path() -> PathBuf {
     Path::new("out").join(format!("{FMI3_MODEL_NAME}.fmu"))

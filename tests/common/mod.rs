@@ -238,6 +238,22 @@ pub fn torque_difference(a: &ftc_sim::Trace, b: &ftc_sim::Trace) -> f64 {
     largest_difference(&torques(a), &torques(b))
 }
 
+/// A CSV file of numbers under a header line: the column names and the rows.
+pub fn read_csv(path: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines();
+    let header = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let rows = lines
+        .map(|line| line.split(',').map(|x| x.parse().unwrap()).collect())
+        .collect();
+    (header, rows)
+}
+
 /// The number a script printed after `label` on a line of `stdout`.
 pub fn printed_figure(stdout: &str, label: &str) -> f64 {
     stdout

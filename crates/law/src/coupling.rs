@@ -14,7 +14,6 @@
 //!   ~ 0                    a torque ramped without jumps (first-order hold)
 //! ```
 //!
-//!
 //! and, where a Gauss-Seidel master steps the controller first and the arm
 //! then under the torque just computed, `r ~ +M^-1 d_(k+1) / 2`: `q''` is
 //! then the one of the torque acting over the step that ended, as in the
@@ -29,8 +28,8 @@
 //! law needs as it is. In the third both are about 0: where `r`'s part
 //! along each change is below a quarter of `lambda_min(M^-1) |d|^2` (half
 //! the least a jump could give), the torque is taken as ramped and `q''` as
-//! it is. While the torque
-//! changes smoothly `d_k ~ d_(k+1)` and the two correlations agree: the
+//! it is. While the torque changes smoothly `d_k ~ d_(k+1)` and the two
+//! correlations agree: the
 //! evidence that tells the first case from the last comes where the changes
 //! differ (the first steps, a transient), and the verdict holds between. The
 //! sums are smoothed over [`MEMORY`] steps, and the verdict changes with
@@ -64,6 +63,17 @@ const SUMS: usize = 5;
 /// Points at which the input did not change while `q'` did, after which it
 /// is taken as not connected.
 const UNCHANGED_POINTS: u32 = 2;
+/// A jump `d` of the torque moves `r` along it by at least
+/// `lambda_min(M^-1) |d|^2 / 2`; below this fraction of `lambda_min |d|^2`
+/// (half that) no jump is seen.
+const JUMP_FRACTION: f64 = 0.25;
+
+/// `r`'s part along a change (`cross = r . d`, `changes = |d|^2`) is less
+/// than any jump of that change could give, with `response_floor` the
+/// declared lower bound of the eigenvalues of `M^-1`.
+fn below_a_jump(cross: f64, changes: f64, response_floor: f64) -> bool {
+    cross.abs() < JUMP_FRACTION * response_floor * changes
+}
 
 /// What the master hands, as the law last inferred it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -239,12 +249,12 @@ impl CouplingInference {
         if !seen {
             return self.verdict.timing;
         }
-        // A jump of the torque moves r along it by at least
-        // lambda_min |d|^2 / 2; below a quarter of that along both changes,
-        // the master ramps the torque and there is no jump to correct.
+        // No jump along either change: the master ramps the torque, and
+        // there is nothing to correct.
         let [cross_before, cross_now, _, changes_before, changes_now] = self.sums;
-        let floor = 0.25 * response_floor;
-        if cross_before.abs() < floor * changes_before && cross_now.abs() < floor * changes_now {
+        if below_a_jump(cross_before, changes_before, response_floor)
+            && below_a_jump(cross_now, changes_now, response_floor)
+        {
             return AccelerationTiming::Current;
         }
         // The first case's score, then the second's and the last's.
@@ -267,11 +277,13 @@ impl CouplingInference {
         }
     }
 
-    fn weigh(&mut self, qdot: &[f64], qddot: &[f64], change: &[f64], response_floor: f64) {
+    /// The step's terms of the sums, pooled over the joints, and whether the
+    /// input stayed bit for bit the same and whether `q'` moved.
+    fn step_terms(&self, qdot: &[f64], qddot: &[f64], change: &[f64]) -> ([f64; SUMS], bool, bool) {
+        let last = &self.last;
         let mut step = [0.0; SUMS];
         let (mut same, mut moved) = (true, false);
         for i in 0..qdot.len() {
-            let last = &self.last;
             let step_mean = (qdot[i] - last.qdot[i]) / last.step;
             let r = step_mean - 0.5 * (last.qddot[i] + qddot[i]);
             let (before, now) = (last.change[i], change[i]);
@@ -284,6 +296,11 @@ impl CouplingInference {
             same &= qddot[i].to_bits() == last.qddot[i].to_bits();
             moved |= qdot[i] != last.qdot[i];
         }
+        (step, same, moved)
+    }
+
+    fn weigh(&mut self, qdot: &[f64], qddot: &[f64], change: &[f64], response_floor: f64) {
+        let (step, same, moved) = self.step_terms(qdot, qddot, change);
         // A start point of zeros is a master that had not connected its
         // inputs yet (fmpy's SSP runner starts every connection at 0, the
         // arm's torque too): neither that step nor the next, over which the
@@ -320,10 +337,10 @@ impl CouplingInference {
         let measured = self.unchanged < UNCHANGED_POINTS;
         let timing = if first_change {
             // step[1] is r . d_(k+1), step[4] |d_(k+1)|^2.
-            if step[1].abs() >= 0.25 * response_floor * step[4] {
-                AccelerationTiming::Current
-            } else {
+            if below_a_jump(step[1], step[4], response_floor) {
                 AccelerationTiming::PreviousTorque
+            } else {
+                AccelerationTiming::Current
             }
         } else {
             self.timing(response_floor)
