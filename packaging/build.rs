@@ -40,7 +40,9 @@ fn main() {
         "Cargo.lock",
         "Cargo.toml",
     ] {
-        println!("cargo:rerun-if-changed={}", workspace.join(input).display());
+        // Relative to this package, so that a copy of the tree with its
+        // target folder watches its own sources, not the original's.
+        println!("cargo:rerun-if-changed=../{input}");
     }
     let target = env::var("TARGET").expect("set by cargo");
     let target_dir = PathBuf::from(env::var_os("OUT_DIR").expect("set by cargo")).join("fmu");

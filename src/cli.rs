@@ -768,6 +768,20 @@ fn simulate(run: &ScenarioRun, fmi: FmiVersion) -> Result<String, String> {
     ))
 }
 
+/// The scenario's law run through the controller FMU of version `fmi`
+/// (`given`, or packaged for the scenario) and, when its master couples a
+/// pair, its arm FMU, both packaged into a temporary folder: the trace, or
+/// the run's error. An error before the run is the outer one.
+pub fn packaged_run(
+    scenario: &Scenario,
+    given: Option<&Path>,
+    fmi: FmiVersion,
+) -> Result<Result<Trace, String>, String> {
+    let folder = tempfile::tempdir().map_err(|e| format!("cannot make a temporary folder: {e}"))?;
+    let (outcome, _) = law_trace(scenario, given, folder.path(), fmi, &mut |_| {})?;
+    Ok(outcome)
+}
+
 /// `simulate --json`: the FMUs packaged into a temporary folder, the run's
 /// outcome as one JSON object. A run the FMUs refuse or that diverges is an
 /// object with `"status": "error"` and the message, not a failure of the
@@ -775,14 +789,7 @@ fn simulate(run: &ScenarioRun, fmi: FmiVersion) -> Result<String, String> {
 fn simulate_json(run: &ScenarioRun, fmi: FmiVersion) -> Result<String, String> {
     let start = std::time::Instant::now();
     let scenario = Scenario::load(&run.scenario).map_err(|e| e.to_string())?;
-    let folder = tempfile::tempdir().map_err(|e| format!("cannot make a temporary folder: {e}"))?;
-    let (outcome, _) = law_trace(
-        &scenario,
-        run.fmu.as_deref(),
-        folder.path(),
-        fmi,
-        &mut |_| {},
-    )?;
+    let outcome = packaged_run(&scenario, run.fmu.as_deref(), fmi)?;
     let mut object = serde_json::json!({ "scenario": scenario.name });
     match outcome {
         Ok(trace) => {
@@ -800,6 +807,21 @@ fn simulate_json(run: &ScenarioRun, fmi: FmiVersion) -> Result<String, String> {
     Ok(format!("{object}\n"))
 }
 
+/// `compare`'s table of the scenario, its FMUs packaged into a temporary
+/// folder.
+pub fn compare_table(scenario: &Scenario) -> Result<String, String> {
+    let folder = tempfile::tempdir().map_err(|e| format!("cannot make a temporary folder: {e}"))?;
+    let (fmu, _) = fmu_for(scenario, None, folder.path())?;
+    let arm = arm_fmu_for(scenario, folder.path())?;
+    let arm_fmu = arm.as_ref().map(|(arm, _)| arm);
+    Ok(compare::table(&compare::compare(
+        &fmu,
+        arm_fmu,
+        scenario,
+        &mut |_, _| {},
+    )))
+}
+
 fn compare(scenario_path: &Path, fmu: Option<&Path>, out: &Path) -> Result<String, String> {
     let scenario = Scenario::load(scenario_path).map_err(|e| e.to_string())?;
     let folder = scenario_folder(out, scenario_path)?;
@@ -813,19 +835,7 @@ fn compare(scenario_path: &Path, fmu: Option<&Path>, out: &Path) -> Result<Strin
         bar.set_position(((run as f64 * duration + t) * 1000.0) as u64);
     });
     bar.finish_and_clear();
-    let rows: Vec<(&str, Result<_, String>)> = runs
-        .iter()
-        .map(|run| {
-            (
-                run.label.as_str(),
-                run.outcome
-                    .as_ref()
-                    .map(Trace::summary)
-                    .map_err(Clone::clone),
-            )
-        })
-        .collect();
-    let table = report::summary_table(&rows);
+    let table = compare::table(&runs);
     let table_path = folder.join("compare.md");
     std::fs::write(&table_path, &table)
         .map_err(|e| format!("cannot write {}: {e}", table_path.display()))?;

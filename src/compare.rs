@@ -152,3 +152,20 @@ pub fn compare(
         })
         .collect()
 }
+
+/// The summary table of `runs`, one row each.
+pub fn table(runs: &[Run]) -> String {
+    let rows: Vec<(&str, Result<_, String>)> = runs
+        .iter()
+        .map(|run| {
+            (
+                run.label.as_str(),
+                run.outcome
+                    .as_ref()
+                    .map(Trace::summary)
+                    .map_err(Clone::clone),
+            )
+        })
+        .collect();
+    crate::report::summary_table(&rows)
+}

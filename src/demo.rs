@@ -32,20 +32,15 @@ pub fn cosimulate_section7(
     .map_err(|e| e.to_string())
 }
 
-/// Runs the main job, writes under `out_dir`, and returns the text to print.
-pub fn run(out_dir: &Path) -> Result<String, String> {
-    let fmu_path = out_dir.join(format!("{MODEL_NAME}.fmu"));
-    ftc_packaging::write_fmu(2, &fmu_path)?;
-    let fmu = Fmu::load(&fmu_path)?;
-
+/// The main job's four runs of the section-7 scenario, labelled as its
+/// table names them: the implicit rule through `fmu` with a first-order and
+/// a zero-order hold, the explicit sign rule, the PD baseline.
+pub fn section7_runs(fmu: &Fmu) -> Result<[(&'static str, Trace); 4], String> {
     let implicit = Parameters::default();
     let explicit = Parameters {
         discretization: Discretization::Explicit,
         ..Parameters::default()
     };
-    let first_order = cosimulate_section7(&fmu, &implicit, Hold::FirstOrder)?;
-    let zero_order = cosimulate_section7(&fmu, &implicit, Hold::ZeroOrder)?;
-    let explicit_sign = cosimulate_section7(&fmu, &explicit, Hold::ZeroOrder)?;
     let mut pd = PdComputedTorque::new(2, implicit.mu(), 10.0);
     let pd_trace = simulate(
         &mut pd,
@@ -54,22 +49,48 @@ pub fn run(out_dir: &Path) -> Result<String, String> {
         &SimConfig::section7(Hold::ZeroOrder),
     )
     .map_err(|e| e.to_string())?;
+    Ok([
+        (
+            "FMU, implicit, first-order hold",
+            cosimulate_section7(fmu, &implicit, Hold::FirstOrder)?,
+        ),
+        (
+            "FMU, implicit, zero-order hold",
+            cosimulate_section7(fmu, &implicit, Hold::ZeroOrder)?,
+        ),
+        (
+            "FMU, explicit sign, zero-order hold",
+            cosimulate_section7(fmu, &explicit, Hold::ZeroOrder)?,
+        ),
+        ("PD computed torque (same bounds)", pd_trace),
+    ])
+}
 
-    let runs: [(&str, &Trace); 4] = [
-        ("FMU, implicit, first-order hold", &first_order),
-        ("FMU, implicit, zero-order hold", &zero_order),
-        ("FMU, explicit sign, zero-order hold", &explicit_sign),
-        ("PD computed torque (same bounds)", &pd_trace),
-    ];
+/// The main job's table of `runs`.
+pub fn section7_table(runs: &[(&str, Trace)]) -> String {
+    let rows: Vec<(&str, _)> = runs
+        .iter()
+        .map(|(label, trace)| (*label, Ok(trace.summary())))
+        .collect();
+    report::summary_table(&rows)
+}
+
+/// Runs the main job, writes under `out_dir`, and returns the text to print.
+pub fn run(out_dir: &Path) -> Result<String, String> {
+    let fmu_path = out_dir.join(format!("{MODEL_NAME}.fmu"));
+    ftc_packaging::write_fmu(2, &fmu_path)?;
+    let fmu = Fmu::load(&fmu_path)?;
+    let owned = section7_runs(&fmu)?;
+    let runs: Vec<(&str, &Trace)> = owned.iter().map(|(label, trace)| (*label, trace)).collect();
     std::fs::create_dir_all(out_dir)
         .map_err(|e| format!("cannot create {}: {e}", out_dir.display()))?;
     let files = [
-        ("section7_first_order_hold.csv", &first_order),
-        ("section7_zero_order_hold.csv", &zero_order),
-        ("section7_explicit_sign.csv", &explicit_sign),
-        ("section7_pd.csv", &pd_trace),
+        "section7_first_order_hold.csv",
+        "section7_zero_order_hold.csv",
+        "section7_explicit_sign.csv",
+        "section7_pd.csv",
     ];
-    for (name, trace) in files {
+    for (name, (_, trace)) in files.iter().zip(&runs) {
         report::write_csv(&out_dir.join(name), trace)?;
     }
     let plots = [
@@ -91,14 +112,10 @@ pub fn run(out_dir: &Path) -> Result<String, String> {
         Err(reason) => format!("plots not written: {reason}"),
     };
 
-    let rows: Vec<(&str, _)> = runs
-        .iter()
-        .map(|(label, trace)| (*label, Ok(trace.summary())))
-        .collect();
     Ok(format!(
         "FMU: {}\n2-DOF vertical arm of docs/law.md section 7, h = 1 ms, 6 s, disturbance 0.5 (1 + t) (sin 2t, cos 3t)\n\n{}\nwrote to {}: time series (.csv); {plot_line}\n",
         fmu_path.display(),
-        report::summary_table(&rows),
+        section7_table(&owned),
         out_dir.display()
     ))
 }

@@ -1,14 +1,13 @@
 //! One open-loop input signal (tests/data/open_loop_2dof.csv) through every
 //! master: fmpy, libcosim, the FMU container of fmu-manipulation-toolbox
 //! (tests/python/conformance.py, which also runs its checker), and the Rust
-//! master here; each gives fmpy's torques to 1e-10.
+//! master here; each gives fmpy's torques: bit for bit (the Rust master, the
+//! container) or to 1e-13 (libcosim, on its nanosecond grid).
 
 mod common;
 
 use ftc_master::Fmu;
 use std::path::Path;
-
-const TOLERANCE: f64 = 1e-10;
 
 #[test]
 fn every_master_gives_fmpys_torques() {
@@ -57,8 +56,5 @@ fn every_master_gives_fmpys_torques() {
         "| the Rust master (ftc-master) | {} | {largest:.1e} |",
         reference.len()
     );
-    assert!(
-        largest <= TOLERANCE,
-        "the Rust master differs from fmpy by {largest:e} N m"
-    );
+    assert_eq!(largest, 0.0, "the Rust master differs from fmpy");
 }

@@ -27,29 +27,8 @@ amplitudes = [0.5, 0.4]
 frequencies = [1.0, 1.5]
 "#;
 
-const SEVEN_LINK: &str = r#"
-name = "7-link tapered"
-duration = 6.0
-hold = "zero-order"
-[arm]
-kind = "tapered"
-joints = 7
-base_mass = 3.0
-mass_ratio = 0.8
-base_length = 0.45
-length_ratio = 0.9
-rotor_inertia = 1.0
-[disturbance]
-amplitudes = [0.3, 0.3, 0.2, 0.2, 0.1, 0.1, 0.05]
-growth_rate = 1.0
-[trajectory]
-kind = "sines"
-amplitudes = [0.3, 0.3, 0.3, 0.3, 0.3, 0.3, 0.3]
-frequencies = [0.6, 0.75, 0.9, 1.05, 1.2, 1.35, 1.5]
-[bounds]
-samples = 2000
-margin = 1.2
-"#;
+/// The 7-joint arm of the docs' figure tables.
+const SEVEN_LINK: &str = include_str!("../figures/scenarios/seven_link.toml");
 
 /// `max ||e||` on [3, 6] s of `simulate --json` on `scenario` with the
 /// `[cosimulation]` and `[controller]` lines given.

@@ -91,3 +91,40 @@ fn a_batch_recomputes_only_the_values_outside_the_fast_path() {
         );
     }
 }
+
+/// The build the running CPU dispatches to (AVX2 where it has it) and the
+/// baseline build give the same bits, batch lengths 1 to 40 covering every
+/// lane remainder.
+#[test]
+fn both_builds_give_the_same_bits() {
+    use ftc_law::{signed_powers, signed_powers_baseline};
+    #[cfg(target_arch = "x86_64")]
+    println!(
+        "dispatched build: {}",
+        if std::is_x86_feature_detected!("avx2") {
+            "AVX2"
+        } else {
+            "baseline (this CPU has no AVX2: the two calls run the same code)"
+        }
+    );
+    let mut rng = StdRng::seed_from_u64(11);
+    let mut compared = 0;
+    for _ in 0..5_000 {
+        let n = rng.random_range(1..=40);
+        let inputs: Vec<f64> = (0..n)
+            .map(|_| {
+                rng.random_range(-60.0..60.0f64).exp2()
+                    * if rng.random_bool(0.5) { 1.0 } else { -1.0 }
+            })
+            .collect();
+        let exponents: Vec<f64> = (0..n).map(|_| rng.random_range(0.05..1.0)).collect();
+        let (mut dispatched, mut baseline) = (vec![0.0; n], vec![0.0; n]);
+        signed_powers(&inputs, &exponents, &mut dispatched);
+        signed_powers_baseline(&inputs, &exponents, &mut baseline);
+        for (a, b) in dispatched.iter().zip(&baseline) {
+            assert_eq!(a.to_bits(), b.to_bits(), "{a:e} against {b:e}");
+        }
+        compared += n;
+    }
+    println!("{compared} values, the same bits");
+}

@@ -411,12 +411,12 @@ fn fmpy_loop_torques(path: &Path, folder: &Path, extra: &[&str]) -> Vec<Vec<f64>
 
 /// Asserts that `torques` (written by `master`, one row after each step of a
 /// run of the SSP file at `path`) are the Rust master's (`rust`, the same
-/// file under Jacobi order) and those of fmpy's hand-written Jacobi loop on
-/// its FMUs, to 1e-10 N m.
+/// file under Jacobi order) to `to_rust` N m, and those of fmpy's
+/// hand-written Jacobi loop on its FMUs to 2e-11 N m.
 fn assert_rust_and_fmpy_torques(
     master: &str,
     torques: &Path,
-    rust: &Trace,
+    (rust, to_rust): (&Trace, f64),
     path: &Path,
     folder: &Path,
 ) {
@@ -430,8 +430,8 @@ fn assert_rust_and_fmpy_torques(
     println!(
         "largest torque difference, {master} against the Rust master {against_rust:e} N m, against fmpy {against_fmpy:e} N m"
     );
-    assert!(against_rust <= 1e-10, "{master}: {against_rust:e} N m");
-    assert!(against_fmpy <= 1e-10, "{master}: {against_fmpy:e} N m");
+    assert!(against_rust <= to_rust, "{master}: {against_rust:e} N m");
+    assert!(against_fmpy <= 2e-11, "{master}: {against_fmpy:e} N m");
 }
 
 /// libcosim loads the file itself (components, connections, the parameter
@@ -453,7 +453,8 @@ fn libcosim_runs_the_file_as_the_rust_master_and_fmpy_do() {
         stdout.contains("acceleration_timing = 2"),
         "the binding should be applied: {stdout}"
     );
-    assert_rust_and_fmpy_torques("libcosim", &torques, &rust, &path, folder.path());
+    // libcosim's nanosecond time grid moves the last bits.
+    assert_rust_and_fmpy_torques("libcosim", &torques, (&rust, 2e-11), &path, folder.path());
 }
 
 /// The file's three FMUs made into one FMU container (fmu-manipulation-toolbox:
@@ -464,15 +465,29 @@ fn libcosim_runs_the_file_as_the_rust_master_and_fmpy_do() {
 fn an_fmu_container_of_the_files_fmus_runs_the_loop_as_the_rust_master_does() {
     let (folder, path) = section7_file();
     let torques = folder.path().join("container.csv");
-    println!(
-        "{}",
-        script(
-            "container_loop.py",
-            &[path.as_os_str(), torques.as_os_str()]
-        )
+    let stdout = script(
+        "container_loop.py",
+        &[path.as_os_str(), torques.as_os_str()],
     );
+    println!("{stdout}");
     let rust = through_ssp(&path, Coupling::Jacobi, 1e-3).unwrap();
-    assert_rust_and_fmpy_torques("the container", &torques, &rust, &path, folder.path());
+    assert_rust_and_fmpy_torques(
+        "the container",
+        &torques,
+        (&rust, 0.0),
+        &path,
+        folder.path(),
+    );
+    let late: f64 = stdout
+        .lines()
+        .find_map(|l| l.strip_prefix("largest ||e|| on [3, 6] s: "))
+        .and_then(|x| x.parse().ok())
+        .unwrap();
+    assert_eq!(
+        late,
+        rust.max_error_after(3.0),
+        "the container's ||e|| on [3, 6] s"
+    );
 }
 
 /// fmpy's SSP runner drives the file's FMUs as a hand-written fmpy Jacobi

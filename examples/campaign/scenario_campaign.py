@@ -58,6 +58,9 @@ from campaign_report import number, write_report
 PARAMETERS = ["disturbance_gain", "mass_scales", "payload", "initial_error"]
 METRICS = ["late_error", "final_error", "settle_1e-3", "max_torque_step", "total_variation", "seconds"]
 COLUMNS = ["run", "seed", "status", "error"] + PARAMETERS + METRICS
+# The Rust master and fmpy couple the same FMUs; their figures part only by
+# the last bits of fmpy's reference, computed in Python.
+CROSS_CHECK_TOLERANCE = 1e-10
 
 
 def load_scenario(path):
@@ -337,7 +340,8 @@ def main():
               f"(run {summary['worst_late_error_run']}); the 10 worst in {out / 'worst.md'}")
     if args.cross_check:
         print(f"fmpy cross-check of {count} runs: largest relative difference {difference:.1e}")
-        if not difference <= 1e-6:
+        if not difference <= CROSS_CHECK_TOLERANCE:
+            print(f"the fmpy cross-check differs by more than {CROSS_CHECK_TOLERANCE:.0e} relative", file=sys.stderr)
             sys.exit(1)
     if args.require_success and summary["ok"] != summary["runs"]:
         sys.exit(1)

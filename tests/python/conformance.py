@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-TOLERANCE = 1e-10
+LIBCOSIM_TOLERANCE = 1e-13
 ROOT = Path(__file__).resolve().parents[2]
 
 
@@ -134,16 +134,18 @@ def main():
     failed = False
     print(f"| master | steps | largest |v - v_fmpy| (N m) |")
     print(f"|---|---|---|")
+    # libcosim's time grid is whole nanoseconds, so its torques differ in the
+    # last bits; the container runs the same calls as fmpy, bit for bit.
     masters = [
-        ("libcosim (libcosimpy), inputs overridden", by_libcosim),
-        ("FMU container (fmu-manipulation-toolbox) under fmpy", by_container),
+        ("libcosim (libcosimpy), inputs overridden", by_libcosim, LIBCOSIM_TOLERANCE),
+        ("FMU container (fmu-manipulation-toolbox) under fmpy", by_container, 0.0),
     ]
-    for name, run in masters:
+    for name, run, tolerance in masters:
         try:
             torques = run(args.fmu, header, data)
             difference = float(np.max(np.abs(torques - reference)))
             print(f"| {name} | {len(torques)} | {difference:.1e} |")
-            failed |= not difference <= TOLERANCE
+            failed |= not difference <= tolerance
         except Exception as error:  # a master that fails is a row of the table too
             print(f"| {name} | failed | {error} |")
             failed = True

@@ -83,9 +83,10 @@ def main(path):
     steps_v = [max(abs(b[i] - a[i]) for i in range(2)) for a, b in zip(torques, torques[1:])]
     variation = sum(abs(b[i] - a[i]) for a, b in zip(torques, torques[1:]) for i in range(2))
     print(f"||e|| on [3, 6] s at most {late:.2e}; max |dv| per step {max(steps_v):.3f} N m; total variation {variation:.1f} N m")
-    assert late <= 1e-4, late
-    assert max(steps_v) < 0.5, max(steps_v)
-    assert variation < 300.0, variation
+    # The figures README.md and docs/performance.md quote, held within 1.5x.
+    assert 1.40e-7 / 1.5 <= late <= 1.5 * 1.40e-7, late
+    assert 0.236 / 1.5 <= max(steps_v) <= 1.5 * 0.236, max(steps_v)
+    assert 165.6 / 1.5 <= variation <= 1.5 * 165.6, variation
 
     # A serialized state restored into a fresh instance repeats the step bit for bit.
     second = FMU2Slave(guid=md.guid, unzipDirectory=unzipdir, modelIdentifier=md.coSimulation.modelIdentifier, instanceName="ftc2")

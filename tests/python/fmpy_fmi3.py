@@ -171,7 +171,8 @@ def main(fmu3, fmu2_two, fmu2_seven, packaged=None):
     step = max(max(abs(b[i] - a[i]) for i in range(2)) for a, b in zip(torques3, torques3[1:]))
     print(f"2-DOF closed loop through fmpy, FMI 3.0: ||e|| on [3, 6] s at most {late:.2e}; "
           f"max |dv| per step {step:.3f} N m; 6001 torques equal to the FMI 2.0 FMU's bit for bit")
-    assert late <= 1e-4, late
+    # The figure docs/manual.md quotes, held within 1.5x.
+    assert 1.40e-7 / 1.5 <= late <= 1.5 * 1.40e-7, late
     assert step < 0.5, step
 
     # Rollback and a serialized state, bit for bit.

@@ -19,5 +19,5 @@ pub use parameters::{
     AccelerationSource, AccelerationTiming, Discretization, Estimation, Exponents, InertiaEstimate,
     JumpEstimate, NominalSource, Parameter, ParameterError, Parameters, Source, TorqueOutput,
 };
-pub use power::{signed_power, signed_powers};
+pub use power::{signed_power, signed_powers, signed_powers_baseline};
 pub use watch::{DivergenceWatch, Symptom};

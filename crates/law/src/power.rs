@@ -102,10 +102,22 @@ fn fast_power(x: f64, g: f64) -> (f64, bool) {
 ///
 /// Built twice, for the x86-64 baseline (2 lanes) and for AVX2 (4 lanes), and
 /// dispatched on the running CPU. No operation is fused, so both give the same
-/// bits. Inputs and outputs are separate so that the rare values the fast path
+/// bits ([`signed_powers_baseline`] is the first build, whatever the CPU).
+/// Inputs and outputs are separate so that the rare values the fast path
 /// does not cover are recomputed from their inputs after one branch-free pass.
 #[multiversion::multiversion(targets("x86_64+avx2"))]
 pub fn signed_powers(inputs: &[f64], exponents: &[f64], outputs: &mut [f64]) {
+    batch(inputs, exponents, outputs)
+}
+
+/// [`signed_powers`] as built for the target's baseline, what a CPU without
+/// AVX2 runs.
+pub fn signed_powers_baseline(inputs: &[f64], exponents: &[f64], outputs: &mut [f64]) {
+    batch(inputs, exponents, outputs)
+}
+
+#[inline(always)]
+fn batch(inputs: &[f64], exponents: &[f64], outputs: &mut [f64]) {
     assert!(
         inputs.len() == exponents.len() && inputs.len() == outputs.len(),
         "one exponent and one output per input"
