@@ -483,10 +483,11 @@ fn an_fmu_container_of_the_files_fmus_runs_the_loop_as_the_rust_master_does() {
         .find_map(|l| l.strip_prefix("largest ||e|| on [3, 6] s: "))
         .and_then(|x| x.parse().ok())
         .unwrap();
-    assert_eq!(
-        late,
-        rust.max_error_after(3.0),
-        "the container's ||e|| on [3, 6] s"
+    // Printed to 7 digits.
+    let expected = rust.max_error_after(3.0);
+    assert!(
+        (late - expected).abs() <= 1e-6 * expected,
+        "the container's ||e|| on [3, 6] s: {late:e}, the Rust master's {expected:e}"
     );
 }
 
