@@ -100,6 +100,11 @@ pub enum Command {
         #[arg(long, value_enum, default_value_t = FmiVersion::Two,
               conflicts_with_all = ["dof", "plant", "trajectory", "system", "binaries"])]
         fmi: FmiVersion,
+        /// With --fmi 3: declare every per-joint variable element by element
+        /// (q[1], q[2], ...) for N joints, n fixed at N, for FMI 3.0 masters
+        /// that read arrays as scalars (OMSimulator, fmi-sim).
+        #[arg(long, value_name = "N", conflicts_with_all = ["dof", "urdf", "controller_for", "plant", "trajectory", "system", "binaries"])]
+        scalars: Option<usize>,
     },
     /// Print the FMU's modelDescription.xml for N joints, or its variable table
     /// in Markdown.
@@ -193,6 +198,27 @@ pub enum BuiltInArm {
 pub fn run(cli: Cli) -> Result<String, String> {
     match cli.command {
         None => demo::run(&cli.out),
+        Some(Command::Package {
+            scalars: Some(_),
+            fmi: FmiVersion::Two,
+            ..
+        }) => Err(
+            "--scalars declares the FMI 3.0 FMU's variables element by element; add --fmi 3".into(),
+        ),
+        Some(Command::Package {
+            out,
+            fmi: FmiVersion::Three,
+            scalars: Some(n),
+            ..
+        }) => {
+            let out = out.unwrap_or_else(|| ftc_packaging::default_fmu3_scalars_path(n));
+            ftc_packaging::write_file(&out, &ftc_packaging::controller_fmu3_scalars(n)?)?;
+            Ok(format!(
+                "wrote {} (FMI 3.0, every variable a scalar, n fixed at {n} joints; binary for {})\n",
+                out.display(),
+                ftc_fmi3::PLATFORM
+            ))
+        }
         Some(Command::Package {
             out,
             fmi: FmiVersion::Three,

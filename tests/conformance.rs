@@ -30,28 +30,11 @@ fn every_master_gives_fmpys_torques() {
         "a master differs from fmpy or failed (pip install -r tests/python/requirements.txt):\n{stdout}\n{stderr}"
     );
 
-    let (header, signal) = common::read_csv(&signal_path);
     let (_, reference) = common::read_csv(&fmpy_torques);
     let fmu = Fmu::load(&packaged.path).unwrap();
-    let slave = fmu.instantiate("rust", false).unwrap();
-    slave.setup_experiment(0.0, None).unwrap();
-    slave.enter_initialization_mode().unwrap();
-    slave.exit_initialization_mode().unwrap();
-    let names: Vec<&str> = header[1..].iter().map(String::as_str).collect();
-    let inputs = fmu.value_references(&names).unwrap();
-    let torques = fmu.value_references(&["v[1]", "v[2]"]).unwrap();
-    let h = signal[1][0] - signal[0][0];
-    let mut largest = 0.0f64;
-    let mut v = [0.0; 2];
-    for (row, expected) in signal.iter().zip(&reference) {
-        slave.set_real(&inputs, &row[1..]).unwrap();
-        slave.do_step(row[0], h).unwrap();
-        slave.get_real(&torques, &mut v).unwrap();
-        for (a, b) in v.iter().zip(&expected[1..]) {
-            largest = largest.max((a - b).abs());
-        }
-    }
-    assert_eq!(reference.len(), signal.len() - 1);
+    let torques = common::open_loop_torques(&fmu, &signal_path);
+    let largest = common::largest_difference(&torques, &common::without_time(&reference));
+    assert_eq!(reference.len(), torques.len());
     println!(
         "| the Rust master (ftc-master) | {} | {largest:.1e} |",
         reference.len()

@@ -48,11 +48,7 @@ fn late_error(folder: &Path, scenario: &str, cosimulation: &str, controller: &st
 }
 
 fn assert_at(figure: f64, quoted: f64, row: &str) {
-    println!("{row}: {figure:.2e} (quoted {quoted:.2e})");
-    assert!(
-        figure <= 1.5 * quoted && figure >= quoted / 1.5,
-        "{row}: {figure:e}, quoted {quoted:e}"
-    );
+    common::assert_within(figure, quoted, 1.5, row);
 }
 
 #[test]

@@ -78,14 +78,24 @@ fn fmi_schema_parses_every_description() {
 }
 
 /// rust-fmi's FMI 3.0 parser (strict about every attribute and element)
-/// reads both FMI 3.0 descriptions, each unit through a declared type.
+/// reads the FMI 3.0 descriptions (arrays, with and without a packaged
+/// model, and scalars), each unit through a declared type.
 #[test]
 fn fmi_schema_parses_the_fmi3_descriptions() {
     use fmi_schema::traits::FmiModelDescription;
-    for packaged in [None, Some(7)] {
-        let (text, token) = ftc_fmu::fmi3::description::model_description_for(packaged);
+    use ftc_fmu::fmi3::Form;
+    let forms = [
+        Form::arrays(None),
+        Form::arrays(Some(7)),
+        Form {
+            packaged: None,
+            scalars: Some(3),
+        },
+    ];
+    for form in forms {
+        let (text, token) = ftc_fmu::fmi3::description::model_description_of(form);
         let parsed = fmi_schema::fmi3::Fmi3ModelDescription::deserialize(&text)
-            .unwrap_or_else(|e| panic!("{packaged:?}: {e:?}"));
+            .unwrap_or_else(|e| panic!("{form:?}: {e:?}"));
         assert_eq!(parsed.instantiation_token, token);
         assert_eq!(parsed.fmi_version, "3.0");
         let types: Vec<(String, Option<String>)> = parsed
@@ -100,7 +110,8 @@ fn fmi_schema_parses_the_fmi3_descriptions() {
             })
             .collect();
         let v = parsed.model_variables.float64();
-        let torque = v.iter().find(|v| v.name == "v").unwrap();
+        let torque_name = if form.scalars.is_some() { "v[1]" } else { "v" };
+        let torque = v.iter().find(|v| v.name == torque_name).unwrap();
         let declared = torque.declared_type.clone().unwrap();
         assert!(
             types.contains(&(declared.clone(), Some("N.m".into()))),

@@ -95,6 +95,53 @@ fn omsimulator_reads_arrays_as_scalars_and_the_fmu_says_so() {
     }
 }
 
+/// The FMI 3.0 FMU of scalars (`package --fmi 3 --scalars 2`) in
+/// OMSimulator's C API, driven by the open-loop signal of `tests/data`: every
+/// call ok, nothing but information logged, the torques those of the FMI 2.0
+/// FMU in OMSimulator and those of the Rust master, bit for bit.
+#[test]
+fn omsimulator_runs_the_fmi3_fmu_of_scalars_as_the_fmi2_fmu() {
+    let folder = tempfile::tempdir().unwrap();
+    let signal =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/open_loop_2dof.csv");
+    let scalars = folder.path().join("FiniteTimeController3_scalars_2dof.fmu");
+    ftc_packaging::write_file(
+        &scalars,
+        &ftc_packaging::controller_fmu3_scalars(2).unwrap(),
+    )
+    .unwrap();
+    let two = package(2);
+    let mut runs = Vec::new();
+    for fmu in [&scalars, &two.path] {
+        let torques = folder.path().join("torques.csv");
+        let (ok, stdout, stderr) = common::python(
+            "omsimulator_open_loop.py",
+            &[fmu.as_os_str(), signal.as_os_str(), torques.as_os_str()],
+        );
+        let log = format!("{stdout}{stderr}");
+        println!("{log}");
+        assert!(ok, "{log}");
+        for line in log.lines() {
+            assert!(
+                !line.contains("error") && !line.contains("warning"),
+                "OMSimulator logged: {line}"
+            );
+        }
+        runs.push(common::torque_rows(&torques));
+    }
+    let rust = common::open_loop_torques(&Fmu::load(&two.path).unwrap(), &signal);
+    assert!(
+        runs[0] == runs[1],
+        "FMI 3.0 against FMI 2.0 in OMSimulator: not the same torques"
+    );
+    let difference = common::largest_difference(&runs[1], &rust);
+    println!("OMSimulator against the Rust master: {difference:e} N m");
+    assert!(
+        difference <= 1e-13,
+        "OMSimulator against the Rust master: {difference:e} N m"
+    );
+}
+
 fn torques(trace: &ftc_sim::Trace) -> Vec<Vec<f64>> {
     trace.samples.iter().map(|s| s.v().to_vec()).collect()
 }
@@ -732,4 +779,169 @@ fn a_master_that_sets_n_in_configuration_mode_gets_an_fmu_of_that_size() {
         slave.get_uint64(&[n_reference], &mut size).unwrap();
         assert_eq!(size[0], 2);
     }
+}
+
+/// The description of scalars for 3 joints: its token makes an instance of
+/// that form, whose every element has a value reference of its own (that of
+/// the FMI 2.0 FMU plus 2), `n` fixed at 3, refusals naming the element.
+#[test]
+fn the_fmu_of_scalars_names_every_element_and_keeps_n_fixed() {
+    use ftc_fmu::fmi3::{description::model_description_of, Form};
+    let form = Form {
+        packaged: None,
+        scalars: Some(3),
+    };
+    let (text, token) = model_description_of(form);
+    assert!(
+        text.contains(r#"name="M_hat[2,3]""#),
+        "each element declared"
+    );
+    assert!(!text.contains("<Dimension"), "no arrays");
+    let instance = Instance::instantiate(&token, false).unwrap();
+    let element = |name: &str| {
+        let fmi2 = ftc_fmu::variables::variables(3)
+            .into_iter()
+            .find(|v| v.name == name)
+            .unwrap_or_else(|| panic!("no element {name}"));
+        fmi2.value_reference + 2
+    };
+    unsafe {
+        assert_eq!(fmi3EnterConfigurationMode(instance.pointer), 0);
+        assert_eq!(instance.set_n(3), 0);
+        assert_ne!(instance.set_n(2), 0);
+        assert!(
+            instance.last().contains("n = 2") && instance.last().contains("scalars for 3 joints"),
+            "{}",
+            instance.last()
+        );
+        assert_eq!(fmi3ExitConfigurationMode(instance.pointer), 0);
+    }
+    let q: Vec<u32> = ["q[1]", "q[2]", "q[3]"].map(element).to_vec();
+    unsafe {
+        assert_eq!(
+            fmi3SetFloat64(instance.pointer, q.as_ptr(), 3, [0.1, 0.2, 0.3].as_ptr(), 3),
+            0
+        );
+        // One value per reference: three references, two values.
+        assert_ne!(
+            fmi3SetFloat64(instance.pointer, q.as_ptr(), 3, [0.1, 0.2].as_ptr(), 2),
+            0
+        );
+        assert!(
+            instance.last().contains("nValues = 2"),
+            "{}",
+            instance.last()
+        );
+        let mu = element("mu");
+        let mut value = [0i32];
+        assert_ne!(
+            fmi3GetInt32(instance.pointer, &q[1], 1, value.as_mut_ptr(), 1),
+            0
+        );
+        assert!(
+            instance
+                .last()
+                .starts_with("fmi3GetInt32: q[2] (value reference"),
+            "{}",
+            instance.last()
+        );
+        let mut x = [0.0];
+        assert_eq!(
+            fmi3GetFloat64(instance.pointer, &mu, 1, x.as_mut_ptr(), 1),
+            0
+        );
+    }
+    instance.initialize();
+    assert_eq!(instance.do_step(0.0), 0);
+    let v: Vec<u32> = ["v[1]", "v[2]", "v[3]"].map(element).to_vec();
+    let mut torques = [f64::NAN; 3];
+    unsafe {
+        assert_eq!(
+            fmi3GetFloat64(instance.pointer, v.as_ptr(), 3, torques.as_mut_ptr(), 3),
+            0
+        );
+    }
+    assert!(torques.iter().all(|t| t.is_finite()), "{torques:?}");
+}
+
+/// rust-fmi's fmi-sim (0.7.0, built by `tests/install.sh`), set to `$FMI_SIM`
+/// or found under target/fmi-sim.
+fn fmi_sim() -> std::path::PathBuf {
+    std::env::var_os("FMI_SIM").map_or_else(
+        || std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("target/fmi-sim/bin/fmi-sim"),
+        std::path::PathBuf::from,
+    )
+}
+
+/// fmi-sim runs the FMI 3.0 FMU of scalars and the FMI 2.0 FMU on the
+/// open-loop signal of `tests/data`, logging nothing: the torques agree with
+/// each other and with the Rust master's to 1e-12 (fmi-sim's time grid adds
+/// its steps, so the last bits move).
+#[test]
+fn fmi_sim_runs_the_fmi3_fmu_of_scalars_as_the_fmi2_fmu() {
+    let folder = tempfile::tempdir().unwrap();
+    let signal =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/open_loop_2dof.csv");
+    // fmi-sim names the time column `time`.
+    let text = std::fs::read_to_string(&signal).unwrap();
+    let inputs = folder.path().join("inputs.csv");
+    std::fs::write(&inputs, text.replacen("t,", "time,", 1)).unwrap();
+    let (_, rows) = common::read_csv(&signal);
+    let stop = rows.last().unwrap()[0].to_string();
+    let scalars = folder.path().join("FiniteTimeController3_scalars_2dof.fmu");
+    ftc_packaging::write_file(
+        &scalars,
+        &ftc_packaging::controller_fmu3_scalars(2).unwrap(),
+    )
+    .unwrap();
+    let two = package(2);
+    let program = fmi_sim();
+    let mut runs = Vec::new();
+    for fmu in [&scalars, &two.path] {
+        let out = folder.path().join("torques.csv");
+        let output = std::process::Command::new(&program)
+            .arg("--model")
+            .arg(fmu)
+            .arg("-i")
+            .arg(&inputs)
+            .arg("-o")
+            .arg(&out)
+            .args(["co-simulation", "--step", "1e-3", "-n", "0", "-f", &stop])
+            .output()
+            .unwrap_or_else(|e| {
+                panic!("{}: {e} (sh tests/install.sh builds it)", program.display())
+            });
+        let log = format!(
+            "{}{}",
+            String::from_utf8_lossy(&output.stdout),
+            String::from_utf8_lossy(&output.stderr)
+        );
+        assert!(output.status.success(), "{}: {log}", fmu.display());
+        for line in log.lines() {
+            assert!(
+                line.starts_with("Recorded outputs at time"),
+                "fmi-sim logged: {line}"
+            );
+        }
+        let (header, recorded) = common::read_csv(&out);
+        let columns: Vec<usize> = ["v[1]", "v[2]"]
+            .iter()
+            .map(|name| header.iter().position(|h| h == name).unwrap())
+            .collect();
+        let torques: Vec<Vec<f64>> = recorded[1..]
+            .iter()
+            .map(|row| columns.iter().map(|&c| row[c]).collect())
+            .collect();
+        runs.push(torques);
+    }
+    let rust = common::open_loop_torques(&Fmu::load(&two.path).unwrap(), &signal);
+    let (between, against_rust) = (
+        common::largest_difference(&runs[0], &runs[1]),
+        common::largest_difference(&runs[0], &rust),
+    );
+    println!("fmi-sim: FMI 3.0 against FMI 2.0 {between:e} N m, against the Rust master {against_rust:e} N m");
+    assert!(
+        between <= 1e-12 && against_rust <= 1e-12,
+        "{between:e}, {against_rust:e} N m"
+    );
 }

@@ -197,9 +197,9 @@ fn rust_master(
         .collect()
 }
 
-/// fmusim feeds both controllers the same signal: the FMI 3.0 FMU's torques
-/// are the FMI 2.0 FMU's as fmusim writes them, character for character, and
-/// the Rust master's on the FMI 2.0 FMU to 1e-12.
+/// fmusim feeds the controllers the same signal: the FMI 3.0 FMU's torques
+/// (arrays, and scalars) are the FMI 2.0 FMU's as fmusim writes them,
+/// character for character, and the Rust master's on the FMI 2.0 FMU to 1e-12.
 #[test]
 fn fmusim_runs_both_controllers_on_the_open_loop_signal() {
     let folder = tempfile::tempdir().unwrap();
@@ -220,6 +220,13 @@ fn fmusim_runs_both_controllers_on_the_open_loop_signal() {
         .collect();
     assert_eq!(three.column("v"), torques2);
     assert_eq!(three.column("time"), two.column("time"));
+    // The FMI 3.0 FMU of scalars reads the FMI 2.0 FMU's signal file.
+    let scalars = folder.path().join("FiniteTimeController3_scalars_2dof.fmu");
+    std::fs::write(&scalars, ftc_packaging::controller_fmu3_scalars(2).unwrap()).unwrap();
+    let of_scalars = run(&scalars, Some(&inputs2), stop);
+    for name in ["time", "v[1]", "v[2]"] {
+        assert_eq!(of_scalars.column(name), two.column(name), "{name}");
+    }
 
     let fmu = Fmu::load(&fmi2).unwrap();
     let signal: Vec<Vec<f64>> = rows.iter().map(|row| row[1..].to_vec()).collect();

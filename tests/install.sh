@@ -1,10 +1,11 @@
 #!/bin/sh
 # What the test suite needs beyond the Rust toolchain: the Python side (pip),
-# and from Debian's packages the font the plots use and the libraries the
-# prebuilt fmusim loads (OMSimulator's are on every Debian 12 machine).
+# from Debian's packages the font the plots use and the libraries the
+# prebuilt fmusim loads (OMSimulator's are on every Debian 12 machine), and
+# rust-fmi's fmi-sim, built once into target/fmi-sim (its bindings need libclang).
 set -eu
 cd "$(dirname "$0")/.."
-packages="fonts-dejavu-core libxml2 libminizip1 libsundials-cvode6"
+packages="fonts-dejavu-core libxml2 libminizip1 libsundials-cvode6 libclang-dev"
 missing=""
 for package in $packages; do
     dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" || missing="$missing $package"
@@ -18,3 +19,5 @@ if [ -n "$missing" ]; then
     fi
 fi
 python3 -m pip install --quiet --disable-pip-version-check -r tests/python/requirements.txt
+[ -x target/fmi-sim/bin/fmi-sim ] ||
+    cargo install fmi-sim --version 0.7.0 --locked --quiet --root target/fmi-sim --target-dir target/fmi-sim/build

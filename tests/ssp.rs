@@ -228,14 +228,13 @@ fn omsimulator_runs_the_files_as_written() {
             "{name}: OMSimulator {figure:.3e}, Rust master Jacobi {jacobi:.3e}; torques against the Rust master in dependency order {difference:.1e} N m (largest {scale:.1} N m)"
         );
         assert!(difference <= 1e-10 * scale, "{name}: {difference:e} N m");
-        assert!(
-            figure <= 1.5 * jacobi && jacobi <= 1.5 * figure,
-            "{name}: {figure:e} against {jacobi:e}"
+        common::assert_within(
+            figure,
+            jacobi,
+            1.5,
+            &format!("{name}, against the Jacobi pair"),
         );
-        assert!(
-            figure <= 1.5 * quoted && figure >= quoted / 1.5,
-            "{name}: {figure:e}, quoted {quoted:e}"
-        );
+        common::assert_within(figure, quoted, 1.5, name);
         assert!(
             common::printed_figure(&stdout, "largest torque step:") <= 1.0,
             "{name}: {stdout}"

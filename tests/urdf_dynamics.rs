@@ -298,7 +298,12 @@ const HELD_AND_PREDICTIVE: &str = "torque_output = \"held-mean\"\ndiscretization
 /// loop, both through the 7-joint (6-joint) controller FMU.
 #[test]
 fn urdf_arms_track_through_the_fmus_with_a_nominal_model() {
-    for robot in ["panda", "ur5"] {
+    // The figures docs/manual.md quotes: ||e|| on [3, 6] s and the largest
+    // torque step through the pair, ||e|| with a first-order hold.
+    for (robot, quoted_late, quoted_step, quoted_ramped) in [
+        ("panda", 5.20e-5, 0.08, 1.82e-7),
+        ("ur5", 5.67e-5, 0.22, 8.79e-8),
+    ] {
         let folder = tempfile::tempdir().unwrap();
         let scenario = urdf_scenario(robot, "zero-order", HELD_AND_PREDICTIVE);
         let packaged = common::package(scenario.dof());
@@ -327,13 +332,17 @@ fn urdf_arms_track_through_the_fmus_with_a_nominal_model() {
             jacobi.max_error_after(3.0),
             jacobi.summary().max_torque_step,
         );
-        assert!(
-            late <= 1e-3,
-            "{robot}, Jacobi: max ||e|| on [3, 6] s {late:e}"
+        common::assert_within(
+            late,
+            quoted_late,
+            1.5,
+            &format!("{robot}, Jacobi: max ||e|| on [3, 6] s"),
         );
-        assert!(
-            step <= 1.0,
-            "{robot}, Jacobi: largest torque step {step} N m"
+        common::assert_within(
+            step,
+            quoted_step,
+            1.5,
+            &format!("{robot}, Jacobi: largest torque step"),
         );
         // The implicit rule alone, the torque not held at its mean, leaves
         // h times the unmodelled dynamics in s: twenty times the error.
@@ -355,9 +364,11 @@ fn urdf_arms_track_through_the_fmus_with_a_nominal_model() {
             "{robot}: Jacobi {late:.2e} (plain {:.2e}), largest torque step {step:.3} N m; first-order hold {ramped_late:.2e}",
             plain.max_error_after(3.0)
         );
-        assert!(
-            ramped_late <= 1e-5,
-            "{robot}, first-order hold: max ||e|| on [3, 6] s {ramped_late:e}"
+        common::assert_within(
+            ramped_late,
+            quoted_ramped,
+            1.5,
+            &format!("{robot}, first-order hold: max ||e|| on [3, 6] s"),
         );
     }
 }

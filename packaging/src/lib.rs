@@ -19,8 +19,9 @@ use ftc_dynamics::ChainDefinition;
 use ftc_fmi2::{library_extension, LIBRARY_EXTENSION, PLATFORM};
 use ftc_fmu::description::{model_description_for, MODEL_NAME, NOMINAL_MODEL_FILE};
 use ftc_fmu::fmi3::description::{
-    model_description_for as fmi3_description, MODEL_NAME as FMI3_MODEL_NAME,
+    model_description_of as fmi3_description, MODEL_NAME as FMI3_MODEL_NAME,
 };
+use ftc_fmu::fmi3::Form;
 use ftc_fmu::variables::check_dof;
 use ftc_sim::arm::ArmDefinition;
 use ftc_sim::reference::Trajectory;
@@ -69,11 +70,28 @@ pub fn default_fmu3_path() -> PathBuf {
     Path::new("out").join(format!("{FMI3_MODEL_NAME}.fmu"))
 }
 
+/// Where the tool writes the FMI 3.0 FMU of scalars for `n` joints unless
+/// told otherwise.
+pub fn default_fmu3_scalars_path(n: usize) -> PathBuf {
+    Path::new("out").join(format!("{FMI3_MODEL_NAME}_scalars_{n}dof.fmu"))
+}
+
 /// The FMI 3.0 controller FMU, as the bytes of its archive: its description
 /// (the number of joints is its structural parameter `n`) and the embedded
 /// shared library, which exports the FMI 3.0 functions beside the FMI 2.0 ones.
 pub fn controller_fmu3() -> Result<Vec<u8>, String> {
-    archive(&controller3_entries(None))
+    archive(&controller3_entries(Form::arrays(None)))
+}
+
+/// The FMI 3.0 controller FMU whose description declares every per-joint
+/// variable element by element for `n` joints (`n` fixed), for masters that
+/// read FMI 3.0 arrays as scalars; the same binary.
+pub fn controller_fmu3_scalars(n: usize) -> Result<Vec<u8>, String> {
+    ftc_fmu::variables::check_dof(n)?;
+    archive(&controller3_entries(Form {
+        packaged: None,
+        scalars: Some(n),
+    }))
 }
 
 /// The FMI 3.0 controller FMU with `chain` as its packaged nominal model (as
@@ -84,13 +102,13 @@ pub fn controller_fmu3_with_model(
     urdf_folder: &Path,
 ) -> Result<Vec<u8>, String> {
     let (dof, model) = nominal_model_entries(chain, urdf_folder)?;
-    let mut entries = controller3_entries(Some(dof));
+    let mut entries = controller3_entries(Form::arrays(Some(dof)));
     entries.extend(model);
     archive(&entries)
 }
 
-fn controller3_entries(packaged: Option<usize>) -> Vec<Entry<'static>> {
-    let (description, _) = fmi3_description(packaged);
+fn controller3_entries(form: Form) -> Vec<Entry<'static>> {
+    let (description, _) = fmi3_description(form);
     vec![
         Entry::file("modelDescription.xml", description.into_bytes()),
         Entry::binary(FMI3_MODEL_NAME, ftc_fmi3::PLATFORM, SHARED_LIBRARY),

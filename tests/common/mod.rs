@@ -264,3 +264,44 @@ pub fn printed_figure(stdout: &str, label: &str) -> f64 {
         .parse()
         .unwrap_or_else(|e| panic!("'{label}' in {stdout}: {e}"))
 }
+
+/// Asserts that `figure` is within `factor` times of the `quoted` one, either way.
+pub fn assert_within(figure: f64, quoted: f64, factor: f64, what: &str) {
+    println!("{what}: {figure:.3e} (quoted {quoted:.3e})");
+    assert!(
+        figure <= factor * quoted && figure >= quoted / factor,
+        "{what}: {figure:e}, quoted {quoted:e} (within {factor} times)"
+    );
+}
+
+/// The Rust master driving `fmu` with the open-loop signal at `signal` (a
+/// CSV of `t` and inputs by name, at a fixed step): at each row but the last
+/// the inputs set, one step, the torques `v[1..n]` read: one row per step.
+pub fn open_loop_torques(fmu: &ftc_master::Fmu, signal: &std::path::Path) -> Vec<Vec<f64>> {
+    let (header, rows) = read_csv(signal);
+    let slave = fmu.instantiate("open loop", false).unwrap();
+    slave.setup_experiment(0.0, None).unwrap();
+    slave.enter_initialization_mode().unwrap();
+    slave.exit_initialization_mode().unwrap();
+    let names: Vec<&str> = header[1..].iter().map(String::as_str).collect();
+    let inputs = fmu.value_references(&names).unwrap();
+    let n = names.iter().filter(|name| name.starts_with("q[")).count();
+    let torque_names: Vec<String> = (1..=n).map(|i| format!("v[{i}]")).collect();
+    let torque_names: Vec<&str> = torque_names.iter().map(String::as_str).collect();
+    let torques = fmu.value_references(&torque_names).unwrap();
+    let h = rows[1][0] - rows[0][0];
+    let mut out = Vec::with_capacity(rows.len());
+    for row in &rows[..rows.len() - 1] {
+        slave.set_real(&inputs, &row[1..]).unwrap();
+        slave.do_step(row[0], h).unwrap();
+        let mut v = vec![0.0; n];
+        slave.get_real(&torques, &mut v).unwrap();
+        out.push(v);
+    }
+    out
+}
+
+/// The rows of a table whose first column is the time, without it.
+pub fn without_time(rows: &[Vec<f64>]) -> Vec<&[f64]> {
+    rows.iter().map(|row| &row[1..]).collect()
+}

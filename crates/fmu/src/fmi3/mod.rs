@@ -28,12 +28,45 @@ pub const DOF_REFERENCE: u32 = 1;
 /// The value reference of the first row of the variable table.
 const FIRST_ROW_REFERENCE: u32 = 2;
 
-/// The value reference of row `index` of the variable table.
+/// The value reference of row `index` of the variable table, in an FMU that
+/// declares arrays.
 fn row_reference(index: usize) -> u32 {
     FIRST_ROW_REFERENCE + index as u32
 }
 
-/// The value reference of the FMI 3.0 variable `name`.
+/// The value reference of the element with FMI 2.0 reference `element`, in
+/// an FMU that declares scalars.
+fn element_reference(element: u32) -> u32 {
+    FIRST_ROW_REFERENCE + element
+}
+
+/// Which FMI 3.0 FMU an instance is: the joints of a packaged nominal model
+/// (which fix `n`), and whether its description declares one scalar per
+/// element for a fixed `n` (for masters that read FMI 3.0 arrays as
+/// scalars) or arrays over `n`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Form {
+    pub packaged: Option<usize>,
+    pub scalars: Option<usize>,
+}
+
+impl Form {
+    /// Arrays over `n`, with a nominal model of `packaged` joints or none.
+    pub fn arrays(packaged: Option<usize>) -> Form {
+        Form {
+            packaged,
+            scalars: None,
+        }
+    }
+
+    /// The joints `n` is fixed at, if it is.
+    pub fn fixed_dof(self) -> Option<usize> {
+        self.packaged.or(self.scalars)
+    }
+}
+
+/// The value reference of the FMI 3.0 variable `name` in the FMU that
+/// declares arrays.
 pub fn value_reference(name: &str) -> Option<u32> {
     match name {
         "time" => Some(TIME_REFERENCE),
@@ -51,34 +84,67 @@ const FMI3_CALLS: CallNames = CallNames {
     reset: "fmi3Reset",
 };
 
-/// The table's rows, each with the FMI 2.0 reference of its first element for
-/// the current `n`.
+/// What one FMI 3.0 value reference names: elements `first..first + len`
+/// (FMI 2.0 references) of row `row` of the table.
+#[derive(Clone, Copy)]
+struct Slot {
+    row: usize,
+    first: u32,
+    len: u32,
+}
+
+/// The variables the FMU declares for the current `n`: one per row of the
+/// table (arrays), or one per element (scalars, `n` fixed).
 struct Layout {
     rows: Vec<ArrayVariable>,
-    first_element: Vec<u32>,
+    slots: Vec<Slot>,
+    scalars: bool,
     /// The elements of all rows: the most one call can name.
     elements: usize,
 }
 
 impl Layout {
-    fn new(n: usize) -> Layout {
+    fn new(n: usize, scalars: bool) -> Layout {
         let rows = array_variables();
-        let mut first_element = Vec::with_capacity(rows.len());
+        let mut slots = Vec::new();
         let mut next = 0u32;
-        for row in &rows {
-            first_element.push(next);
-            next += row.shape.len(n) as u32;
+        for (row, variable) in rows.iter().enumerate() {
+            let len = variable.shape.len(n) as u32;
+            if scalars {
+                slots.extend((next..next + len).map(|first| Slot { row, first, len: 1 }));
+            } else {
+                slots.push(Slot {
+                    row,
+                    first: next,
+                    len,
+                });
+            }
+            next += len;
         }
         Layout {
             rows,
-            first_element,
+            slots,
+            scalars,
             elements: next as usize,
         }
     }
 
-    fn row(&self, value_reference: u32) -> Option<(usize, &ArrayVariable)> {
+    fn slot(&self, value_reference: u32) -> Option<(Slot, &ArrayVariable)> {
         let index = value_reference.checked_sub(FIRST_ROW_REFERENCE)? as usize;
-        self.rows.get(index).map(|row| (index, row))
+        let slot = *self.slots.get(index)?;
+        Some((slot, &self.rows[slot.row]))
+    }
+
+    /// The declared name of what `value_reference` names (`q`, or `q[2]`).
+    fn name(&self, value_reference: u32, n: usize) -> Option<String> {
+        let (slot, row) = self.slot(value_reference)?;
+        Some(if self.scalars {
+            crate::variables::variables(n)
+                .swap_remove(slot.first as usize)
+                .name
+        } else {
+            row.name.to_string()
+        })
     }
 }
 
@@ -113,11 +179,11 @@ pub struct Snapshot3 {
 }
 
 impl Instance3 {
-    fn new(nominal: Option<(NominalModel, usize)>, session: Session) -> Instance3 {
-        let n = nominal.as_ref().map_or(DEFAULT_DOF, |&(_, joints)| joints);
-        let layout = Layout::new(n);
+    fn new(nominal: Option<NominalModel>, form: Form, session: Session) -> Instance3 {
+        let n = form.fixed_dof().unwrap_or(DEFAULT_DOF);
+        let layout = Layout::new(n, form.scalars.is_some());
         Instance3 {
-            inner: Instance::new(n, nominal.map(|(model, _)| model), session, &FMI3_CALLS),
+            inner: Instance::new(n, nominal, session, &FMI3_CALLS),
             state: MachineState::Instantiated,
             elements: Vec::with_capacity(layout.elements),
             orders: Vec::with_capacity(layout.elements),
@@ -125,14 +191,15 @@ impl Instance3 {
         }
     }
 
-    /// The joints of the nominal model packaged in the FMU, which fix `n`.
-    fn packaged_joints(&self) -> Option<usize> {
-        self.inner.has_nominal_model().then(|| self.inner.dof())
+    /// The joints `n` is fixed at: the packaged nominal model's, or those of
+    /// a description of scalars.
+    fn fixed_dof(&self) -> Option<usize> {
+        (self.inner.has_nominal_model() || self.layout.scalars).then(|| self.inner.dof())
     }
 
     fn set_dof(&mut self, n: usize) {
         self.inner.resize(n);
-        self.layout = Layout::new(n);
+        self.layout = Layout::new(n, self.layout.scalars);
         self.elements.reserve(self.layout.elements);
         self.orders.reserve(self.layout.elements);
     }
@@ -157,7 +224,7 @@ impl Instance3 {
         let n = self.inner.dof();
         self.elements.clear();
         for &vr in value_references {
-            let Some((index, row)) = self.layout.row(vr) else {
+            let Some((slot, row)) = self.layout.slot(vr) else {
                 if vr == TIME_REFERENCE {
                     return Err(FmiError::error(
                         "time (value reference 0) is the independent variable: it is read as the current time, never set",
@@ -170,15 +237,13 @@ impl Instance3 {
                 )));
             };
             if row.scalar_type != expected {
+                let (name, actual) = self.name_and_type(vr)?;
                 return Err(FmiError::error(format!(
-                    "{} (value reference {vr}) is {}, not {}",
-                    row.name,
-                    row.scalar_type.fmi3_name(),
+                    "{name} (value reference {vr}) is {actual}, not {}",
                     expected.fmi3_name()
                 )));
             }
-            let first = self.layout.first_element[index];
-            self.elements.extend(first..first + row.shape.len(n) as u32);
+            self.elements.extend(slot.first..slot.first + slot.len);
         }
         if self.elements.len() != values {
             return Err(FmiError::error(format!(
@@ -222,21 +287,23 @@ impl Model for Instance3 {
             Some(path) => read_nominal_model(Path::new(path))?,
             None => None,
         };
-        let (expected, nominal) = match packaged {
-            None => (description::instantiation_token().to_string(), None),
+        let (joints, nominal) = match packaged {
+            None => (None, None),
             Some((chain, folder)) => {
                 let joints = chain.joints.len();
-                let model = NominalModel::load(&chain, &folder, joints)?;
-                let (_, token) = description::model_description_for(Some(joints));
-                (token, Some((model, joints)))
+                (
+                    Some(joints),
+                    Some(NominalModel::load(&chain, &folder, joints)?),
+                )
             }
         };
-        if token != expected {
-            return Err(format!(
-                "instantiationToken = {token} does not match this FMU's {expected}"
-            ));
-        }
-        Ok(Instance3::new(nominal, session))
+        let form = description::form_of_token(token, joints).ok_or_else(|| {
+            let expected = description::model_description_of(Form::arrays(joints)).1;
+            format!(
+                "instantiationToken = {token} is not this FMU's ({expected}, or that of its description of scalars for a fixed n)"
+            )
+        })?;
+        Ok(Instance3::new(nominal, form, session))
     }
 
     fn session(&self) -> &Session {
@@ -274,7 +341,7 @@ impl Model for Instance3 {
     }
 
     fn reset(&mut self) -> Result<(), FmiError> {
-        self.set_dof(self.packaged_joints().unwrap_or(DEFAULT_DOF));
+        self.set_dof(self.fixed_dof().unwrap_or(DEFAULT_DOF));
         self.inner.reset()
     }
 
@@ -295,7 +362,7 @@ impl Model for Instance3 {
         // it with the outputs); each reference is then read on its own.
         let n = self.inner.dof();
         let count =
-            |layout: &Layout, vr: u32| layout.row(vr).map_or(1, |(_, row)| row.shape.len(n));
+            |layout: &Layout, vr: u32| layout.slot(vr).map_or(1, |(slot, _)| slot.len as usize);
         let named: usize = value_references
             .iter()
             .map(|&vr| count(&self.layout, vr))
@@ -358,9 +425,16 @@ impl Model for Instance3 {
                 "n = {bad}: the number of joints must be 1 to {MAX_DOF}"
             )));
         }
-        if let Some(joints) = self.packaged_joints().filter(|&joints| n != joints as u64) {
+        if let Some(joints) = self.fixed_dof().filter(|&joints| n != joints as u64) {
+            let why = if self.inner.has_nominal_model() {
+                format!(
+                    "carries a nominal model of {joints} joints (resources/{NOMINAL_MODEL_FILE})"
+                )
+            } else {
+                format!("declares its variables as scalars for {joints} joints")
+            };
             return Err(FmiError::error(format!(
-                "n = {n}: this FMU carries a nominal model of {joints} joints (resources/{NOMINAL_MODEL_FILE}); n must be {joints}"
+                "n = {n}: this FMU {why}; n must be {joints}"
             )));
         }
         if n as usize != self.inner.dof() {
@@ -373,16 +447,13 @@ impl Model for Instance3 {
         match value_reference {
             TIME_REFERENCE => Ok(("time".into(), "Float64")),
             DOF_REFERENCE => Ok(("n".into(), "UInt64")),
-            vr => self
-                .layout
-                .row(vr)
-                .map(|(_, row)| (row.name.to_string(), row.scalar_type.fmi3_name()))
-                .ok_or_else(|| {
-                    FmiError::error(format!(
-                        "value reference {vr} is not a variable of this FMU (valid: 0 to {})",
-                        row_reference(self.layout.rows.len() - 1)
-                    ))
-                }),
+            vr => match (self.layout.slot(vr), self.layout.name(vr, self.inner.dof())) {
+                (Some((_, row)), Some(name)) => Ok((name, row.scalar_type.fmi3_name())),
+                _ => Err(FmiError::error(format!(
+                    "value reference {vr} is not a variable of this FMU (valid: 0 to {})",
+                    FIRST_ROW_REFERENCE as usize + self.layout.slots.len() - 1
+                ))),
+            },
         }
     }
 
@@ -393,18 +464,17 @@ impl Model for Instance3 {
         values: &mut [f64],
     ) -> Result<(), FmiError> {
         self.expand(value_references, ScalarType::Real, values.len())?;
-        let n = self.inner.dof();
         self.orders.clear();
         for (&vr, &order) in value_references.iter().zip(orders) {
-            let (_, row) = self.layout.row(vr).expect("expand checked the references");
+            let (slot, row) = self.layout.slot(vr).expect("expand checked the references");
             if row.causality != Causality::Output {
+                let (name, _) = self.name_and_type(vr)?;
                 return Err(FmiError::error(format!(
-                    "{} (value reference {vr}) is not an output",
-                    row.name
+                    "{name} (value reference {vr}) is not an output"
                 )));
             }
-            let len = row.shape.len(n);
-            self.orders.extend(std::iter::repeat_n(order, len));
+            self.orders
+                .extend(std::iter::repeat_n(order, slot.len as usize));
         }
         self.inner
             .get_real_output_derivatives(&self.elements, &self.orders, values)
