@@ -95,22 +95,31 @@ fn omsimulator_reads_arrays_as_scalars_and_the_fmu_says_so() {
     }
 }
 
-/// The FMI 3.0 FMU of scalars (`package --fmi 3 --scalars 2`) in
-/// OMSimulator's C API, driven by the open-loop signal of `tests/data`: every
-/// call ok, nothing but information logged, the torques those of the FMI 2.0
-/// FMU in OMSimulator and those of the Rust master, bit for bit.
-#[test]
-fn omsimulator_runs_the_fmi3_fmu_of_scalars_as_the_fmi2_fmu() {
+/// A folder with the 2-joint FMI 3.0 FMU of scalars in it, the open-loop
+/// signal of `tests/data`, the FMU's path, and the 2-joint FMI 2.0 FMU.
+fn scalars_beside_fmi2() -> (
+    tempfile::TempDir,
+    std::path::PathBuf,
+    std::path::PathBuf,
+    common::PackagedFmu,
+) {
     let folder = tempfile::tempdir().unwrap();
     let signal =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/open_loop_2dof.csv");
     let scalars = folder.path().join("FiniteTimeController3_scalars_2dof.fmu");
-    ftc_packaging::write_file(
-        &scalars,
-        &ftc_packaging::controller_fmu3_scalars(2).unwrap(),
-    )
-    .unwrap();
-    let two = package(2);
+    let bytes = ftc_packaging::controller_fmu3_scalars(2).unwrap();
+    ftc_packaging::write_file(&scalars, &bytes).unwrap();
+    (folder, signal, scalars, package(2))
+}
+
+/// The FMI 3.0 FMU of scalars (`package --fmi 3 --scalars 2`) in
+/// OMSimulator's C API, driven by the open-loop signal of `tests/data`: every
+/// call ok, nothing but information logged, the torques those of the FMI 2.0
+/// FMU in OMSimulator bit for bit, and the Rust master's to 1e-13 (its time
+/// grid adds its steps).
+#[test]
+fn omsimulator_runs_the_fmi3_fmu_of_scalars_as_the_fmi2_fmu() {
+    let (folder, signal, scalars, two) = scalars_beside_fmi2();
     let mut runs = Vec::new();
     for fmu in [&scalars, &two.path] {
         let torques = folder.path().join("torques.csv");
@@ -879,22 +888,13 @@ fn fmi_sim() -> std::path::PathBuf {
 /// its steps, so the last bits move).
 #[test]
 fn fmi_sim_runs_the_fmi3_fmu_of_scalars_as_the_fmi2_fmu() {
-    let folder = tempfile::tempdir().unwrap();
-    let signal =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/open_loop_2dof.csv");
+    let (folder, signal, scalars, two) = scalars_beside_fmi2();
     // fmi-sim names the time column `time`.
     let text = std::fs::read_to_string(&signal).unwrap();
     let inputs = folder.path().join("inputs.csv");
     std::fs::write(&inputs, text.replacen("t,", "time,", 1)).unwrap();
     let (_, rows) = common::read_csv(&signal);
     let stop = rows.last().unwrap()[0].to_string();
-    let scalars = folder.path().join("FiniteTimeController3_scalars_2dof.fmu");
-    ftc_packaging::write_file(
-        &scalars,
-        &ftc_packaging::controller_fmu3_scalars(2).unwrap(),
-    )
-    .unwrap();
-    let two = package(2);
     let program = fmi_sim();
     let mut runs = Vec::new();
     for fmu in [&scalars, &two.path] {
