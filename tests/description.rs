@@ -158,6 +158,24 @@ fn file_uris_decode() {
         .contains("bad percent escape"));
 }
 
+/// A master on Windows hands `file:///C:/...`: the path is the drive's, with
+/// no slash before its letter; elsewhere the text is kept as it is.
+#[test]
+fn a_windows_drive_loses_the_slash_before_its_letter() {
+    use ftc_fmu::description::file_uri_path;
+    let uri = "file:///C:/Users/A%20B/fmu/resources";
+    assert_eq!(
+        file_uri_path(uri, true).unwrap(),
+        "C:/Users/A B/fmu/resources"
+    );
+    assert_eq!(file_uri_path("file:///Z:", true).unwrap(), "Z:");
+    assert_eq!(
+        file_uri_path(uri, false).unwrap(),
+        "/C:/Users/A B/fmu/resources"
+    );
+    assert_eq!(file_uri_path("file:///tmp/r", true).unwrap(), "/tmp/r");
+}
+
 #[test]
 fn the_manuals_variable_table_is_the_generated_one() {
     let manual =

@@ -240,8 +240,14 @@ pub fn write_categories_experiment(w: &mut Writer<Vec<u8>>, info: &ModelInfo) {
 }
 
 /// The local path of a `file:` URI (`file:///p`, `file://localhost/p`, `file:/p`),
-/// percent-decoded.
+/// percent-decoded; on Windows a drive's path loses the slash before its
+/// letter (`file:///C:/Users/x` is `C:/Users/x`).
 pub fn path_from_file_uri(uri: &str) -> Result<PathBuf, String> {
+    file_uri_path(uri, cfg!(windows)).map(PathBuf::from)
+}
+
+/// The path text of the `file:` URI `uri`, for Windows or for the others.
+pub fn file_uri_path(uri: &str, windows: bool) -> Result<String, String> {
     let rest = uri
         .strip_prefix("file://localhost")
         .or_else(|| uri.strip_prefix("file://"))
@@ -269,5 +275,13 @@ pub fn path_from_file_uri(uri: &str) -> Result<PathBuf, String> {
     }
     let path = String::from_utf8(decoded)
         .map_err(|_| format!("fmuResourceLocation = '{uri}': not UTF-8 once decoded"))?;
-    Ok(PathBuf::from(path))
+    let drive = path
+        .as_bytes()
+        .get(..3)
+        .is_some_and(|head| head[0] == b'/' && head[1].is_ascii_alphabetic() && head[2] == b':');
+    Ok(if windows && drive {
+        path[1..].to_string()
+    } else {
+        path
+    })
 }
