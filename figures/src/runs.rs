@@ -1,7 +1,7 @@
 //! The runs behind the tables: a scenario file of the repository (or the
 //! scenario `examples/urdf/scenario.py` prints for a real arm) with some of
 //! its keys set, run by the tool as `simulate` runs it, or written as an SSP
-//! file and run by fmpy's SSP runner.
+//! file and run by the Rust master or fmpy's SSP runner.
 
 use finite_time_controller::cli::packaged_run;
 use finite_time_controller::cosimulation::{through_ssp, write_system, FmiVersion};
