@@ -6,8 +6,8 @@ use super::variables::{
 };
 use crate::parameters::{self, Field, Value};
 use ftc_dynamics::ChainDefinition;
-pub use ftc_fmi2_export::description::{file_uri_path, path_from_file_uri};
 use ftc_fmi2_export::description::{self, format_real, ModelInfo, Unknown, VariableRow};
+pub use ftc_fmi2_export::description::{file_uri_path, path_from_file_uri};
 use ftc_law::{Parameter, Parameters};
 use quick_xml::events::Event;
 use quick_xml::Reader;
