@@ -101,7 +101,7 @@ pub enum Command {
               conflicts_with_all = ["dof", "plant", "trajectory", "system", "binaries"])]
         fmi: FmiVersion,
         /// With --fmi 3: declare every per-joint variable element by element
-        /// (q[1], q[2], ...) for N joints, n fixed at N, for FMI 3.0 masters
+        /// (`q[1]`, `q[2]`, ...) for N joints, n fixed at N, for FMI 3.0 masters
         /// that read arrays as scalars (OMSimulator, fmi-sim).
         #[arg(long, value_name = "N", conflicts_with_all = ["dof", "urdf", "controller_for", "plant", "trajectory", "system", "binaries"])]
         scalars: Option<usize>,
