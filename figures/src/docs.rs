@@ -66,13 +66,13 @@ pub fn update(root: &Path, only: Option<&str>, check: bool) -> Result<String, St
         let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
         let lines: Vec<&str> = text.lines().collect();
         for marked in marked_tables(&lines) {
-            if !tables::NAMES.contains(&marked.name.as_str()) {
+            if !tables::names().any(|name| name == marked.name) {
                 return Err(format!(
                     "{}:{}: no table is named {:?}; the names are {}",
                     path.display(),
                     marked.line,
                     marked.name,
-                    tables::NAMES.join(", ")
+                    tables::names().collect::<Vec<_>>().join(", ")
                 ));
             }
             wanted.insert(marked.name.clone());
@@ -80,7 +80,7 @@ pub fn update(root: &Path, only: Option<&str>, check: bool) -> Result<String, St
         texts.push(text);
     }
     if only.is_none() {
-        if let Some(unused) = tables::NAMES.iter().find(|n| !wanted.contains(**n)) {
+        if let Some(unused) = tables::names().find(|n| !wanted.contains(*n)) {
             return Err(format!("the table {unused:?} is marked in no doc"));
         }
     }

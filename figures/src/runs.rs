@@ -7,7 +7,7 @@ use finite_time_controller::cli::packaged_run;
 use finite_time_controller::cosimulation::{through_ssp, write_system, FmiVersion};
 use finite_time_controller::scenario::Scenario;
 use ftc_master::Coupling;
-use ftc_sim::StepSchedule;
+use ftc_sim::{StepSchedule, Trace};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -33,6 +33,19 @@ pub struct Figures {
     pub step: f64,
     /// The torque's total variation, N m.
     pub variation: f64,
+}
+
+impl Figures {
+    /// The figures of `trace`, a run of `duration` seconds.
+    fn of(trace: &Trace, duration: f64) -> Figures {
+        let summary = trace.summary();
+        Figures {
+            late: trace.max_error_after(duration / 2.0),
+            from_four: trace.max_error_after(4.0),
+            step: summary.max_torque_step,
+            variation: summary.total_variation,
+        }
+    }
 }
 
 fn root() -> PathBuf {
@@ -127,15 +140,9 @@ fn cached(
 pub fn simulated(base: Base, set: &str) -> Result<Result<Figures, String>, String> {
     let (scenario, key) = scenario(base, set)?;
     cached(key, || {
-        let half = scenario.config.duration / 2.0;
-        Ok(
-            packaged_run(&scenario, None, FmiVersion::Two)?.map(|trace| Figures {
-                late: trace.max_error_after(half),
-                from_four: trace.max_error_after(4.0),
-                step: trace.summary().max_torque_step,
-                variation: trace.summary().total_variation,
-            }),
-        )
+        let duration = scenario.config.duration;
+        Ok(packaged_run(&scenario, None, FmiVersion::Two)?
+            .map(|trace| Figures::of(&trace, duration)))
     })
 }
 
@@ -149,11 +156,10 @@ fn printed(stdout: &str, label: &str) -> Result<f64, String> {
 
 /// The scenario's SSP file, as `package --system` writes it, in a temporary
 /// folder.
-fn system_file(base: Base, set: &str) -> Result<(tempfile::TempDir, PathBuf), String> {
-    let (scenario, _) = scenario(base, set)?;
+fn system_file(scenario: &Scenario) -> Result<(tempfile::TempDir, PathBuf), String> {
     let folder = tempfile::tempdir().map_err(|e| format!("cannot make a temporary folder: {e}"))?;
     let path = folder.path().join("system.ssp");
-    write_system(&scenario, Path::new("."), &path)?;
+    write_system(scenario, Path::new("."), &path)?;
     Ok((folder, path))
 }
 
@@ -161,23 +167,18 @@ fn system_file(base: Base, set: &str) -> Result<(tempfile::TempDir, PathBuf), St
 /// scenario's step.
 pub fn rust_ssp(base: Base, set: &str, coupling: Coupling) -> Result<Figures, String> {
     let (scenario, _) = scenario(base, set)?;
-    let (_folder, path) = system_file(base, set)?;
+    let (_folder, path) = system_file(&scenario)?;
     let StepSchedule::Fixed(h) = scenario.config.steps else {
         return Err("an SSP file runs on one fixed step".into());
     };
     let trace = through_ssp(&path, coupling, h)?;
-    Ok(Figures {
-        late: trace.max_error_after(scenario.config.duration / 2.0),
-        from_four: trace.max_error_after(4.0),
-        step: trace.summary().max_torque_step,
-        variation: trace.summary().total_variation,
-    })
+    Ok(Figures::of(&trace, scenario.config.duration))
 }
 
 /// `max ||e||` on [3, 6] s and the largest torque step of the scenario's SSP
 /// file run by fmpy's SSP runner (`tests/python/fmpy_ssp.py`).
 pub fn fmpy_ssp(base: Base, set: &str) -> Result<Figures, String> {
-    let (_folder, path) = system_file(base, set)?;
+    let (_folder, path) = system_file(&scenario(base, set)?.0)?;
     let script = root().join("tests/python/fmpy_ssp.py");
     let output = Command::new(python())
         .arg(&script)

@@ -5,21 +5,29 @@ use crate::runs::{fmpy_ssp, rust_ssp, simulated, Base, Figures};
 use finite_time_controller::demo;
 use ftc_master::Coupling;
 
-/// The names a doc may mark a table with.
-pub const NAMES: &[&str] = &[
-    "main-job",
-    "compare-three-link",
-    "coupling",
-    "coupling-inferred",
-    "acceleration-timing",
-    "jump-estimate",
-    "pair",
-    "urdf",
-    "estimation",
-    "estimation-noise",
-    "acceleration-source",
-    "ssp",
+/// What builds a table: its Markdown, or why it could not be built.
+type Builder = fn() -> Result<String, String>;
+
+/// The tables a doc may mark, by name, each with the function that builds it.
+const TABLES: &[(&str, Builder)] = &[
+    ("main-job", main_job),
+    ("compare-three-link", compare_three_link),
+    ("coupling", coupling),
+    ("coupling-inferred", coupling_inferred),
+    ("acceleration-timing", acceleration_timing),
+    ("jump-estimate", jump_estimate),
+    ("pair", pair),
+    ("urdf", urdf),
+    ("estimation", estimation),
+    ("estimation-noise", estimation_noise),
+    ("acceleration-source", acceleration_source),
+    ("ssp", ssp),
 ];
+
+/// The names a doc may mark a table with.
+pub fn names() -> impl Iterator<Item = &'static str> {
+    TABLES.iter().map(|(name, _)| *name)
+}
 
 const TWO_LINK: Base = Base::File("examples/scenarios/two_link_sines.json");
 const THREE_LINK: Base = Base::File("examples/scenarios/three_link.toml");
@@ -34,23 +42,11 @@ const NOT_CONNECTED: &str = "qddot = \"not-connected\"\n";
 
 /// The table `name`.
 pub fn build(name: &str) -> Result<String, String> {
-    match name {
-        "main-job" => main_job(),
-        "compare-three-link" => {
-            finite_time_controller::cli::compare_table(&crate::runs::scenario(THREE_LINK, "")?.0)
-        }
-        "coupling" => coupling(),
-        "coupling-inferred" => coupling_inferred(),
-        "acceleration-timing" => acceleration_timing(),
-        "jump-estimate" => jump_estimate(),
-        "pair" => pair(),
-        "urdf" => urdf(),
-        "estimation" => estimation(),
-        "estimation-noise" => estimation_noise(),
-        "acceleration-source" => acceleration_source(),
-        "ssp" => ssp(),
-        _ => Err(format!("no table is named {name:?}")),
-    }
+    let (_, build) = TABLES
+        .iter()
+        .find(|(known, _)| *known == name)
+        .ok_or_else(|| format!("no table is named {name:?}"))?;
+    build()
 }
 
 fn markdown(header: &[&str], rows: Vec<Vec<String>>) -> String {
@@ -112,6 +108,10 @@ fn late_and_step(outcome: &Result<Figures, String>) -> String {
 
 fn controller(lines: &str) -> String {
     format!("[controller]\n{lines}")
+}
+
+fn compare_three_link() -> Result<String, String> {
+    finite_time_controller::cli::compare_table(&crate::runs::scenario(THREE_LINK, "")?.0)
 }
 
 fn main_job() -> Result<String, String> {
