@@ -2,10 +2,13 @@
 //! `compare`, `bounds`. Each command returns the text to print.
 
 use crate::compare::{self, Run, CONTROLLERS};
-use crate::cosimulation::{controller_fmu_for, plant_package, write_system, FmiVersion};
+use crate::cosimulation::{
+    controller_fmu_for, plant_package, write_system, ControllerFmu, FmiVersion,
+};
 use crate::demo;
 use crate::report::{self, Quantity};
 use crate::scenario::{Arm, Master, Scenario};
+use crate::worker;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use ftc_dynamics::{ChainDefinition, STANDARD_GRAVITY};
 use ftc_master::fmi3::Fmu3;
@@ -18,6 +21,7 @@ use ftc_sim::Trace;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 #[derive(Debug, Parser)]
 #[command(
@@ -128,6 +132,19 @@ pub enum Command {
         json: bool,
         /// The FMI version of the controller FMU the law runs through (3: the
         /// FMI 3.0 FMU, its n set in Configuration Mode, in the tool's loop).
+        #[arg(long, value_enum, default_value_t = FmiVersion::Two)]
+        fmi: FmiVersion,
+    },
+    /// Run scenarios read from standard input, one JSON object a line, and
+    /// answer each with the line `simulate --json` prints for it, until the
+    /// input ends: a campaign's worker. The FMUs are loaded once, and no
+    /// archive is written or read per run.
+    Worker {
+        /// The controller FMU every run goes through, instead of one packaged
+        /// for each run's arm (once for each kind of arm).
+        #[arg(long)]
+        fmu: Option<PathBuf>,
+        /// The FMI version of the controller FMU.
         #[arg(long, value_enum, default_value_t = FmiVersion::Two)]
         fmi: FmiVersion,
     },
@@ -361,6 +378,11 @@ pub fn run(cli: Cli) -> Result<String, String> {
             json: true,
             fmi,
         }) => simulate_json(&run, fmi),
+        Some(Command::Worker { fmu, fmi }) => {
+            let mut worker = worker::Worker::new(fmu.as_deref(), fmi)?;
+            worker.serve(std::io::stdin().lock(), std::io::stdout().lock())?;
+            Ok(String::new())
+        }
         Some(Command::Compare(run)) => compare(&run.scenario, run.fmu.as_deref(), &run.out),
         Some(Command::Bounds {
             arm,
@@ -739,21 +761,37 @@ fn describe(scenario: &Scenario, fmu_path: &Path, arm_path: Option<&Path>) -> St
     )
 }
 
+/// A run of the scenario's law: its trace, or the run's error; what ran;
+/// and how long the FMUs took to instantiate, initialize and step.
+struct LawTrace {
+    outcome: Result<Trace, String>,
+    description: String,
+    loop_seconds: f64,
+}
+
 /// The scenario's law run through the controller FMU of version `fmi`
 /// (`given`, or packaged under `folder`) and, when its master couples a
-/// pair, the arm FMU packaged there: the trace, or the run's error, and the
-/// description of the run. An error before the run is the outer one.
+/// pair, the arm FMU packaged there. An error before the run is the outer one.
 fn law_trace(
     scenario: &Scenario,
     given: Option<&Path>,
     folder: &Path,
     fmi: FmiVersion,
     progress: compare::Progress,
-) -> Result<(Result<Trace, String>, String), String> {
+) -> Result<LawTrace, String> {
     let arm = arm_fmu_for(scenario, folder)?;
     let arm_fmu = arm.as_ref().map(|(arm, _)| arm);
     let arm_path = arm.as_ref().map(|(_, path)| path.as_path());
     let parameters = &scenario.parameters;
+    let timed = |fmu: ControllerFmu, fmu_path: &Path, progress: compare::Progress| {
+        let start = Instant::now();
+        let outcome = compare::law_run(fmu, arm_fmu, scenario, parameters, progress);
+        LawTrace {
+            outcome,
+            description: describe(scenario, fmu_path, arm_path),
+            loop_seconds: start.elapsed().as_secs_f64(),
+        }
+    };
     if fmi == FmiVersion::Three {
         let path = match given {
             Some(path) => path.to_path_buf(),
@@ -764,12 +802,10 @@ fn law_trace(
             }
         };
         let fmu = Fmu3::load(&path)?;
-        let trace = compare::law_run(&fmu, arm_fmu, scenario, parameters, progress);
-        return Ok((trace, describe(scenario, &path, arm_path)));
+        return Ok(timed((&fmu).into(), &path, progress));
     }
     let (fmu, fmu_path) = fmu_for(scenario, given, folder)?;
-    let trace = compare::law_run(&fmu, arm_fmu, scenario, parameters, progress);
-    Ok((trace, describe(scenario, &fmu_path, arm_path)))
+    Ok(timed((&fmu).into(), &fmu_path, progress))
 }
 
 fn simulate(run: &ScenarioRun, fmi: FmiVersion) -> Result<String, String> {
@@ -781,8 +817,12 @@ fn simulate(run: &ScenarioRun, fmi: FmiVersion) -> Result<String, String> {
         bar.set_position((t * 1000.0) as u64)
     });
     bar.finish_and_clear();
-    let (trace, description) = outcome?;
-    let trace = trace?;
+    let LawTrace {
+        outcome,
+        description,
+        ..
+    } = outcome?;
+    let trace = outcome?;
     let csv = folder.join("trace.csv");
     report::write_csv(&csv, &trace)?;
     let label = CONTROLLERS[0];
@@ -803,33 +843,25 @@ pub fn packaged_run(
     given: Option<&Path>,
     fmi: FmiVersion,
 ) -> Result<Result<Trace, String>, String> {
+    Ok(packaged_law_trace(scenario, given, fmi)?.outcome)
+}
+
+fn packaged_law_trace(
+    scenario: &Scenario,
+    given: Option<&Path>,
+    fmi: FmiVersion,
+) -> Result<LawTrace, String> {
     let folder = tempfile::tempdir().map_err(|e| format!("cannot make a temporary folder: {e}"))?;
-    let (outcome, _) = law_trace(scenario, given, folder.path(), fmi, &mut |_| {})?;
-    Ok(outcome)
+    law_trace(scenario, given, folder.path(), fmi, &mut |_| {})
 }
 
 /// `simulate --json`: the FMUs packaged into a temporary folder, the run's
-/// outcome as one JSON object. A run the FMUs refuse or that diverges is an
-/// object with `"status": "error"` and the message, not a failure of the
-/// command.
+/// outcome as one JSON object (see [`worker::run_object`]).
 fn simulate_json(run: &ScenarioRun, fmi: FmiVersion) -> Result<String, String> {
-    let start = std::time::Instant::now();
+    let start = Instant::now();
     let scenario = Scenario::load(&run.scenario).map_err(|e| e.to_string())?;
-    let outcome = packaged_run(&scenario, run.fmu.as_deref(), fmi)?;
-    let mut object = serde_json::json!({ "scenario": scenario.name });
-    match outcome {
-        Ok(trace) => {
-            object["status"] = "ok".into();
-            object["summary"] =
-                serde_json::to_value(trace.summary()).expect("a summary serializes");
-            object["late_error"] = trace.max_error_after(scenario.config.duration / 2.0).into();
-        }
-        Err(message) => {
-            object["status"] = "error".into();
-            object["error"] = message.into();
-        }
-    }
-    object["seconds"] = start.elapsed().as_secs_f64().into();
+    let run = packaged_law_trace(&scenario, run.fmu.as_deref(), fmi)?;
+    let object = worker::run_object(&scenario, run.outcome, start, run.loop_seconds);
     Ok(format!("{object}\n"))
 }
 

@@ -41,6 +41,9 @@ fn closed_loop(
 
 /// The scenario's law as its `[cosimulation]` master runs it: the pair of
 /// `fmu` and `arm`, or `fmu` in the tool's own loop.
+// Kept out of line: callgrind counts a run's loop by this name
+// (tests/loop_instructions.rs).
+#[inline(never)]
 pub fn law_run<'a>(
     fmu: impl Into<ControllerFmu<'a>>,
     arm: Option<&Fmu>,

@@ -4,6 +4,7 @@
 //! - [`cli`]: the commands; [`scenario`]: scenario files.
 //! - [`fmu_controller`]: the packaged FMU behind the closed loop's controller interface.
 //! - [`compare`], [`demo`], [`report`]: runs, tables, files and plots.
+//! - [`worker`]: a campaign's runs, one process for many.
 #![deny(unsafe_code)]
 
 pub mod cli;
@@ -13,3 +14,4 @@ pub mod demo;
 pub mod fmu_controller;
 pub mod report;
 pub mod scenario;
+pub mod worker;

@@ -138,3 +138,47 @@ fn a_restored_state_continues_bit_for_bit() {
     assert_eq!(run(500, 500), first);
     assert_corrupted_state_refused(&slave, &bytes, 20);
 }
+
+#[test]
+fn reading_the_acceleration_one_element_at_a_time_leaves_the_motion_alone() {
+    let folder = tempfile::tempdir().unwrap();
+    let fmu = arm_fmu(folder.path());
+    let (read, untouched) = (initialized(&fmu), initialized(&fmu));
+    let v = fmu.value_references(&["v[1]", "v[2]"]).unwrap();
+    let qddot = fmu.value_references(&["qddot[1]", "qddot[2]"]).unwrap();
+    let state = fmu
+        .value_references(&["q[1]", "q[2]", "qdot[1]", "qdot[2]"])
+        .unwrap();
+    let values = |slave: &ftc_master::Slave, references: &[u32]| {
+        let mut values = vec![0.0; references.len()];
+        slave.get_real(references, &mut values).unwrap();
+        values
+    };
+    let mut snapshot = None;
+    for k in 0..300 {
+        let t = k as f64 * 1e-3;
+        let torque = [5.0 * t.sin(), -3.0 * t.cos()];
+        for slave in [&read, &untouched] {
+            slave.set_real(&v, &torque).unwrap();
+        }
+        // As a Gauss-Seidel master reads it: after the torque, element by element.
+        let one_by_one: Vec<f64> = qddot.iter().map(|&r| values(&read, &[r])[0]).collect();
+        assert_eq!(one_by_one, values(&untouched, &qddot), "at t = {t}");
+        if k == 100 {
+            snapshot = Some((read.get_state().unwrap(), one_by_one));
+        }
+        for slave in [&read, &untouched] {
+            slave.do_step(t, 1e-3).unwrap();
+        }
+        assert_eq!(
+            values(&read, &state),
+            values(&untouched, &state),
+            "at t = {t}"
+        );
+    }
+    // A restored state's acceleration is its own, not the last one read.
+    let (earlier, at_earlier) = snapshot.unwrap();
+    values(&read, &qddot);
+    read.set_state(&earlier).unwrap();
+    assert_eq!(values(&read, &qddot), at_earlier);
+}

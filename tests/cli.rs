@@ -428,7 +428,9 @@ fn package_and_simulate_with_fmi_3() {
         assert!(output.status.success(), "{stderr}");
         let mut object: serde_json::Value = serde_json::from_str(&stdout).unwrap();
         assert_eq!(object["status"], "ok", "{stdout}");
-        object.as_object_mut().unwrap().remove("seconds");
+        for timing in ["seconds", "loop_seconds"] {
+            object.as_object_mut().unwrap().remove(timing);
+        }
         object
     })
     .collect();

@@ -1,11 +1,12 @@
 #!/bin/sh
 # What the test suite needs beyond the Rust toolchain: the Python side (pip),
-# from Debian's packages the font the plots use and the libraries the
-# prebuilt fmusim loads (OMSimulator's are on every Debian 12 machine), and
+# from Debian's packages the font the plots use, the libraries the prebuilt
+# fmusim loads (OMSimulator's are on every Debian 12 machine) and valgrind
+# (the instruction counts of tests/loop_instructions.rs), and
 # rust-fmi's fmi-sim, built once into target/fmi-sim (its bindings need libclang).
 set -eu
 cd "$(dirname "$0")/.."
-packages="fonts-dejavu-core libxml2 libminizip1 libsundials-cvode6 libclang-dev"
+packages="fonts-dejavu-core libxml2 libminizip1 libsundials-cvode6 libclang-dev valgrind"
 missing=""
 for package in $packages; do
     dpkg-query -W -f='${Status}' "$package" 2>/dev/null | grep -q "install ok installed" || missing="$missing $package"

@@ -2,13 +2,14 @@
 run is the scenario with the true arm's masses, the disturbance and the
 initial error drawn from the run's seed, the nominal model and the declared
 bounds fixed for the campaign. Each run is the pair of FMUs under the Rust
-master, through the tool (`simulate --json`): a scenario in, one JSON
-object out.
+master: each Dask worker keeps one `worker` process of the tool, which loads
+the FMUs once and answers a scenario with the JSON object `simulate --json`
+prints for it; runs go to the workers in batches.
 
     python3 examples/campaign/scenario_campaign.py examples/campaign/two_link.toml \\
-        --out target/scenario-campaign [--workers 2 | --scheduler tcp://host:8786] \\
-        [--tool finite-time-controller] [--scenario BASE] [--cross-check 5] [--require-success] \\
-        [--fmi 3]
+        --out target/scenario-campaign [--workers 2 | --scheduler tcp://host:8786] [--dashboard [ADDRESS]] \\
+        [--tool finite-time-controller] [--scenario BASE] [--batch 20] [--per-run-process] \\
+        [--verify K] [--cross-check K] [--require-success] [--fmi 3]
 
 The campaign file names the base scenario (any arm kind a scenario file
 takes, URDF arms included) and the ranges:
@@ -30,13 +31,16 @@ the largest), the eigenvalue bounds widened by the mass range, `c3, c4, c5`
 and the disturbance terms scaled by its largest factors. Each run's scenario is kept (OUT/scenarios/) so that any run
 can be repeated with `simulate --scenario`. Results go to OUT/results.csv as
 they arrive; a failed run is recorded with the FMU's message; a restart skips
-the runs in the file. At the end OUT holds summary.json, distributions.png and
-worst.md (the 10 worst runs, with the command that repeats each). With
---cross-check K, K of the runs are repeated through fmpy (the SSP file of the
-run, its three FMUs coupled by fmpy in Jacobi order) and must agree. With
---fmi 3 every run goes through the FMI 3.0 controller FMU (its n set to the
-arm's joints); the cross-check's SSP file keeps the FMI 2.0 one, whose torques
-are the same.
+the runs in the file. At the end OUT holds summary.json (with where the
+workers' time went: the runs' loops, the runs outside them, between runs),
+distributions.png and worst.md (the 10 worst runs, with the command that
+repeats each). With --verify K, K runs are repeated through `simulate --json`,
+a process each, and their figures must be the same to the bit; with
+--per-run-process every run is such a process. With --cross-check K, K of
+the runs are repeated through fmpy (the SSP file of the run, its three FMUs
+coupled by fmpy in Jacobi order) and must agree. With --fmi 3 every run goes
+through the FMI 3.0 controller FMU (its n set to the arm's joints); the
+cross-check's SSP file keeps the FMI 2.0 one, whose torques are the same.
 
 Workers on other machines need the tool on their PATH (or at --tool) and the
 URDF files at the paths the base scenario gives.
@@ -53,10 +57,13 @@ import time
 import tomllib
 from pathlib import Path
 
+import campaign_worker
 from campaign_report import number, write_report
+from campaign_worker import figures_of, run_batch, tool_json
 
 PARAMETERS = ["disturbance_gain", "mass_scales", "payload", "initial_error"]
-METRICS = ["late_error", "final_error", "settle_1e-3", "max_torque_step", "total_variation", "seconds"]
+FIGURES = ["late_error", "final_error", "settle_1e-3", "max_torque_step", "total_variation"]
+METRICS = FIGURES + ["loop_seconds", "seconds"]
 COLUMNS = ["run", "seed", "status", "error"] + PARAMETERS + METRICS
 # The Rust master and fmpy couple the same FMUs; their figures part only by
 # the last bits of fmpy's reference, computed in Python.
@@ -66,13 +73,6 @@ CROSS_CHECK_TOLERANCE = 1e-10
 def load_scenario(path):
     with open(path, "rb") as f:
         return tomllib.load(f) if path.suffix == ".toml" else json.load(f)
-
-
-def tool_json(tool, *arguments):
-    done = subprocess.run([tool, *arguments], capture_output=True, text=True)
-    if done.returncode != 0:
-        raise RuntimeError(done.stderr.strip() or f"{tool} exited with {done.returncode}")
-    return json.loads(done.stdout)
 
 
 def family_base(scenario_path, campaign, tool):
@@ -157,48 +157,6 @@ def run_scenario(base, spec):
     return scenario
 
 
-_CONTROLLERS = {}
-
-
-def controller_path(fmu_bytes):
-    """The campaign's controller FMU written once per worker process."""
-    key = hash(fmu_bytes)
-    if key not in _CONTROLLERS:
-        path = os.path.join(tempfile.mkdtemp(prefix="campaign-"), "controller.fmu")
-        with open(path, "wb") as f:
-            f.write(fmu_bytes)
-        _CONTROLLERS[key] = path
-    return _CONTROLLERS[key]
-
-
-def run_one(tool, fmu_bytes, scenario, spec, success, fmi):
-    """One run through the tool, never raising: a failure is a row with its message."""
-    row = dict(spec, status="ok", error="")
-    start = time.perf_counter()
-    try:
-        with tempfile.TemporaryDirectory(prefix="campaign-run-") as folder:
-            path = os.path.join(folder, "run.json")
-            with open(path, "w") as f:
-                json.dump(scenario, f)
-            result = tool_json(tool, "simulate", "--scenario", path, "--json",
-                               "--fmi", fmi, "--fmu", controller_path(fmu_bytes))
-        if result["status"] != "ok":
-            row["status"], row["error"] = "error", result["error"]
-        else:
-            summary = result["summary"]
-            settle = dict((f"{t:g}", s) for t, s in summary["settling"])
-            row.update(late_error=result["late_error"], final_error=summary["final_error"],
-                       max_torque_step=summary["max_torque_step"],
-                       total_variation=summary["total_variation"], **{"settle_1e-3": settle.get("0.001")})
-            if not result["late_error"] <= success:
-                row["status"] = "failed"
-                row["error"] = f"max ||e|| over the second half {result['late_error']:.3e} above {success:g}"
-    except Exception as error:  # recorded, never dropped
-        row["status"], row["error"] = "error", f"{type(error).__name__}: {error}"
-    row["seconds"] = time.perf_counter() - start
-    return row
-
-
 def done_runs(path):
     if not path.exists():
         return set()
@@ -206,22 +164,39 @@ def done_runs(path):
         return {int(row["run"]) for row in csv.DictReader(f)}
 
 
-def summarize(rows, wall_seconds, new_runs, workers):
+def summarize(rows, wall_seconds, new_rows, workers):
     late = [(number(r["late_error"]), r) for r in rows if r["status"] != "error"]
     worst = max(late, key=lambda x: x[0], default=(None, None))
+    # Where this call's worker time went: the runs' loops (the FMUs stepped),
+    # the rest of each run (its scenario read, its FMUs set up, its figures
+    # sent back), and the rest (scheduling, starting the workers, idle).
+    capacity = wall_seconds * workers
+    loops = sum(r["loop_seconds"] for r in new_rows)
+    runs = sum(r["seconds"] for r in new_rows)
     return {
         "runs": len(rows),
         "ok": sum(r["status"] == "ok" for r in rows),
         "failed": sum(r["status"] == "failed" for r in rows),
         "errors": sum(r["status"] == "error" for r in rows),
         "workers": workers,
-        "new_runs": new_runs,
+        "new_runs": len(new_rows),
         "wall_seconds": wall_seconds,
-        "runs_per_second": new_runs / wall_seconds if wall_seconds > 0 and new_runs else None,
+        "runs_per_second": len(new_rows) / wall_seconds if wall_seconds > 0 and new_rows else None,
+        "worker_seconds": {"loops": loops, "runs_outside_loops": runs - loops, "between_runs": capacity - runs},
+        "overhead_fraction": (capacity - loops) / capacity if capacity > 0 and new_rows else None,
         "worst_late_error": worst[0],
         "worst_late_error_run": int(worst[1]["run"]) if worst[1] else None,
         "median_late_error": sorted(x for x, _ in late)[len(late) // 2] if late else None,
     }
+
+
+def split_line(summary):
+    spent = summary["worker_seconds"]
+    total = sum(spent.values())
+    part = lambda key: f"{spent[key]:.1f} s ({100 * spent[key] / total:.0f} %)"  # noqa: E731
+    return (f"worker time {total:.1f} s: loops {part('loops')}, runs outside their loops "
+            f"{part('runs_outside_loops')}, between runs {part('between_runs')}; "
+            f"overhead {100 * summary['overhead_fraction']:.0f} %")
 
 
 def ranked(rows):
@@ -238,6 +213,24 @@ def write_worst(rows, out, tool, fmi):
                      f"{r['late_error']} | {r['disturbance_gain']} | {r['mass_scales']} | {r['payload']} | {r['initial_error']} | "
                      f"`{Path(tool).name} simulate --scenario {scenario} --fmi {fmi}` |")
     (out / "worst.md").write_text("\n".join(lines) + "\n")
+
+
+def verify(rows, out, tool, fmi, fmu, count):
+    """`count` finished runs repeated through `simulate --json`, a process
+    each, on the scenario file kept for the run; the number of runs whose
+    figures differ in any bit."""
+    finished = [r for r in rows if r["status"] != "error"]
+    chosen = random.Random(1).sample(finished, min(count, len(finished)))
+    differing = 0
+    for r in chosen:
+        scenario = out / "scenarios" / f"run_{int(r['run']):05}.json"
+        alone = figures_of(tool_json(tool, "simulate", "--scenario", str(scenario), "--json", "--fmi", fmi,
+                                     "--fmu", str(fmu)), 0.0)
+        if any(number(r[key]) != alone[key] for key in FIGURES):
+            differing += 1
+            print(f"  run {r['run']}: the campaign's figures differ from simulate --json's "
+                  f"({ {key: (r[key], alone[key]) for key in FIGURES} })")
+    return differing, len(chosen)
 
 
 def cross_check(rows, out, tool, count):
@@ -262,14 +255,26 @@ def cross_check(rows, out, tool, count):
     return worst, len(chosen)
 
 
+def batches(items, size):
+    return [items[k:k + size] for k in range(0, len(items), size)]
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("campaign")
     parser.add_argument("--out", default="target/scenario-campaign")
     parser.add_argument("--workers", type=int, default=2, help="LocalCluster workers (one thread each)")
     parser.add_argument("--scheduler", help="address of a running Dask scheduler, instead of a LocalCluster")
+    parser.add_argument("--dashboard", nargs="?", const=":8787", metavar="ADDRESS",
+                        help="serve the LocalCluster's Dask dashboard (at :8787 unless given), or with --scheduler "
+                             "the scheduler's, and print its address")
     parser.add_argument("--tool", default="finite-time-controller")
     parser.add_argument("--scenario", help="the base scenario, instead of the campaign file's")
+    parser.add_argument("--batch", type=int, default=20, metavar="RUNS", help="runs per Dask task")
+    parser.add_argument("--per-run-process", action="store_true",
+                        help="one `simulate --json` process per run instead of a worker process per Dask worker")
+    parser.add_argument("--verify", type=int, default=0, metavar="K",
+                        help="repeat K runs through `simulate --json`; their figures must be the same to the bit")
     parser.add_argument("--cross-check", type=int, default=0, metavar="K")
     parser.add_argument("--fmi", choices=["2", "3"], default="2",
                         help="the FMI version of the controller FMU every run goes through")
@@ -277,6 +282,7 @@ def main():
     args = parser.parse_args()
 
     from dask.distributed import Client, LocalCluster, as_completed
+    from tqdm import tqdm
 
     campaign_path = Path(args.campaign)
     with open(campaign_path, "rb") as f:
@@ -289,38 +295,49 @@ def main():
     # One controller FMU for every run: the nominal model is the campaign's.
     with open(out / "base.json", "w") as f:
         json.dump(base, f, indent=1)
+    controller = out / "controller.fmu"
     subprocess.run([args.tool, "package", "--controller-for", str(out / "base.json"), "--fmi", args.fmi,
-                    "--out", str(out / "controller.fmu")], check=True, stdout=subprocess.DEVNULL)
-    fmu_bytes = (out / "controller.fmu").read_bytes()
+                    "--out", str(controller)], check=True, stdout=subprocess.DEVNULL)
+    fmu_bytes = controller.read_bytes()
     results = out / "results.csv"
     done = done_runs(results)
     todo = [draw(campaign, n, run) for run in range(campaign["campaign"]["runs"]) if run not in done]
-    for spec in todo:
+    runs = [(run_scenario(base, spec), spec) for spec in todo]
+    for scenario, spec in runs:
         with open(out / "scenarios" / f"run_{spec['run']:05}.json", "w") as f:
-            json.dump(run_scenario(base, spec), f, indent=1)
+            json.dump(scenario, f, indent=1)
     print(f"{len(done)} runs already done, {len(todo)} to run")
 
-    cluster = None if args.scheduler else LocalCluster(n_workers=args.workers, threads_per_worker=1,
-                                                       processes=True, dashboard_address=None)
+    cluster = None if args.scheduler else LocalCluster(n_workers=args.workers, threads_per_worker=1, processes=True,
+                                                       dashboard_address=args.dashboard)
     client = Client(args.scheduler or cluster)
+    if args.dashboard:
+        print(f"Dask dashboard: {client.dashboard_link}")
+    # Workers import the runs' code by name, also those started on their own
+    # (`dask worker`), which do not share this script's folder.
+    client.upload_file(campaign_worker.__file__)
+    if args.scheduler:
+        client.wait_for_workers(1, timeout=120)
     workers = len(client.scheduler_info()["workers"])
     success = campaign["campaign"]["success"]
+    new_rows = []
     start = time.perf_counter()
     try:
         shared_fmu = client.scatter(fmu_bytes, broadcast=True)
-        futures = [client.submit(run_one, args.tool, shared_fmu, run_scenario(base, spec), spec, success,
-                                 args.fmi, pure=False) for spec in todo]
+        futures = [client.submit(run_batch, args.tool, shared_fmu, batch, success, args.fmi, args.per_run_process,
+                                 pure=False) for batch in batches(runs, max(1, args.batch))]
         new_file = not results.exists()
-        with open(results, "a", newline="") as f:
+        with open(results, "a", newline="") as f, tqdm(total=len(todo), unit="run", mininterval=1.0,
+                                                         disable=not todo) as bar:
             writer = csv.DictWriter(f, fieldnames=COLUMNS, extrasaction="ignore")
             if new_file:
                 writer.writeheader()
-            for k, future in enumerate(as_completed(futures), 1):
-                writer.writerow(future.result())
+            for future in as_completed(futures):
+                batch = future.result()
+                writer.writerows(batch)
                 f.flush()
-                if k % max(1, len(todo) // 20) == 0 or k == len(todo):
-                    elapsed = time.perf_counter() - start
-                    print(f"  {k}/{len(todo)} runs ({100 * k // len(todo)} %), {k / elapsed:.1f} runs/s", flush=True)
+                new_rows.extend(batch)
+                bar.update(len(batch))
     finally:
         client.close()
         if cluster is not None:
@@ -329,21 +346,30 @@ def main():
 
     with open(results, newline="") as f:
         rows = list(csv.DictReader(f))
-    summary = summarize(rows, wall, len(todo), workers)
+    summary = summarize(rows, wall, new_rows, workers)
+    if args.verify:
+        differing, verified = verify(rows, out, args.tool, args.fmi, controller, args.verify)
+        summary["verify"] = {"runs": verified, "differing": differing}
     if args.cross_check:
         difference, count = cross_check(rows, out, args.tool, args.cross_check)
         summary["cross_check"] = {"runs": count, "largest_relative_difference": difference}
     print(write_report(out, rows, summary, "late_error", "max ||e|| over the second half", ".1f"))
+    if new_rows:
+        print(split_line(summary))
     write_worst(rows, out, args.tool, args.fmi)
     if summary["worst_late_error"] is not None:
         print(f"worst max ||e|| over the second half: {summary['worst_late_error']:.3e} "
               f"(run {summary['worst_late_error_run']}); the 10 worst in {out / 'worst.md'}")
+    failed = False
+    if args.verify:
+        print(f"{verified} runs repeated through simulate --json: {verified - differing} with the same figures to the bit")
+        failed |= differing > 0
     if args.cross_check:
         print(f"fmpy cross-check of {count} runs: largest relative difference {difference:.1e}")
         if not difference <= CROSS_CHECK_TOLERANCE:
             print(f"the fmpy cross-check differs by more than {CROSS_CHECK_TOLERANCE:.0e} relative", file=sys.stderr)
-            sys.exit(1)
-    if args.require_success and summary["ok"] != summary["runs"]:
+            failed = True
+    if failed or (args.require_success and summary["ok"] != summary["runs"]):
         sys.exit(1)
 
 

@@ -235,6 +235,35 @@ pub fn write_plant_fmu(
 /// the package in `resources/` with the URDF file it names, read from
 /// `urdf_folder`.
 pub fn plant_fmu(package: &PlantPackage, urdf_folder: &Path) -> Result<Vec<u8>, String> {
+    archive(&plant_entries(package, urdf_folder)?)
+}
+
+/// Writes the arm FMU for `package` unpacked into `folder`, as
+/// [`plant_fmu`] would archive it, for a master that loads it from there
+/// (`ftc_master::Fmu::open`). The library is written only when `folder` does
+/// not hold it yet: it is the same for every package, and a library loaded
+/// from it stays valid while the package beside it is rewritten.
+pub fn write_plant_folder(
+    package: &PlantPackage,
+    urdf_folder: &Path,
+    folder: &Path,
+) -> Result<(), String> {
+    for entry in plant_entries(package, urdf_folder)? {
+        let path = folder.join(&entry.name);
+        if entry.executable
+            && std::fs::metadata(&path).is_ok_and(|m| m.len() == entry.bytes.len() as u64)
+        {
+            continue;
+        }
+        write_file(&path, &entry.bytes)?;
+    }
+    Ok(())
+}
+
+fn plant_entries(
+    package: &PlantPackage,
+    urdf_folder: &Path,
+) -> Result<Vec<Entry<'static>>, String> {
     let mut package = package.clone();
     let mut entries = vec![Entry::binary(ARM_MODEL_NAME, PLATFORM, ARM_SHARED_LIBRARY)];
     if let ArmDefinition::Urdf { chain, .. } = &mut package.arm {
@@ -250,7 +279,7 @@ pub fn plant_fmu(package: &PlantPackage, urdf_folder: &Path) -> Result<Vec<u8>, 
         &format!("resources/{PACKAGE_FILE}"),
         json.into_bytes(),
     ));
-    archive(&entries)
+    Ok(entries)
 }
 
 /// Writes the trajectory FMU of `trajectory` to `out`.

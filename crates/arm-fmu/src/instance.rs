@@ -29,6 +29,10 @@ pub struct ArmInstance {
     /// `q''` at the current state under the current torques, filled by the
     /// reads that ask for it.
     qddot: Vec<f64>,
+    /// Whether `qddot` is that of the current values: masters read outputs
+    /// one at a time, and each read of an acceleration would otherwise
+    /// evaluate the dynamics again. Every call that changes a value clears it.
+    qddot_current: bool,
     /// The state a step computes, kept only if it is finite.
     q_next: Vec<f64>,
     qdot_next: Vec<f64>,
@@ -128,6 +132,9 @@ impl ArmInstance {
 
     /// `q''` at the current state under the torques set now, into `qddot`.
     fn update_accelerations(&mut self) -> Result<(), FmiError> {
+        if self.qddot_current {
+            return Ok(());
+        }
         self.torque_into();
         let (q, qdot) = if self.before_initialization_ends() {
             (&self.values.q_start, &self.values.qdot_start)
@@ -137,6 +144,7 @@ impl ArmInstance {
         self.plant
             .acceleration_into(self.values.time, q, qdot, &self.torque, &mut self.qddot);
         if self.qddot.iter().all(|x| x.is_finite()) {
+            self.qddot_current = true;
             Ok(())
         } else {
             Err(FmiError::error(format!(
@@ -147,16 +155,17 @@ impl ArmInstance {
     }
 
     fn check_real(&self, variable: Variable, value: f64) -> Result<(), FmiError> {
-        let name = variable.name();
         let parameter = match variable {
             Variable::Element(block, _) if block.is_output() => {
                 return Err(FmiError::error(format!(
-                    "{name} is an output: it cannot be set"
+                    "{} is an output: it cannot be set",
+                    variable.name()
                 )))
             }
             Variable::Substeps => {
                 return Err(FmiError::error(format!(
-                    "{name} is Integer: set it with fmi2SetInteger"
+                    "{} is Integer: set it with fmi2SetInteger",
+                    variable.name()
                 )))
             }
             Variable::Element(block, _) => !block.is_input(),
@@ -164,12 +173,14 @@ impl ArmInstance {
         };
         if parameter && !self.before_initialization_ends() {
             return Err(FmiError::error(format!(
-                "{name} is a fixed parameter: it can be set only before fmi2ExitInitializationMode"
+                "{} is a fixed parameter: it can be set only before fmi2ExitInitializationMode",
+                variable.name()
             )));
         }
         if !value.is_finite() {
             return Err(FmiError::error(format!(
-                "{name} = {value}: expected a finite number"
+                "{} = {value}: expected a finite number",
+                variable.name()
             )));
         }
         Ok(())
@@ -219,6 +230,7 @@ impl Model for ArmInstance {
             torque: vec![0.0; n],
             zeros: vec![0.0; n],
             qddot: vec![0.0; n],
+            qddot_current: false,
             q_next: vec![0.0; n],
             qdot_next: vec![0.0; n],
         })
@@ -237,6 +249,7 @@ impl Model for ArmInstance {
     }
 
     fn setup_experiment(&mut self, start_time: f64) -> Result<(), FmiError> {
+        self.qddot_current = false;
         self.values.time = start_time;
         Ok(())
     }
@@ -246,6 +259,7 @@ impl Model for ArmInstance {
     }
 
     fn exit_initialization_mode(&mut self) -> Result<(), FmiError> {
+        self.qddot_current = false;
         self.rebuild_plant(self.values.disturbance_gain)?;
         self.values.q.clone_from(&self.values.q_start);
         self.values.qdot.clone_from(&self.values.qdot_start);
@@ -253,6 +267,7 @@ impl Model for ArmInstance {
     }
 
     fn reset(&mut self) -> Result<(), FmiError> {
+        self.qddot_current = false;
         self.values = Self::start_values(&self.package);
         self.rebuild_plant(1.0)
     }
@@ -262,6 +277,9 @@ impl Model for ArmInstance {
         self.torque_into();
         self.q_next.copy_from_slice(&self.values.q);
         self.qdot_next.copy_from_slice(&self.values.qdot);
+        // A master that read q'' after setting the torques (Gauss-Seidel,
+        // dependency order) has had the first stage's slope computed already.
+        let known = (self.qddot_current && t == self.values.time).then_some(self.qddot.as_slice());
         integrate(
             self.plant.as_ref(),
             t,
@@ -271,8 +289,9 @@ impl Model for ArmInstance {
             &mut self.qdot_next,
             &self.torque,
             &self.zeros,
-            None,
+            known,
         );
+        self.qddot_current = false;
         if !self
             .q_next
             .iter()
@@ -328,6 +347,7 @@ impl Model for ArmInstance {
     }
 
     fn set_real(&mut self, value_references: &[u32], values: &[f64]) -> Result<(), FmiError> {
+        self.qddot_current = false;
         for (&vr, &value) in value_references.iter().zip(values) {
             self.check_real(self.variable(vr)?, value)?;
         }
@@ -347,6 +367,7 @@ impl Model for ArmInstance {
     }
 
     fn set_integer(&mut self, value_references: &[u32], values: &[i32]) -> Result<(), FmiError> {
+        self.qddot_current = false;
         for (&vr, &value) in value_references.iter().zip(values) {
             match self.variable(vr)? {
                 Variable::Substeps if !self.before_initialization_ends() => {
@@ -419,6 +440,7 @@ impl Snapshots for ArmInstance {
     }
 
     fn restore(&mut self, snapshot: &Snapshot) -> Result<(), FmiError> {
+        self.qddot_current = false;
         self.validate(snapshot)?;
         self.rebuild_plant(snapshot.values.disturbance_gain)?;
         self.values.clone_from(&snapshot.values);

@@ -25,12 +25,41 @@ pub struct Fmu {
     /// For each output's value reference, the value references of the inputs
     /// it depends on directly (`None`: on all of them).
     feedthrough: HashMap<u32, Option<Vec<u32>>>,
-    root: tempfile::TempDir,
+    root: Root,
+}
+
+/// The folder an FMU was loaded from: one it was unpacked into, removed with
+/// it, or one its caller unpacked.
+enum Root {
+    Unpacked(tempfile::TempDir),
+    Given(PathBuf),
+}
+
+impl Root {
+    fn path(&self) -> &Path {
+        match self {
+            Root::Unpacked(folder) => folder.path(),
+            Root::Given(folder) => folder,
+        }
+    }
 }
 
 impl Fmu {
+    /// Unpacks the archive at `path` into a temporary folder, removed with
+    /// the FMU, and loads it from there.
     pub fn load(path: &Path) -> Result<Fmu, String> {
         let root = unpacked(path, "fmu-")?;
+        Fmu::from_root(Root::Unpacked(root), path)
+    }
+
+    /// Loads an FMU unpacked into `folder` (its `modelDescription.xml`,
+    /// `binaries/` and `resources/`), left in place. A library already loaded
+    /// from the same file is shared, not loaded again.
+    pub fn open(folder: &Path) -> Result<Fmu, String> {
+        Fmu::from_root(Root::Given(folder.to_path_buf()), folder)
+    }
+
+    fn from_root(root: Root, path: &Path) -> Result<Fmu, String> {
         let description_path = root.path().join("modelDescription.xml");
         let text = std::fs::read_to_string(&description_path)
             .map_err(|e| format!("{}: no modelDescription.xml: {e}", path.display()))?;

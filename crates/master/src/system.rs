@@ -233,8 +233,49 @@ pub struct System<'fmu> {
     components: Vec<Component<'fmu>>,
     links: Vec<Link>,
     coupling: Coupling,
-    /// The outputs a Jacobi exchange read, one per link.
-    values: Vec<Value>,
+    /// A Jacobi exchange's calls: each component's Real outputs read in one
+    /// call, its Real inputs set in one.
+    reads: Vec<Batch>,
+    writes: Vec<Batch>,
+    /// The outputs a Jacobi exchange read: one per link, and one per
+    /// Integer link; the values of one call.
+    reals: Vec<f64>,
+    integers: Vec<Value>,
+    batch_values: Vec<f64>,
+}
+
+/// The Real links one call reads from (or writes to) one component.
+struct Batch {
+    component: usize,
+    references: Vec<u32>,
+    links: Vec<usize>,
+}
+
+/// The Real links by component: at `from` for reads, at `to` for writes,
+/// in the order of their value references (an FMU copies a run of
+/// consecutive references at once).
+fn batches(links: &[Link], components: usize, reading: bool) -> Vec<Batch> {
+    (0..components)
+        .map(|component| {
+            let mut ends: Vec<(u32, usize)> = links
+                .iter()
+                .enumerate()
+                .filter(|(_, link)| link.kind == Kind::Real)
+                .filter_map(|(k, link)| match reading {
+                    true => (link.from == component).then_some((link.from_vr, k)),
+                    false => (link.to == component).then_some((link.to_vr, k)),
+                })
+                .collect();
+            ends.sort_unstable();
+            let (references, links): (Vec<u32>, Vec<usize>) = ends.into_iter().unzip();
+            Batch {
+                component,
+                references,
+                links,
+            }
+        })
+        .filter(|batch| !batch.links.is_empty())
+        .collect()
 }
 
 #[derive(Debug)]
@@ -344,10 +385,14 @@ impl<'fmu> System<'fmu> {
             }
         }
         Ok(System {
+            reads: batches(&links, components.len(), true),
+            writes: batches(&links, components.len(), false),
             components,
             links,
             coupling,
-            values: Vec::new(),
+            reals: Vec::new(),
+            integers: Vec::new(),
+            batch_values: Vec::new(),
         })
     }
 
@@ -421,18 +466,40 @@ impl<'fmu> System<'fmu> {
     }
 
     fn jacobi_exchange(&mut self) -> Result<(), SystemError> {
-        let mut values = std::mem::take(&mut self.values);
-        values.clear();
+        let mut reals = std::mem::take(&mut self.reals);
+        let mut integers = std::mem::take(&mut self.integers);
+        let mut batch_values = std::mem::take(&mut self.batch_values);
+        reals.resize(self.links.len(), 0.0);
+        integers.clear();
+        let integer_links = || self.links.iter().filter(|link| link.kind == Kind::Integer);
         let outcome = (|| {
-            for link in &self.links {
-                values.push(self.read(link)?);
+            for batch in &self.reads {
+                batch_values.resize(batch.references.len(), 0.0);
+                let source = &self.components[batch.component].slave;
+                let read = source.get_real(&batch.references, &mut batch_values);
+                self.call(batch.component, read)?;
+                for (&k, &x) in batch.links.iter().zip(&batch_values) {
+                    reals[k] = x;
+                }
             }
-            for (link, &value) in self.links.iter().zip(&values) {
+            for link in integer_links() {
+                integers.push(self.read(link)?);
+            }
+            for batch in &self.writes {
+                batch_values.clear();
+                batch_values.extend(batch.links.iter().map(|&k| reals[k]));
+                let target = &self.components[batch.component].slave;
+                let written = target.set_real(&batch.references, &batch_values);
+                self.call(batch.component, written)?;
+            }
+            for (link, &value) in integer_links().zip(&integers) {
                 self.write(link, value)?;
             }
             Ok(())
         })();
-        self.values = values;
+        self.reals = reals;
+        self.integers = integers;
+        self.batch_values = batch_values;
         outcome
     }
 

@@ -1,0 +1,67 @@
+//! What a campaign's run costs in instructions (callgrind, whose counts do not
+//! move with the machine's load): the 2-DOF pair of FMUs under the Jacobi
+//! master beside the same scenario in the tool's own loop (the controller FMU
+//! and the arm in process, the same sub-steps), at the figures
+//! docs/performance.md gives.
+
+use std::path::Path;
+use std::process::Command;
+
+/// docs/performance.md, "Cost of a campaign's run": instructions of the run's
+/// loop (`law_run`: the FMUs instantiated, initialized and stepped for 6 s).
+const PAIR: f64 = 171.8e6;
+const IN_PROCESS: f64 = 135.5e6;
+
+fn loop_instructions(scenario: &Path) -> f64 {
+    let out = scenario.with_extension("callgrind");
+    let output = Command::new("valgrind")
+        .arg("--tool=callgrind")
+        .arg(format!("--callgrind-out-file={}", out.display()))
+        .arg("--toggle-collect=*law_run*")
+        .arg(env!("CARGO_BIN_EXE_finite-time-controller"))
+        .args(["simulate", "--json", "--scenario"])
+        .arg(scenario)
+        .output()
+        .expect("valgrind runs (tests/install.sh installs it)");
+    assert!(output.status.success(), "{output:?}");
+    let log = String::from_utf8_lossy(&output.stderr);
+    let collected = log
+        .lines()
+        .find_map(|line| line.split_once("Collected : ").map(|(_, n)| n.trim()))
+        .unwrap_or_else(|| panic!("no count in callgrind's log:\n{log}"));
+    collected.parse().unwrap()
+}
+
+#[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "counts the optimized build: cargo test --release --test loop_instructions"
+)]
+fn the_pair_loop_costs_at_most_twice_the_in_process_loop() {
+    let folder = tempfile::tempdir().unwrap();
+    let base = std::fs::read_to_string("examples/campaign/two_link_base.toml").unwrap();
+    let pair = folder.path().join("pair.toml");
+    let in_process = folder.path().join("in_process.toml");
+    std::fs::write(&pair, &base).unwrap();
+    std::fs::write(
+        &in_process,
+        format!("{base}\n[cosimulation]\nmaster = \"in-process\"\n"),
+    )
+    .unwrap();
+    let (pair, in_process) = (loop_instructions(&pair), loop_instructions(&in_process));
+    println!(
+        "pair {pair:.4e}, in process {in_process:.4e}: ratio {:.3}",
+        pair / in_process
+    );
+    for (measured, claimed, what) in [(pair, PAIR, "pair"), (in_process, IN_PROCESS, "in-process")]
+    {
+        assert!(
+            measured <= 1.5 * claimed && measured >= claimed / 1.5,
+            "the {what} loop counts {measured:.4e} instructions; the docs say {claimed:.4e}"
+        );
+    }
+    assert!(
+        pair <= 2.0 * in_process,
+        "{pair:.4e} against {in_process:.4e}"
+    );
+}
