@@ -9,7 +9,7 @@ use std::process::Command;
 
 /// docs/performance.md, "Cost of a campaign's run": instructions of the run's
 /// loop (`law_run`: the FMUs instantiated, initialized and stepped for 6 s).
-const PAIR: f64 = 171.8e6;
+const PAIR: f64 = 161.6e6;
 const IN_PROCESS: f64 = 135.5e6;
 
 fn loop_instructions(scenario: &Path) -> f64 {
