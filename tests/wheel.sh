@@ -1,5 +1,6 @@
 #!/bin/sh
-# The tool as a user without Rust gets it: the wheel `pip wheel .` builds,
+# The tool as a user without Rust gets it: the manylinux2014 wheel `pip wheel .`
+# builds (the tool linked by zig for glibc 2.17, which maturin checks),
 # installed into a fresh virtual environment, then used from an empty folder
 # with no cargo on the PATH: package (alone and with a URDF arm's nominal
 # model), simulate, and the FMU it wrote driven by fmpy.
@@ -7,8 +8,9 @@ set -eu
 cd "$(dirname "$0")/.."
 root="$PWD"
 rm -rf target/wheels target/wheel-venv
-python3 -m pip wheel . --no-deps --quiet --disable-pip-version-check -w target/wheels
-wheel=$(ls target/wheels/finite_time_controller-*.whl)
+MATURIN_PEP517_ARGS="--zig --compatibility manylinux2014" \
+    python3 -m pip wheel . --no-deps --quiet --disable-pip-version-check -w target/wheels
+wheel=$(ls target/wheels/finite_time_controller-*-manylinux2014_x86_64*.whl)
 python3 -m venv target/wheel-venv
 target/wheel-venv/bin/pip install --quiet --disable-pip-version-check "$wheel" fmpy==0.3.32
 urdf=$(cd examples/urdf && python3 -c 'from arms import urdf_path; print(urdf_path("panda_description/urdf/panda.urdf"))')
