@@ -15,8 +15,9 @@ import sys
 import tempfile
 from pathlib import Path
 
-FIGURES = ["late_error", "final_error", "settle_1e-3", "max_torque_step", "total_variation"]
 CAMPAIGN = Path(__file__).resolve().parent.parent / "examples" / "campaign" / "scenario_campaign.py"
+sys.path.insert(0, str(CAMPAIGN.parent))
+from scenario_campaign import FIGURES  # noqa: E402
 
 
 def campaign(args, out, *extra):

@@ -11,6 +11,7 @@
 use crate::fmu_controller::{initialize, initialize3, joints, m_hat_names};
 use crate::scenario::{QddotConnection, Scenario};
 use ftc_arm_fmu::PlantPackage;
+use ftc_dynamics::ChainDefinition;
 use ftc_fmu::parameters::{self, Field, Value};
 use ftc_fmu::variables::InputKind;
 use ftc_law::{InertiaEstimate, NominalSource, Parameters};
@@ -205,11 +206,7 @@ pub enum FmiVersion {
 /// as the bytes of its archive: for its joints, with its nominal model
 /// packaged when it says `inertia_estimate = "packaged"`.
 pub fn controller_fmu_for(scenario: &Scenario, version: FmiVersion) -> Result<Vec<u8>, String> {
-    let packaged = scenario
-        .nominal_chain
-        .as_ref()
-        .filter(|_| scenario.parameters.estimation.nominal == NominalSource::Packaged);
-    match (version, packaged) {
+    match (version, packaged_chain(scenario)) {
         (FmiVersion::Two, Some(chain)) => {
             ftc_packaging::controller_fmu_with_model(chain, Path::new(""), &[])
         }
@@ -219,6 +216,15 @@ pub fn controller_fmu_for(scenario: &Scenario, version: FmiVersion) -> Result<Ve
         }
         (FmiVersion::Three, None) => ftc_packaging::controller_fmu3(),
     }
+}
+
+/// The nominal model the controller FMU of `scenario` carries, if it says
+/// `inertia_estimate = "packaged"`.
+pub fn packaged_chain(scenario: &Scenario) -> Option<&ChainDefinition> {
+    scenario
+        .nominal_chain
+        .as_ref()
+        .filter(|_| scenario.parameters.estimation.nominal == NominalSource::Packaged)
 }
 
 /// Writes `scenario` as an SSP file whose system is named after the file's

@@ -7,9 +7,10 @@
 //! written or read per run.
 
 use crate::compare;
-use crate::cosimulation::{controller_fmu_for, plant_package, ControllerFmu, FmiVersion};
+use crate::cosimulation::{
+    controller_fmu_for, packaged_chain, plant_package, ControllerFmu, FmiVersion,
+};
 use crate::scenario::{Master, Scenario};
-use ftc_law::NominalSource;
 use ftc_master::fmi3::Fmu3;
 use ftc_master::Fmu;
 use ftc_sim::Trace;
@@ -81,7 +82,6 @@ struct Controllers {
     fmi: FmiVersion,
     given: Option<LoadedController>,
     packaged: HashMap<String, LoadedController>,
-    folder: PathBuf,
 }
 
 impl Worker {
@@ -100,7 +100,6 @@ impl Worker {
                 fmi,
                 given,
                 packaged: HashMap::new(),
-                folder: folder.path().to_path_buf(),
             },
             folder,
             arm: None,
@@ -156,7 +155,7 @@ impl Worker {
             // library, which is therefore not loaded again.
             self.arm = Some(Fmu::open(self.folder.path())?);
         }
-        let controller = self.controllers.of(scenario)?;
+        let controller = self.controllers.of(scenario, self.folder.path())?;
         let start = Instant::now();
         let outcome = compare::law_run(
             controller.as_controller(),
@@ -170,23 +169,19 @@ impl Worker {
 }
 
 impl Controllers {
-    fn of(&mut self, scenario: &Scenario) -> Result<&LoadedController, String> {
+    /// The controller of `scenario`'s runs, packaged into `folder` the first
+    /// time its kind is asked for.
+    fn of(&mut self, scenario: &Scenario, folder: &Path) -> Result<&LoadedController, String> {
         if let Some(given) = &self.given {
             return Ok(given);
         }
-        let packaged = scenario
-            .nominal_chain
-            .as_ref()
-            .filter(|_| scenario.parameters.estimation.nominal == NominalSource::Packaged);
         let key = format!(
             "{} joints, nominal model {}",
             scenario.dof(),
-            serde_json::to_string(&packaged).expect("a chain serializes")
+            serde_json::to_string(&packaged_chain(scenario)).expect("a chain serializes")
         );
         if !self.packaged.contains_key(&key) {
-            let path = self
-                .folder
-                .join(format!("controller-{}.fmu", self.packaged.len()));
+            let path = folder.join(format!("controller-{}.fmu", self.packaged.len()));
             ftc_packaging::write_file(&path, &controller_fmu_for(scenario, self.fmi)?)?;
             let loaded = LoadedController::load(&path, self.fmi)?;
             self.packaged.insert(key.clone(), loaded);

@@ -84,14 +84,7 @@ fn fmi_schema_parses_every_description() {
 fn fmi_schema_parses_the_fmi3_descriptions() {
     use fmi_schema::traits::FmiModelDescription;
     use ftc_fmu::fmi3::Form;
-    let forms = [
-        Form::arrays(None),
-        Form::arrays(Some(7)),
-        Form {
-            packaged: None,
-            scalars: Some(3),
-        },
-    ];
+    let forms = [Form::arrays(None), Form::arrays(Some(7)), Form::scalars(3)];
     for form in forms {
         let (text, token) = ftc_fmu::fmi3::description::model_description_of(form);
         let parsed = fmi_schema::fmi3::Fmi3ModelDescription::deserialize(&text)

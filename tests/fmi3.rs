@@ -796,10 +796,7 @@ fn a_master_that_sets_n_in_configuration_mode_gets_an_fmu_of_that_size() {
 #[test]
 fn the_fmu_of_scalars_names_every_element_and_keeps_n_fixed() {
     use ftc_fmu::fmi3::{description::model_description_of, Form};
-    let form = Form {
-        packaged: None,
-        scalars: Some(3),
-    };
+    let form = Form::scalars(3);
     let (text, token) = model_description_of(form);
     assert!(
         text.contains(r#"name="M_hat[2,3]""#),

@@ -84,7 +84,7 @@ def run_batch(tool, fmu_bytes, runs, success, fmi, per_run_process):
     through = through_process if per_run_process else through_worker
     rows = []
     for scenario, spec in runs:
-        row = dict(spec, status="ok", error="", loop_seconds=0.0)
+        row = dict(spec, loop_seconds=0.0)
         start = time.perf_counter()
         try:
             result = through(tool, fmu, fmi, scenario)

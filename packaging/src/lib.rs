@@ -87,11 +87,8 @@ pub fn controller_fmu3() -> Result<Vec<u8>, String> {
 /// variable element by element for `n` joints (`n` fixed), for masters that
 /// read FMI 3.0 arrays as scalars; the same binary.
 pub fn controller_fmu3_scalars(n: usize) -> Result<Vec<u8>, String> {
-    ftc_fmu::variables::check_dof(n)?;
-    archive(&controller3_entries(Form {
-        packaged: None,
-        scalars: Some(n),
-    }))
+    check_dof(n)?;
+    archive(&controller3_entries(Form::scalars(n)))
 }
 
 /// The FMI 3.0 controller FMU with `chain` as its packaged nominal model (as

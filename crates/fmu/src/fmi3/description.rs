@@ -62,20 +62,11 @@ pub fn form_of_token(token: &str, packaged: Option<usize>) -> Option<Form> {
     }
     let tokens = SCALAR_TOKENS.get_or_init(|| {
         (1..=MAX_DOF)
-            .map(|n| {
-                model_description_of(Form {
-                    packaged: None,
-                    scalars: Some(n),
-                })
-                .1
-            })
+            .map(|n| model_description_of(Form::scalars(n)).1)
             .collect()
     });
     let n = tokens.iter().position(|t| t == token)? + 1;
-    Some(Form {
-        packaged: None,
-        scalars: Some(n),
-    })
+    Some(Form::scalars(n))
 }
 
 /// The name of the Float64 type of `unit`: `N.m/s2` -> `N m per s2`.

@@ -59,6 +59,14 @@ impl Form {
         }
     }
 
+    /// Scalars for `n` joints, `n` fixed, without a nominal model.
+    pub fn scalars(n: usize) -> Form {
+        Form {
+            packaged: None,
+            scalars: Some(n),
+        }
+    }
+
     /// The joints `n` is fixed at, if it is.
     pub fn fixed_dof(self) -> Option<usize> {
         self.packaged.or(self.scalars)
