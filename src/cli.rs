@@ -91,9 +91,9 @@ pub enum Command {
         /// communication step.
         #[arg(long, value_name = "SCENARIO", conflicts_with_all = ["dof", "binaries", "plant", "trajectory"])]
         system: Option<PathBuf>,
-        /// A binary of the controller built on another platform, added beside
-        /// this platform's: win64=PATH (a .dll) or darwin64=PATH (a .dylib).
-        /// Repeat for each.
+        /// A binary of the controller built elsewhere, for a platform the tool
+        /// has none for: linux64=, aarch64-linux= (a .so), win64= (a .dll) or
+        /// darwin64=PATH (a .dylib, one architecture or universal). Repeat for each.
         #[arg(long = "binary", value_name = "PLATFORM=PATH")]
         binaries: Vec<String>,
         /// The FMI version of the controller FMU: 3 writes
@@ -231,9 +231,9 @@ pub fn run(cli: Cli) -> Result<String, String> {
             let out = out.unwrap_or_else(|| ftc_packaging::default_fmu3_scalars_path(n));
             ftc_packaging::write_file(&out, &ftc_packaging::controller_fmu3_scalars(n)?)?;
             Ok(format!(
-                "wrote {} (FMI 3.0, every variable a scalar, n fixed at {n} joints; binary for {})\n",
+                "wrote {} (FMI 3.0, every variable a scalar, n fixed at {n} joints; {})\n",
                 out.display(),
-                ftc_fmi3::PLATFORM
+                binaries_for(FmiVersion::Three)
             ))
         }
         Some(Command::Package {
@@ -246,10 +246,10 @@ pub fn run(cli: Cli) -> Result<String, String> {
             let out = out.unwrap_or_else(ftc_packaging::default_fmu3_path);
             ftc_packaging::write_file(&out, &ftc_packaging::controller_fmu3()?)?;
             Ok(format!(
-                "wrote {} (FMI 3.0; n = {} joints until the master sets n in Configuration Mode; binary for {})\n",
+                "wrote {} (FMI 3.0; n = {} joints until the master sets n in Configuration Mode; {})\n",
                 out.display(),
                 ftc_fmu::fmi3::DEFAULT_DOF,
-                ftc_fmi3::PLATFORM
+                binaries_for(FmiVersion::Three)
             ))
         }
         Some(Command::Package {
@@ -265,10 +265,11 @@ pub fn run(cli: Cli) -> Result<String, String> {
             write_system(&scenario, Path::new("."), &out)
                 .map_err(|e| format!("{}: {e}", scenario_path.display()))?;
             Ok(format!(
-                "wrote {} (controller, arm and trajectory FMUs of {}, {} joints)\n",
+                "wrote {} (controller, arm and trajectory FMUs of {}, {} joints; {})\n",
                 out.display(),
                 scenario_path.display(),
-                scenario.dof()
+                scenario.dof(),
+                binaries_for(FmiVersion::Two)
             ))
         }
         Some(Command::Package {
@@ -280,10 +281,11 @@ pub fn run(cli: Cli) -> Result<String, String> {
             let out = out.unwrap_or_else(ftc_packaging::default_plant_path);
             ftc_packaging::write_plant_fmu(&plant_package(&scenario), Path::new("."), &out)?;
             Ok(format!(
-                "wrote {} (the arm of {}, {} joints)\n",
+                "wrote {} (the arm of {}, {} joints; {})\n",
                 out.display(),
                 scenario_path.display(),
-                scenario.dof()
+                scenario.dof(),
+                binaries_for(FmiVersion::Two)
             ))
         }
         Some(Command::Package {
@@ -295,10 +297,11 @@ pub fn run(cli: Cli) -> Result<String, String> {
             let out = out.unwrap_or_else(ftc_packaging::default_trajectory_path);
             ftc_packaging::write_trajectory_fmu(&scenario.trajectory, &out)?;
             Ok(format!(
-                "wrote {} (the reference of {}, {} joints)\n",
+                "wrote {} (the reference of {}, {} joints; {})\n",
                 out.display(),
                 scenario_path.display(),
-                scenario.dof()
+                scenario.dof(),
+                binaries_for(FmiVersion::Two)
             ))
         }
         Some(Command::Package {
@@ -311,10 +314,11 @@ pub fn run(cli: Cli) -> Result<String, String> {
             let out = out.unwrap_or_else(|| default_controller_path(fmi));
             ftc_packaging::write_file(&out, &controller_fmu_for(&scenario, fmi)?)?;
             Ok(format!(
-                "wrote {} (the controller of {}, {} joints)\n",
+                "wrote {} (the controller of {}, {} joints; {})\n",
                 out.display(),
                 scenario_path.display(),
-                scenario.dof()
+                scenario.dof(),
+                binaries_for(fmi)
             ))
         }
         Some(Command::Package {
@@ -343,10 +347,11 @@ pub fn run(cli: Cli) -> Result<String, String> {
             };
             ftc_packaging::write_file(&out, &bytes)?;
             Ok(format!(
-                "wrote {} ({} joints of {}, its nominal model packaged: inertia_estimate = 2)\n",
+                "wrote {} ({} joints of {}, its nominal model packaged: inertia_estimate = 2; {})\n",
                 out.display(),
                 chain.joints.len(),
-                path.display()
+                path.display(),
+                binaries_for(fmi)
             ))
         }
         Some(Command::Package {
@@ -358,7 +363,8 @@ pub fn run(cli: Cli) -> Result<String, String> {
                 .map(|given| platform_binary(given))
                 .collect::<Result<Vec<_>, _>>()?;
             ftc_packaging::write_fmu_with(dof, &out, &others)?;
-            let platforms: Vec<&str> = std::iter::once(ftc_fmi2::PLATFORM)
+            let platforms: Vec<&str> = ftc_packaging::platforms::fmi2_platforms()
+                .into_iter()
                 .chain(others.iter().map(|o| o.platform.as_str()))
                 .collect();
             Ok(format!(
@@ -630,6 +636,15 @@ fn bounds_report(
         );
     }
     Ok(text)
+}
+
+/// "binaries for ...": the platforms the FMUs of `version` carry.
+fn binaries_for(version: FmiVersion) -> String {
+    let platforms = match version {
+        FmiVersion::Two => ftc_packaging::platforms::fmi2_platforms(),
+        FmiVersion::Three => ftc_packaging::platforms::fmi3_platforms(),
+    };
+    format!("binaries for {}", platforms.join(", "))
 }
 
 /// `PLATFORM=PATH` read and checked.

@@ -167,6 +167,27 @@ fn a_windows_drive_loses_the_slash_before_its_letter() {
         "/C:/Users/A B/fmu/resources"
     );
     assert_eq!(file_uri_path("file:///tmp/r", true).unwrap(), "/tmp/r");
+    // The other forms Windows masters hand, with non-ASCII folder names.
+    let folder = "C:/Users/Zoë Müller/模型/resources";
+    for uri in [
+        "file:///C:/Users/Zo%C3%AB%20M%C3%BCller/%E6%A8%A1%E5%9E%8B/resources",
+        "file:/C:/Users/Zo%C3%AB%20M%C3%BCller/%E6%A8%A1%E5%9E%8B/resources",
+        "file://localhost/C:/Users/Zo%C3%AB%20M%C3%BCller/%E6%A8%A1%E5%9E%8B/resources",
+        "file:///C:/Users/Zoë Müller/模型/resources",
+    ] {
+        assert_eq!(file_uri_path(uri, true).unwrap(), folder, "{uri}");
+    }
+    assert_eq!(
+        file_uri_path("file://server/share/fmu/resources", true).unwrap(),
+        "//server/share/fmu/resources"
+    );
+    assert!(file_uri_path("file://server/share", false)
+        .unwrap_err()
+        .contains("names another host"));
+    assert_eq!(
+        file_uri_path("file://localhost/tmp/a%20b", false).unwrap(),
+        "/tmp/a b"
+    );
 }
 
 #[test]

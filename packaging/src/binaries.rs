@@ -4,55 +4,91 @@
 
 use ftc_fmi2::CO_SIMULATION_FUNCTIONS;
 use object::read::elf::ElfFile64;
-use object::{BinaryFormat, Endianness, NameOrOrdinal, Object};
+use object::read::macho::{FatArch, MachOFatFile32};
+use object::{Architecture, BinaryFormat, Endianness, NameOrOrdinal, Object};
 
-/// A shared library for one FMI platform folder (`linux64`, `win64`, `darwin64`).
+/// A shared library for one FMI 2.0 platform folder (`linux64`,
+/// `aarch64-linux`, `win64`, `darwin64`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlatformBinary {
     pub platform: String,
     pub bytes: Vec<u8>,
 }
 
-fn expected_format(platform: &str) -> Result<BinaryFormat, String> {
+/// The file format and the architectures a platform folder's library is built for.
+fn expected_kind(platform: &str) -> Result<(BinaryFormat, &'static [Architecture]), String> {
     match platform {
-        "linux64" => Ok(BinaryFormat::Elf),
-        "win64" => Ok(BinaryFormat::Pe),
-        "darwin64" => Ok(BinaryFormat::MachO),
+        "linux64" => Ok((BinaryFormat::Elf, &[Architecture::X86_64])),
+        "aarch64-linux" => Ok((BinaryFormat::Elf, &[Architecture::Aarch64])),
+        "win64" => Ok((BinaryFormat::Pe, &[Architecture::X86_64])),
+        "darwin64" => Ok((
+            BinaryFormat::MachO,
+            &[Architecture::X86_64, Architecture::Aarch64],
+        )),
         other => Err(format!(
-            "platform {other}: expected linux64, win64 or darwin64"
+            "platform {other}: expected linux64, aarch64-linux, win64 or darwin64"
         )),
     }
 }
 
 impl PlatformBinary {
     /// `bytes` as the binary for `platform`, once checked: a 64-bit shared
-    /// library of that platform's format that exports every FMI 2.0
+    /// library of that platform's format and architecture (for `darwin64`,
+    /// x86-64, arm64 or a universal file of them) that exports every FMI 2.0
     /// co-simulation function. `origin` names the file in messages.
     pub fn checked(platform: &str, bytes: Vec<u8>, origin: &str) -> Result<Self, String> {
-        let format = expected_format(platform)?;
-        let file = object::File::parse(&*bytes)
-            .map_err(|e| format!("{origin}: not a shared library this tool can read: {e}"))?;
-        if file.format() != format || !file.is_64() {
-            return Err(format!(
-                "{origin}: a {}-bit {:?} file; {platform} needs a 64-bit {format:?} shared library",
-                if file.is_64() { 64 } else { 32 },
-                file.format()
-            ));
-        }
-        let missing = missing_exports(&file, &CO_SIMULATION_FUNCTIONS)
-            .map_err(|e| format!("{origin}: {e}"))?;
-        if !missing.is_empty() {
-            return Err(format!(
-                "{origin}: does not export {} of the 34 FMI 2.0 functions: {}",
-                missing.len(),
-                missing.join(", ")
-            ));
+        let (format, architectures) = expected_kind(platform)?;
+        for slice in slices(&bytes).map_err(|e| format!("{origin}: {e}"))? {
+            let file = object::File::parse(slice)
+                .map_err(|e| format!("{origin}: not a shared library this tool can read: {e}"))?;
+            if file.format() != format
+                || !file.is_64()
+                || !architectures.contains(&file.architecture())
+            {
+                return Err(format!(
+                    "{origin}: a {}-bit {:?} file for {:?}; {platform} needs a 64-bit {format:?} \
+                     shared library for {}",
+                    if file.is_64() { 64 } else { 32 },
+                    file.format(),
+                    file.architecture(),
+                    architectures
+                        .iter()
+                        .map(|a| format!("{a:?}"))
+                        .collect::<Vec<_>>()
+                        .join(" or ")
+                ));
+            }
+            let missing = missing_exports(&file, &CO_SIMULATION_FUNCTIONS)
+                .map_err(|e| format!("{origin}: {e}"))?;
+            if !missing.is_empty() {
+                return Err(format!(
+                    "{origin}: does not export {} of the 34 FMI 2.0 functions: {}",
+                    missing.len(),
+                    missing.join(", ")
+                ));
+            }
         }
         Ok(PlatformBinary {
             platform: platform.to_string(),
             bytes,
         })
     }
+}
+
+/// The single-architecture files in `bytes`: the slices of a universal
+/// Mach-O file, or `bytes` itself.
+pub fn slices(bytes: &[u8]) -> Result<Vec<&[u8]>, String> {
+    if object::FileKind::parse(bytes).ok() != Some(object::FileKind::MachOFat32) {
+        return Ok(vec![bytes]);
+    }
+    let fat = MachOFatFile32::parse(bytes).map_err(|e| format!("a broken universal file: {e}"))?;
+    fat.arches()
+        .iter()
+        .map(|arch| {
+            arch.data(bytes)
+                .map_err(|e| format!("a broken universal file: {e}"))
+        })
+        .collect()
 }
 
 /// Which of `functions` the shared library `bytes` does not export.
@@ -118,4 +154,35 @@ pub fn glibc_versions_needed(bytes: &[u8]) -> Result<Vec<Vec<u32>>, String> {
     versions.sort();
     versions.dedup();
     Ok(versions)
+}
+
+/// The oldest macOS version a 64-bit Mach-O file loads on, as (major, minor),
+/// from its `LC_BUILD_VERSION` or `LC_VERSION_MIN_MACOSX` command.
+pub fn macos_minimum(bytes: &[u8]) -> Result<(u32, u32), String> {
+    use object::macho::{LC_BUILD_VERSION, LC_VERSION_MIN_MACOSX};
+    use object::read::macho::{MachHeader, MachOFile64};
+    let file = MachOFile64::<Endianness>::parse(bytes)
+        .map_err(|e| format!("not a 64-bit Mach-O file: {e}"))?;
+    let endian = file.endian();
+    let mut commands = file
+        .macho_header()
+        .load_commands(endian, bytes, 0)
+        .map_err(|e| e.to_string())?;
+    while let Some(command) = commands.next().map_err(|e| e.to_string())? {
+        let version = match command.cmd() {
+            LC_BUILD_VERSION => command
+                .data::<object::macho::BuildVersionCommand<Endianness>>()
+                .map_err(|e| e.to_string())?
+                .minos
+                .get(endian),
+            LC_VERSION_MIN_MACOSX => command
+                .data::<object::macho::VersionMinCommand<Endianness>>()
+                .map_err(|e| e.to_string())?
+                .version
+                .get(endian),
+            _ => continue,
+        };
+        return Ok((version.major().into(), version.minor().into()));
+    }
+    Err("no minimum macOS version in its load commands".into())
 }

@@ -8,6 +8,7 @@
 
 pub mod binaries;
 pub mod documentation;
+pub mod platforms;
 pub mod ssp;
 
 use binaries::PlatformBinary;
@@ -16,7 +17,6 @@ use ftc_arm_fmu::description::model_description as plant_description;
 use ftc_arm_fmu::variables::{MODEL_NAME as ARM_MODEL_NAME, PACKAGE_FILE};
 use ftc_arm_fmu::PlantPackage;
 use ftc_dynamics::ChainDefinition;
-use ftc_fmi2::{library_extension, LIBRARY_EXTENSION, PLATFORM};
 use ftc_fmu::description::{model_description_for, MODEL_NAME, NOMINAL_MODEL_FILE};
 use ftc_fmu::fmi3::description::{
     model_description_of as fmi3_description, MODEL_NAME as FMI3_MODEL_NAME,
@@ -29,22 +29,13 @@ use ftc_trajectory_fmu::{
     model_description as trajectory_description, MODEL_NAME as TRAJECTORY_MODEL_NAME,
     TRAJECTORY_FILE,
 };
+use platforms::{fmi2_binaries, fmi2_platforms, fmi3_binaries, library_extension, Library};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use zip::write::SimpleFileOptions;
 
-/// The controller's shared library for this build's platform, built in release
-/// and stripped by the build script.
-pub const SHARED_LIBRARY: &[u8] = include_bytes!(env!("FTC_FMU_BINARY"));
-
-/// The arm FMU's shared library, built the same way.
-pub const ARM_SHARED_LIBRARY: &[u8] = include_bytes!(env!("FTC_ARM_BINARY"));
-
-/// The trajectory FMU's shared library, built the same way.
-pub const TRAJECTORY_SHARED_LIBRARY: &[u8] = include_bytes!(env!("FTC_TRAJECTORY_BINARY"));
-
-/// The oldest glibc [`SHARED_LIBRARY`] was linked for, where the build linked
-/// it for one (Linux, with cargo-zigbuild).
+/// The oldest glibc this build's own libraries were linked for, where the
+/// build linked them for one (Linux, with cargo-zigbuild).
 pub fn glibc_floor() -> Option<&'static str> {
     Some(env!("FTC_FMU_GLIBC_FLOOR")).filter(|floor| !floor.is_empty())
 }
@@ -106,10 +97,23 @@ pub fn controller_fmu3_with_model(
 
 fn controller3_entries(form: Form) -> Vec<Entry<'static>> {
     let (description, _) = fmi3_description(form);
-    vec![
-        Entry::file("modelDescription.xml", description.into_bytes()),
-        Entry::binary(FMI3_MODEL_NAME, ftc_fmi3::PLATFORM, SHARED_LIBRARY),
-    ]
+    let mut entries = vec![Entry::file(
+        "modelDescription.xml",
+        description.into_bytes(),
+    )];
+    entries.extend(
+        fmi3_binaries(Library::Controller)
+            .into_iter()
+            .map(|(tuple, bytes)| Entry::binary(FMI3_MODEL_NAME, tuple, bytes.into())),
+    );
+    entries
+}
+
+/// The entries of `library`'s binaries in an FMI 2.0 FMU of `model`.
+fn fmi2_entries<'a>(model: &'a str, library: Library) -> impl Iterator<Item = Entry<'a>> + 'a {
+    fmi2_binaries(library)
+        .into_iter()
+        .map(move |(folder, bytes)| Entry::binary(model, folder, bytes))
 }
 
 /// Writes the FMU for `dof` joints around the embedded shared library to `out`.
@@ -117,13 +121,13 @@ pub fn write_fmu(dof: usize, out: &Path) -> Result<(), String> {
     write_fmu_with(dof, out, &[])
 }
 
-/// As [`write_fmu`], with binaries for other platforms beside the embedded one.
+/// As [`write_fmu`], with binaries for other platforms beside the embedded ones.
 pub fn write_fmu_with(dof: usize, out: &Path, others: &[PlatformBinary]) -> Result<(), String> {
     write_file(out, &controller_fmu(dof, others)?)
 }
 
 /// The controller FMU for `dof` joints, as the bytes of its archive, with
-/// binaries for other platforms beside the embedded one.
+/// binaries for other platforms beside the embedded ones.
 pub fn controller_fmu(dof: usize, others: &[PlatformBinary]) -> Result<Vec<u8>, String> {
     check_dof(dof)?;
     archive(&controller_entries(dof, false, others)?)
@@ -183,7 +187,8 @@ fn controller_entries(
     others: &[PlatformBinary],
 ) -> Result<Vec<Entry<'_>>, String> {
     for (i, other) in others.iter().enumerate() {
-        if other.platform == PLATFORM || others[..i].iter().any(|o| o.platform == other.platform) {
+        let embedded = fmi2_platforms().contains(&other.platform.as_str());
+        if embedded || others[..i].iter().any(|o| o.platform == other.platform) {
             return Err(format!(
                 "--binary {}: the FMU already has a {} binary",
                 other.platform, other.platform
@@ -194,13 +199,13 @@ fn controller_entries(
     let documentation = index_html(dof);
     let mut entries = vec![
         Entry::file("modelDescription.xml", description.into_bytes()),
-        Entry::binary(MODEL_NAME, PLATFORM, SHARED_LIBRARY),
         Entry::file("documentation/index.html", documentation.into_bytes()),
     ];
+    entries.extend(fmi2_entries(MODEL_NAME, Library::Controller));
     entries.extend(
         others
             .iter()
-            .map(|o| Entry::binary(MODEL_NAME, &o.platform, &o.bytes)),
+            .map(|o| Entry::binary(MODEL_NAME, &o.platform, o.bytes.as_slice().into())),
     );
     Ok(entries)
 }
@@ -262,7 +267,7 @@ fn plant_entries(
     urdf_folder: &Path,
 ) -> Result<Vec<Entry<'static>>, String> {
     let mut package = package.clone();
-    let mut entries = vec![Entry::binary(ARM_MODEL_NAME, PLATFORM, ARM_SHARED_LIBRARY)];
+    let mut entries: Vec<Entry> = fmi2_entries(ARM_MODEL_NAME, Library::Arm).collect();
     if let ArmDefinition::Urdf { chain, .. } = &mut package.arm {
         entries.push(urdf_entry(&mut chain.file, urdf_folder)?);
     }
@@ -291,11 +296,12 @@ pub fn trajectory_fmu(trajectory: &Trajectory) -> Result<Vec<u8>, String> {
     check_dof(trajectory.dof())?;
     let (description, _) = trajectory_description(trajectory.dof());
     let json = serde_json::to_string_pretty(trajectory).expect("a trajectory always serializes");
-    archive(&[
+    let mut entries = vec![
         Entry::file("modelDescription.xml", description.into_bytes()),
-        Entry::binary(TRAJECTORY_MODEL_NAME, PLATFORM, TRAJECTORY_SHARED_LIBRARY),
         Entry::file(&format!("resources/{TRAJECTORY_FILE}"), json.into_bytes()),
-    ])
+    ];
+    entries.extend(fmi2_entries(TRAJECTORY_MODEL_NAME, Library::Trajectory));
+    archive(&entries)
 }
 
 /// One file of an FMU or SSP archive.
@@ -314,11 +320,11 @@ impl<'a> Entry<'a> {
         }
     }
 
-    fn binary(model: &str, platform: &str, bytes: &'a [u8]) -> Self {
-        let extension = library_extension(platform).unwrap_or(LIBRARY_EXTENSION);
+    fn binary(model: &str, platform: &str, bytes: std::borrow::Cow<'a, [u8]>) -> Self {
+        let extension = library_extension(platform);
         Entry {
             name: format!("binaries/{platform}/{model}.{extension}"),
-            bytes: bytes.into(),
+            bytes,
             executable: true,
         }
     }

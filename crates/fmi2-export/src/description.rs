@@ -241,18 +241,30 @@ pub fn write_categories_experiment(w: &mut Writer<Vec<u8>>, info: &ModelInfo) {
 
 /// The local path of a `file:` URI (`file:///p`, `file://localhost/p`, `file:/p`),
 /// percent-decoded; on Windows a drive's path loses the slash before its
-/// letter (`file:///C:/Users/x` is `C:/Users/x`).
+/// letter (`file:///C:/Users/x` is `C:/Users/x`) and a host's is a UNC path
+/// (`file://server/share` is `//server/share`).
 pub fn path_from_file_uri(uri: &str) -> Result<PathBuf, String> {
     file_uri_path(uri, cfg!(windows)).map(PathBuf::from)
 }
 
 /// The path text of the `file:` URI `uri`, for Windows or for the others.
 pub fn file_uri_path(uri: &str, windows: bool) -> Result<String, String> {
-    let rest = uri
-        .strip_prefix("file://localhost")
-        .or_else(|| uri.strip_prefix("file://"))
-        .or_else(|| uri.strip_prefix("file:"))
-        .ok_or_else(|| format!("fmuResourceLocation = '{uri}': expected a file: URI"))?;
+    let (rest, host) = if let Some(rest) = uri.strip_prefix("file://localhost/") {
+        (&uri[uri.len() - rest.len() - 1..], false)
+    } else if let Some(rest) = uri.strip_prefix("file://") {
+        (rest, !rest.starts_with('/'))
+    } else if let Some(rest) = uri.strip_prefix("file:") {
+        (rest, false)
+    } else {
+        return Err(format!(
+            "fmuResourceLocation = '{uri}': expected a file: URI"
+        ));
+    };
+    if host && !windows {
+        return Err(format!(
+            "fmuResourceLocation = '{uri}': names another host; expected a local file: URI"
+        ));
+    }
     let bytes = rest.as_bytes();
     let mut decoded = Vec::with_capacity(bytes.len());
     let mut i = 0;
@@ -279,7 +291,10 @@ pub fn file_uri_path(uri: &str, windows: bool) -> Result<String, String> {
         .as_bytes()
         .get(..3)
         .is_some_and(|head| head[0] == b'/' && head[1].is_ascii_alphabetic() && head[2] == b':');
-    Ok(if windows && drive {
+    Ok(if host {
+        // file://server/share/x is the UNC path //server/share/x.
+        format!("//{path}")
+    } else if windows && drive {
         path[1..].to_string()
     } else {
         path

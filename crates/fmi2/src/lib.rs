@@ -188,9 +188,13 @@ pub const CO_SIMULATION_FUNCTIONS: [&str; 34] = [
     "fmi2GetStringStatus",
 ];
 
-/// The FMI platform folder (`binaries/<platform>`) of the machine this is built for.
-pub const PLATFORM: &str = if cfg!(all(target_os = "linux", target_pointer_width = "64")) {
+/// The FMI platform folder (`binaries/<platform>`) of the machine this is
+/// built for; 64-bit ARM Linux, which FMI 2.0 does not name, takes FMI 3.0's
+/// tuple.
+pub const PLATFORM: &str = if cfg!(all(target_os = "linux", target_arch = "x86_64")) {
     "linux64"
+} else if cfg!(all(target_os = "linux", target_arch = "aarch64")) {
+    "aarch64-linux"
 } else if cfg!(all(target_os = "macos", target_pointer_width = "64")) {
     "darwin64"
 } else if cfg!(all(target_os = "windows", target_pointer_width = "64")) {
@@ -201,18 +205,6 @@ pub const PLATFORM: &str = if cfg!(all(target_os = "linux", target_pointer_width
 
 /// The file extension of a shared library on that platform.
 pub const LIBRARY_EXTENSION: &str = std::env::consts::DLL_EXTENSION;
-
-/// The 64-bit platform folders of FMI 2.0 and their shared libraries' extensions.
-pub const PLATFORMS: [(&str, &str); 3] =
-    [("linux64", "so"), ("win64", "dll"), ("darwin64", "dylib")];
-
-/// The extension of a shared library in the platform folder `platform`.
-pub fn library_extension(platform: &str) -> Option<&'static str> {
-    PLATFORMS
-        .iter()
-        .find(|(folder, _)| *folder == platform)
-        .map(|&(_, extension)| extension)
-}
 
 /// fmi2Status, as a Rust enum.
 #[derive(
