@@ -44,7 +44,7 @@ impl ChainDefinition {
     pub fn load(&self, folder: &Path) -> Result<Model, ModelError> {
         let path = folder.join(&self.file);
         let in_file = |e: ModelError| ModelError(format!("{}: {e}", path.display()));
-        let robot = urdf_rs::read_file(&path)
+        let robot = crate::urdf::read_file(&path)
             .map_err(|e| ModelError(format!("{}: {e}", path.display())))?;
         let mut model = Model::from_urdf(&robot, &self.joints, &self.locked).map_err(in_file)?;
         model.set_gravity([0.0, 0.0, -self.gravity]);

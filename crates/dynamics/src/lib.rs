@@ -12,6 +12,7 @@ mod algorithms;
 mod chain;
 mod model;
 pub mod spatial;
+pub mod urdf;
 
 pub use algorithms::{crba, forward_dynamics, inverse_dynamics_rate, rnea, Data, JointMotion};
 pub use chain::{ChainDefinition, Payload};

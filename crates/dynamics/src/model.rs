@@ -3,6 +3,7 @@
 //! at given values) and merged into the body it hangs from.
 
 use crate::spatial::{rotation_about, rotation_from_rpy, Inertia, Transform};
+use crate::urdf::{self, JointType};
 use nalgebra::{Matrix3, Vector3};
 use std::collections::{BTreeMap, HashMap};
 use std::fmt;
@@ -88,7 +89,7 @@ impl Model {
         locked: &BTreeMap<String, f64>,
     ) -> Result<Model, ModelError> {
         let robot =
-            urdf_rs::read_file(path).map_err(|e| ModelError(format!("{}: {e}", path.display())))?;
+            urdf::read_file(path).map_err(|e| ModelError(format!("{}: {e}", path.display())))?;
         Model::from_urdf(&robot, controlled, locked)
     }
 
@@ -96,11 +97,11 @@ impl Model {
     /// out; every other joint is fixed, or locked at its value in `locked`
     /// (0 where none is given).
     pub fn from_urdf(
-        robot: &urdf_rs::Robot,
+        robot: &urdf::Robot,
         controlled: &[String],
         locked: &BTreeMap<String, f64>,
     ) -> Result<Model, ModelError> {
-        let joint_named: HashMap<&str, &urdf_rs::Joint> =
+        let joint_named: HashMap<&str, &urdf::UrdfJoint> =
             robot.joints.iter().map(|j| (j.name.as_str(), j)).collect();
         for name in controlled.iter().chain(locked.keys()) {
             if !joint_named.contains_key(name.as_str()) {
@@ -122,16 +123,14 @@ impl Model {
         {
             return error(format!("joint {name:?} is listed twice (at {i})"));
         }
-        let children: HashMap<&str, Vec<&urdf_rs::Joint>> =
+        let children: HashMap<&str, Vec<&urdf::UrdfJoint>> =
             robot.joints.iter().fold(HashMap::new(), |mut map, joint| {
-                map.entry(joint.parent.link.as_str())
-                    .or_default()
-                    .push(joint);
+                map.entry(joint.parent.as_str()).or_default().push(joint);
                 map
             });
         let is_child: std::collections::HashSet<&str> =
-            robot.joints.iter().map(|j| j.child.link.as_str()).collect();
-        let roots: Vec<&urdf_rs::Link> = robot
+            robot.joints.iter().map(|j| j.child.as_str()).collect();
+        let roots: Vec<&urdf::Link> = robot
             .links
             .iter()
             .filter(|l| !is_child.contains(l.name.as_str()))
@@ -143,7 +142,7 @@ impl Model {
                 roots.len()
             ));
         };
-        let link_named: HashMap<&str, &urdf_rs::Link> =
+        let link_named: HashMap<&str, &urdf::Link> =
             robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
 
         // Depth first from the root: the body a link belongs to (None: the
@@ -158,22 +157,20 @@ impl Model {
             }
             for joint in children.get(link_name).into_iter().flatten() {
                 let origin = Transform::to_child(
-                    Vector3::from(joint.origin.xyz.0),
-                    rotation_from_rpy(joint.origin.rpy.0),
+                    Vector3::from(joint.origin.xyz),
+                    rotation_from_rpy(joint.origin.rpy),
                 );
                 let to_joint = to_link.then(&origin);
-                let axis = Vector3::from(joint.axis.xyz.0);
+                let axis = Vector3::from(joint.axis);
                 let axis = if axis.norm() > 0.0 {
                     axis.normalize()
                 } else {
                     axis
                 };
                 let kind = match joint.joint_type {
-                    urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
-                        Some(JointKind::Revolute)
-                    }
-                    urdf_rs::JointType::Prismatic => Some(JointKind::Prismatic),
-                    urdf_rs::JointType::Fixed => None,
+                    JointType::Revolute | JointType::Continuous => Some(JointKind::Revolute),
+                    JointType::Prismatic => Some(JointKind::Prismatic),
+                    JointType::Fixed => None,
                     ref other => {
                         return error(format!(
                             "joint {:?} is {other:?}; only revolute, continuous, prismatic and fixed joints are supported",
@@ -194,12 +191,12 @@ impl Model {
                         axis,
                         parent: body,
                         tree: to_joint,
-                        lower: finite_or(joint.limit.lower, f64::NEG_INFINITY),
-                        upper: finite_or(joint.limit.upper, f64::INFINITY),
+                        lower: finite_or(joint.lower, f64::NEG_INFINITY),
+                        upper: finite_or(joint.upper, f64::INFINITY),
                         inertia: Inertia::zero(),
                     });
                     stack.push((
-                        joint.child.link.as_str(),
+                        joint.child.as_str(),
                         Some(found.len() - 1),
                         Transform::identity(),
                     ));
@@ -208,7 +205,7 @@ impl Model {
                     let held = kind.map_or(Transform::identity(), |kind| {
                         joint_motion(kind, axis, value)
                     });
-                    stack.push((joint.child.link.as_str(), body, to_joint.then(&held)));
+                    stack.push((joint.child.as_str(), body, to_joint.then(&held)));
                 }
             }
         }
@@ -283,13 +280,11 @@ fn finite_or(x: f64, otherwise: f64) -> f64 {
 /// A link's spatial inertia in its own frame. A link with mass needs a
 /// positive definite inertia about its center; one without (a frame, a
 /// mount) adds nothing.
-fn link_inertia(link: &urdf_rs::Link) -> Result<Inertia, ModelError> {
+fn link_inertia(link: &urdf::Link) -> Result<Inertia, ModelError> {
     let inertial = &link.inertial;
-    let i = &inertial.inertia;
-    let in_inertial_frame = Matrix3::new(
-        i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
-    );
-    let mass = inertial.mass.value;
+    let [ixx, ixy, ixz, iyy, iyz, izz] = inertial.inertia;
+    let in_inertial_frame = Matrix3::new(ixx, ixy, ixz, ixy, iyy, iyz, ixz, iyz, izz);
+    let mass = inertial.mass;
     if !(mass.is_finite() && mass >= 0.0) {
         return error(format!(
             "link {:?}: <mass value=\"{mass}\"/>; expected a finite number >= 0",
@@ -299,13 +294,13 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<Inertia, ModelError> {
     if mass > 0.0 && in_inertial_frame.cholesky().is_none() {
         return error(format!(
             "link {:?}: <inertia ixx=\"{}\" ixy=\"{}\" ixz=\"{}\" iyy=\"{}\" iyz=\"{}\" izz=\"{}\"/> is not positive definite; a link of mass {mass} kg needs one",
-            link.name, i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz
+            link.name, ixx, ixy, ixz, iyy, iyz, izz
         ));
     }
-    let r = rotation_from_rpy(inertial.origin.rpy.0);
+    let r = rotation_from_rpy(inertial.origin.rpy);
     Ok(Inertia::from_center(
         mass,
-        Vector3::from(inertial.origin.xyz.0),
+        Vector3::from(inertial.origin.xyz),
         r * in_inertial_frame * r.transpose(),
     ))
 }
