@@ -5,9 +5,10 @@
 //!
 //! They are built for the target being compiled and for every other platform
 //! whose toolchain this machine has (or those `FTC_FMU_TARGETS` names);
-//! `embedded.rs` in `OUT_DIR` lists what was built. Linux libraries are linked for glibc 2.17 (the manylinux2014 floor)
-//! with cargo-zigbuild when it is on the PATH, Apple ones with cargo-zigbuild,
-//! Windows ones with mingw-w64's linker. A sanitizer build keeps the plain
+//! `embedded.rs` in `OUT_DIR` lists what was built. Linux libraries are linked
+//! for glibc 2.17 (the manylinux2014 floor) with cargo-zigbuild when it is on
+//! the PATH, Apple ones with cargo-zigbuild, Windows ones with mingw-w64's
+//! linker. A sanitizer build keeps the plain
 //! linker (the sanitizer runtime is this toolchain's) and its own folder.
 
 use std::env;
@@ -18,14 +19,12 @@ use std::process::Command;
 /// The oldest glibc a Linux library is linked for.
 const GLIBC_FLOOR: &str = "2.17";
 
-/// The targets `FTC_FMU_TARGETS=all` names, as the packaging library knows them.
-const KNOWN_TARGETS: [&str; 5] = [
-    "x86_64-unknown-linux-gnu",
-    "aarch64-unknown-linux-gnu",
-    "x86_64-pc-windows-gnu",
-    "x86_64-apple-darwin",
-    "aarch64-apple-darwin",
-];
+include!("src/targets.rs");
+
+/// The targets `FTC_FMU_TARGETS=all` names.
+fn known_targets() -> impl Iterator<Item = &'static str> {
+    FOLDERS.iter().map(|&(target, _, _)| target)
+}
 
 const LIBRARIES: [&str; 3] = ["ftc_fmu", "ftc_arm_fmu", "ftc_trajectory_fmu"];
 
@@ -81,9 +80,9 @@ fn targets(host: &str, sanitized: bool) -> Vec<String> {
     let named: Vec<&str> = match requested.as_deref().map(str::trim) {
         None => {
             let mut available = Vec::new();
-            for target in KNOWN_TARGETS.iter().filter(|t| **t != host) {
+            for target in known_targets().filter(|t| *t != host) {
                 match missing_toolchain(target) {
-                    None => available.push(*target),
+                    None => available.push(target),
                     Some(needs) => println!(
                         "cargo:warning=the FMUs get no {target} binary: it needs {needs} \
                          (FTC_FMU_TARGETS=none builds this machine's only)"
@@ -92,7 +91,7 @@ fn targets(host: &str, sanitized: bool) -> Vec<String> {
             }
             available
         }
-        Some("all") => KNOWN_TARGETS.to_vec(),
+        Some("all") => known_targets().collect(),
         Some("none") => Vec::new(),
         Some(list) => list
             .split(',')
@@ -102,10 +101,10 @@ fn targets(host: &str, sanitized: bool) -> Vec<String> {
     };
     for target in named {
         assert!(
-            KNOWN_TARGETS.contains(&target),
+            known_targets().any(|known| known == target),
             "FTC_FMU_TARGETS: {target} is not a target the FMUs are built for; expected `all`, \
              `none` or some of {}",
-            KNOWN_TARGETS.join(", ")
+            known_targets().collect::<Vec<_>>().join(", ")
         );
         if !targets.iter().any(|t| t == target) {
             targets.push(target.to_string());

@@ -241,33 +241,43 @@ pub fn plant_fmu(package: &PlantPackage, urdf_folder: &Path) -> Result<Vec<u8>, 
 }
 
 /// Writes the arm FMU for `package` unpacked into `folder`, as
-/// [`plant_fmu`] would archive it, for a master that loads it from there
-/// (`ftc_master::Fmu::open`). The library is written only when `folder` does
-/// not hold it yet: it is the same for every package, and a library loaded
-/// from it stays valid while the package beside it is rewritten.
+/// [`plant_fmu`] would archive it but with this machine's library only, for
+/// a master here that loads it from there (`ftc_master::Fmu::open`). The
+/// library is written only when `folder` does not hold it yet: it is the
+/// same for every package, and a library loaded from it stays valid while
+/// the package beside it is rewritten.
 pub fn write_plant_folder(
     package: &PlantPackage,
     urdf_folder: &Path,
     folder: &Path,
 ) -> Result<(), String> {
-    for entry in plant_entries(package, urdf_folder)? {
-        let path = folder.join(&entry.name);
-        if entry.executable
-            && std::fs::metadata(&path).is_ok_and(|m| m.len() == entry.bytes.len() as u64)
-        {
-            continue;
-        }
-        write_file(&path, &entry.bytes)?;
+    let (platform, library) = platforms::this_machine(Library::Arm);
+    let binary = Entry::binary(ARM_MODEL_NAME, platform, library.into());
+    let path = folder.join(&binary.name);
+    if !std::fs::metadata(&path).is_ok_and(|m| m.len() == library.len() as u64) {
+        write_file(&path, library)?;
+    }
+    for entry in plant_files(package, urdf_folder)? {
+        write_file(&folder.join(&entry.name), &entry.bytes)?;
     }
     Ok(())
 }
 
+/// The arm FMU's entries: every platform's library, then its files.
 fn plant_entries(
     package: &PlantPackage,
     urdf_folder: &Path,
 ) -> Result<Vec<Entry<'static>>, String> {
-    let mut package = package.clone();
     let mut entries: Vec<Entry> = fmi2_entries(ARM_MODEL_NAME, Library::Arm).collect();
+    entries.extend(plant_files(package, urdf_folder)?);
+    Ok(entries)
+}
+
+/// The arm FMU's files beside its libraries: the URDF file a URDF arm names,
+/// the description and the package.
+fn plant_files(package: &PlantPackage, urdf_folder: &Path) -> Result<Vec<Entry<'static>>, String> {
+    let mut package = package.clone();
+    let mut entries = Vec::new();
     if let ArmDefinition::Urdf { chain, .. } = &mut package.arm {
         entries.push(urdf_entry(&mut chain.file, urdf_folder)?);
     }

@@ -36,18 +36,7 @@ impl EmbeddedLibraries {
     }
 }
 
-/// A Rust target, its FMI 2.0 platform folder and its FMI 3.0 platform tuple.
-const FOLDERS: [(&str, &str, &str); 5] = [
-    ("x86_64-unknown-linux-gnu", "linux64", "x86_64-linux"),
-    (
-        "aarch64-unknown-linux-gnu",
-        "aarch64-linux",
-        "aarch64-linux",
-    ),
-    ("x86_64-pc-windows-gnu", "win64", "x86_64-windows"),
-    ("x86_64-apple-darwin", "darwin64", "x86_64-darwin"),
-    ("aarch64-apple-darwin", "darwin64", "aarch64-darwin"),
-];
+include!("targets.rs");
 
 fn folders_of(target: &str) -> (&'static str, &'static str) {
     FOLDERS
@@ -66,6 +55,13 @@ pub fn library_extension(folder: &str) -> &'static str {
     } else {
         "so"
     }
+}
+
+/// This build's own `library` and the FMI 2.0 folder a master on this
+/// machine loads it from.
+pub fn this_machine(library: Library) -> (&'static str, &'static [u8]) {
+    let own = &EMBEDDED[0];
+    (folders_of(own.target).0, own.library(library))
 }
 
 /// The FMI 2.0 folders `library` goes into and the file for each: one per
