@@ -34,13 +34,6 @@ pub struct Joint {
     pub inertia: Inertia,
 }
 
-impl Joint {
-    /// From the joint's frame at zero to the body's frame at `q`.
-    pub fn motion_transform(&self, q: f64) -> Transform {
-        joint_motion(self.kind, self.axis, q)
-    }
-}
-
 fn joint_motion(kind: JointKind, axis: Vector3<f64>, q: f64) -> Transform {
     match kind {
         JointKind::Revolute => Transform::to_child(Vector3::zeros(), rotation_about(axis, q)),

@@ -140,8 +140,8 @@ impl Transform {
 
     /// A force in B's coordinates, in A's (the transpose of [`Transform::motion`]).
     pub fn force_back(&self, f: &Force) -> Force {
-        let n = self.rotation.transpose() * f.n;
-        let force = self.rotation.transpose() * f.f;
+        let n = self.rotation.tr_mul(&f.n);
+        let force = self.rotation.tr_mul(&f.f);
         Force {
             n: n + self.translation.cross(&force),
             f: force,
@@ -199,17 +199,35 @@ impl Inertia {
     /// This inertia, given in frame B, about frame A's origin in A's
     /// coordinates, where `x` takes A to B: `X^T I X`.
     pub fn back(&self, x: &Transform) -> Inertia {
-        let e_t = x.rotation.transpose();
-        let h_a = e_t * self.first_moment;
-        let rotational_a = e_t * self.rotational * x.rotation;
-        // Shift from B's origin (at r in A) to A's origin.
-        let r = x.translation.cross_matrix();
-        let h = h_a.cross_matrix();
-        let shifted = rotational_a - r * h - (h + r * self.mass) * r;
+        let e = &x.rotation;
+        let h = e.tr_mul(&self.first_moment);
+        let turned = self.rotational * e;
+        // The shift from B's origin, at r in A, to A's origin:
+        // -r x h x - h x r x - m r x r x = -h r^T - r h^T - m r r^T + (2 r.h + m r.r) 1.
+        let r = x.translation;
+        let mass_r = r * self.mass;
+        let on_diagonal = 2.0 * r.dot(&h) + mass_r.dot(&r);
+        let entry = |i: usize, j: usize| {
+            let congruent = e[(0, i)] * turned[(0, j)]
+                + e[(1, i)] * turned[(1, j)]
+                + e[(2, i)] * turned[(2, j)];
+            congruent - h[i] * r[j] - r[i] * h[j] - mass_r[i] * r[j]
+        };
+        let (xy, xz, yz) = (entry(0, 1), entry(0, 2), entry(1, 2));
         Inertia {
             mass: self.mass,
-            first_moment: h_a + x.translation * self.mass,
-            rotational: shifted,
+            first_moment: h + mass_r,
+            rotational: Matrix3::new(
+                entry(0, 0) + on_diagonal,
+                xy,
+                xz,
+                xy,
+                entry(1, 1) + on_diagonal,
+                yz,
+                xz,
+                yz,
+                entry(2, 2) + on_diagonal,
+            ),
         }
     }
 }
