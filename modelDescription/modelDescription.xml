@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<fmiModelDescription fmiVersion="2.0" modelName="FiniteTimeController" guid="{b59a7d0a-8d51-54dc-15e7-d43bbcc8916e}" description="Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque" version="0.1.0" generationTool="finite-time-controller 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
+<fmiModelDescription fmiVersion="2.0" modelName="FiniteTimeController" guid="{f083890a-edd8-9fa9-12ed-cb6e244b414b}" description="Finite-time robust trajectory tracking for a robot manipulator: integral terminal sliding mode with a dynamic computed torque, continuous and chattering-free torque" version="0.1.0" generationTool="finite-time-controller 0.1.0" variableNamingConvention="structured" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="FiniteTimeController" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="1" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>
   <UnitDefinitions>
     <Unit name="rad">
@@ -86,8 +86,8 @@
     <ScalarVariable name="rho_model" valueReference="14" description="declared bound on ||M^-1 M_hat - I|| (&lt; 1), used when inertia_estimate = 1 or 2" causality="parameter" variability="fixed" initial="exact">
       <Real start="0.5"/>
     </ScalarVariable>
-    <ScalarVariable name="discretization" valueReference="15" description="0: implicit unit vector (no chattering); 1: explicit sign (for comparison); 2: implicit, applied to s predicted over the step with the equivalent disturbance the last step revealed" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="0"/>
+    <ScalarVariable name="discretization" valueReference="15" description="0: implicit unit vector (no chattering); 1: explicit sign (for comparison); 2: implicit, applied to s predicted over the step with the equivalent disturbance the last step revealed; 3 (the start value): inferred, 2 with a nominal model (inertia_estimate = 1 or 2) while qddot carries the arm&apos;s acceleration, 0 otherwise" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="3"/>
     </ScalarVariable>
     <ScalarVariable name="reaching_steps" valueReference="16" description="implicit step: u1 = -min(kappa, ||s|| / (reaching_steps h)) s/||s||; 1 for a measured qddot or the step means, about 10 with the differentiator" causality="parameter" variability="fixed" initial="exact">
       <Real start="1.0"/>
@@ -104,8 +104,8 @@
     <ScalarVariable name="jump_estimate" valueReference="20" description="with acceleration_timing = 1 and inertia_estimate = 0: 0: the torque&apos;s change over mu; 1: the arm&apos;s response M^-1 identified from its own jumps while the loop runs (only under a master that does hand the acceleration of the step just ended; the start value)" causality="parameter" variability="fixed" initial="exact">
       <Integer start="1"/>
     </ScalarVariable>
-    <ScalarVariable name="torque_output" valueReference="21" description="0: the output v is the torque reached at the step&apos;s end, v(t + h), to ramp with its derivative (first-order hold); 1: v(t + h) + h v&apos;/2, the mean over the next step of the torque continued at its rate, for a master that holds each output over a step (zero-order hold)" causality="parameter" variability="fixed" initial="exact">
-      <Integer start="0"/>
+    <ScalarVariable name="torque_output" valueReference="21" description="0: the output v is the torque reached at the step&apos;s end, v(t + h), to ramp with its derivative (first-order hold); 1: v(t + h) + h v&apos;/2, the mean over the next step of the torque continued at its rate, for a master that holds each output over the step from the point it is handed out at (zero-order hold: a Jacobi master, dependency order); 2: v(t + h) - h v&apos;/2, the mean of the torque over the step just taken, for a master that has the arm hold each output over the step that computed it (Gauss-Seidel, this FMU stepped first); 3 (the start value): inferred from the signals with a nominal model (inertia_estimate = 1 or 2) while qddot carries the arm&apos;s acceleration, 1 or 2 for the master&apos;s hold, 0 where it ramps the torque; 0 otherwise" causality="parameter" variability="fixed" initial="exact">
+      <Integer start="3"/>
     </ScalarVariable>
     <ScalarVariable name="lipschitz_acceleration" valueReference="22" description="bound on the jerk |q&apos;&apos;&apos;|, for the differentiator of qdot" causality="parameter" variability="fixed" initial="exact">
       <Real unit="rad/s3" start="1000.0"/>
@@ -245,6 +245,9 @@
     <ScalarVariable name="acceleration_in_force" valueReference="67" description="how the last step took q&apos;&apos;: 0 estimated from q&apos; (qddot not connected, or told so), 1 the qddot input, taken under the torque of the step that ended (Jacobi order) and corrected, 2 the qddot input, taken under the torque acting now and used as it is" causality="output" variability="discrete" initial="calculated">
       <Real/>
     </ScalarVariable>
+    <ScalarVariable name="torque_output_in_force" valueReference="68" description="the torque the last step handed out, as a torque_output code: 0 the torque reached, 1 the mean to hold over the next step, 2 the mean over the step just taken (with torque_output = 3, what was inferred)" causality="output" variability="discrete" initial="calculated">
+      <Real/>
+    </ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs>
@@ -266,6 +269,7 @@
       <Unknown index="66" dependencies=""/>
       <Unknown index="67" dependencies=""/>
       <Unknown index="68" dependencies=""/>
+      <Unknown index="69" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="25" dependencies="6 7"/>
@@ -288,6 +292,7 @@
       <Unknown index="66" dependencies=""/>
       <Unknown index="67" dependencies=""/>
       <Unknown index="68" dependencies=""/>
+      <Unknown index="69" dependencies=""/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

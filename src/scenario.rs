@@ -754,21 +754,35 @@ impl Context<'_> {
                  ([arm] kind = \"urdf\") and a nominal model ([model])",
             );
         }
-        if parameters.torque_output == TorqueOutput::HeldMean && file.hold == Hold::FirstOrder {
+        let mean = match parameters.torque_output {
+            TorqueOutput::HeldMean => Some("held-mean"),
+            TorqueOutput::StepMean => Some("step-mean"),
+            TorqueOutput::Reached | TorqueOutput::Inferred => None,
+        };
+        if let Some(mean) = mean.filter(|_| file.hold == Hold::FirstOrder) {
             return self.fail(
                 "controller.torque_output",
-                "is \"held-mean\", the torque for a master that holds it, but hold = \"first-order\" \
-                 ramps it: set hold = \"zero-order\" or torque_output = \"reached\"",
+                format!(
+                    "is \"{mean}\", a torque for a master that holds it, but hold = \"first-order\" \
+                     ramps it: set hold = \"zero-order\" or torque_output = \"inferred\""
+                ),
             );
         }
-        if parameters.torque_output == TorqueOutput::HeldMean
-            && file.cosimulation.master == Master::GaussSeidel
-        {
+        let gauss_seidel = file.cosimulation.master == Master::GaussSeidel;
+        if parameters.torque_output == TorqueOutput::HeldMean && gauss_seidel {
             return self.fail(
                 "controller.torque_output",
                 "is \"held-mean\", the torque to hold over the step from the instant it is handed out, \
                  but a Gauss-Seidel master hands the arm the output of the step being taken: \
-                 set torque_output = \"reached\" or master = \"jacobi\"",
+                 set torque_output = \"step-mean\" or \"inferred\"",
+            );
+        }
+        if parameters.torque_output == TorqueOutput::StepMean && !gauss_seidel {
+            return self.fail(
+                "controller.torque_output",
+                "is \"step-mean\", the torque for a master that has the arm hold the output of the step \
+                 being taken (master = \"gauss-seidel\"), but this master holds each output over the \
+                 step from the instant it is handed out: set torque_output = \"held-mean\" or \"inferred\"",
             );
         }
         let baselines = file.baselines;
@@ -1207,12 +1221,12 @@ impl Context<'_> {
 fn choices(field: Field) -> &'static [&'static str] {
     match field {
         Field::InertiaEstimate => &["scalar", "model", "packaged"],
-        Field::Discretization => &["implicit", "explicit", "predictive"],
+        Field::Discretization => &["implicit", "explicit", "predictive", "inferred"],
         Field::AccelerationSource => &["input", "differentiator", "step-means", "inferred"],
         Field::ReferenceDerivatives => &["input", "estimated"],
         Field::AccelerationTiming => &["current", "previous-torque", "inferred"],
         Field::JumpEstimate => &["inertia", "identified"],
-        Field::TorqueOutput => &["reached", "held-mean"],
+        Field::TorqueOutput => &["reached", "held-mean", "step-mean", "inferred"],
         _ => &[],
     }
 }

@@ -30,11 +30,36 @@ frequencies = [1.0, 1.5]
 /// The 7-joint arm of the docs' figure tables.
 const SEVEN_LINK: &str = include_str!("../figures/scenarios/seven_link.toml");
 
+/// The arm of `examples/urdf` named `robot`, its nominal model packaged in
+/// the controller FMU, as `scenario.py` prints it: its last table is
+/// `[controller]`.
+fn urdf_arm(robot: &str) -> String {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/urdf/scenario.py");
+    let output = Command::new("python3")
+        .arg(&script)
+        .arg(robot)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{} (pip install -r tests/python/requirements.txt): {}",
+        script.display(),
+        String::from_utf8_lossy(&output.stderr)
+    );
+    String::from_utf8(output.stdout).unwrap()
+}
+
 /// `max ||e||` on [3, 6] s of `simulate --json` on `scenario` with the
-/// `[cosimulation]` and `[controller]` lines given.
+/// `[cosimulation]` and `[controller]` lines given (added to the scenario's
+/// own `[controller]` table where it ends in one).
 fn late_error(folder: &Path, scenario: &str, cosimulation: &str, controller: &str) -> f64 {
     let path = folder.join("scenario.toml");
-    let text = format!("{scenario}\n[cosimulation]\n{cosimulation}\n[controller]\n{controller}\n");
+    let table = if scenario.contains("\n[controller]\n") {
+        ""
+    } else {
+        "[controller]\n"
+    };
+    let text = format!("{scenario}\n{table}{controller}\n[cosimulation]\n{cosimulation}\n");
     std::fs::write(&path, text).unwrap();
     let output = Command::new(env!("CARGO_BIN_EXE_finite-time-controller"))
         .args(["simulate", "--json", "--scenario"])
@@ -105,14 +130,66 @@ fn the_defaults_match_the_setting_each_master_needs() {
         ),
     ];
     for (arm, scenario, master, quoted, told, best) in rows {
-        let defaults = late_error(folder.path(), scenario, master, "");
-        assert_at(defaults, quoted, &format!("{arm}, {master}, defaults"));
-        let by_hand = late_error(folder.path(), scenario, master, told);
-        assert_at(by_hand, best, &format!("{arm}, {master}, {told}"));
-        assert!(
-            defaults <= 2.0 * by_hand,
-            "{arm}, {master}: {defaults:e} against {by_hand:e}"
-        );
+        holds_the_row(folder.path(), arm, scenario, master, (quoted, told, best));
+    }
+}
+
+/// `max ||e||` with the defaults at `quoted`, with the setting `told` at
+/// `best`, and the defaults within 2x of the setting.
+fn holds_the_row(
+    folder: &Path,
+    arm: &str,
+    scenario: &str,
+    master: &str,
+    (quoted, told, best): (f64, &str, f64),
+) {
+    let defaults = late_error(folder, scenario, master, "");
+    assert_at(defaults, quoted, &format!("{arm}, {master}, defaults"));
+    let by_hand = late_error(folder, scenario, master, told);
+    assert_at(by_hand, best, &format!("{arm}, {master}, {told}"));
+    assert!(
+        defaults <= 2.0 * by_hand,
+        "{arm}, {master}: {defaults:e} against {by_hand:e}"
+    );
+}
+
+/// The Panda and the UR5 with their nominal models packaged: with the
+/// defaults the FMU takes the predictive rule and the mean torque each
+/// master's hold calls for.
+#[test]
+fn urdf_arms_with_a_nominal_model_take_the_rules_each_master_needs() {
+    let folder = tempfile::tempdir().unwrap();
+    let rules = |timing: &str, output: &str| {
+        format!("acceleration_timing = \"{timing}\"\ndiscretization = \"predictive\"\ntorque_output = \"{output}\"")
+    };
+    for (robot, figures, without_qddot) in [
+        ("panda", [5.20e-5, 5.20e-5, 3.51e-5], 5.51e-3),
+        ("ur5", [5.67e-5, 5.66e-5, 6.81e-5], 3.22e-3),
+    ] {
+        let scenario = urdf_arm(robot);
+        let told = [
+            ("jacobi", rules("previous-torque", "held-mean")),
+            ("gauss-seidel", rules("current", "step-mean")),
+            ("dependency-order", rules("current", "held-mean")),
+        ];
+        for ((master, told), quoted) in told.iter().zip(figures) {
+            holds_the_row(
+                folder.path(),
+                robot,
+                &scenario,
+                &format!("master = \"{master}\""),
+                (quoted, told, quoted),
+            );
+        }
+        for master in ["jacobi", "gauss-seidel"] {
+            let cosimulation = format!("master = \"{master}\"\nqddot = \"not-connected\"");
+            let late = late_error(folder.path(), &scenario, &cosimulation, "");
+            assert_at(
+                late,
+                without_qddot,
+                &format!("{robot}, {master}, qddot not connected"),
+            );
+        }
     }
 }
 
@@ -275,4 +352,154 @@ fn a_master_that_changes_its_order_and_disconnects_qddot_is_followed() {
     assert!(warnings[1].contains("not connected"), "{}", warnings[1]);
     assert_at(late, 9.3e-6, "followed, qddot disconnected at 4 s");
     assert!(largest_step <= 1.5 * 0.24, "{largest_step} N m");
+}
+
+/// How a hand-written master couples the law with an arm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Master {
+    /// Read every output, set every input, step both: the arm holds the
+    /// torque handed out at the point, its `q''` is under the one before.
+    Jacobi,
+    /// The torque set first, then `q''` read under it (OMSimulator's).
+    DependencyOrder,
+    /// The controller stepped first, the arm then under the torque just
+    /// computed.
+    GaussSeidel,
+    /// The controller stepped first, the arm ramping from the last torque
+    /// at the output's derivative (first-order hold).
+    Ramped,
+}
+
+/// The torque output in force for `master` with `torque_output` declared, on
+/// an arm of constant inertia `diag(1, 2)` with its nominal `M_hat` 10 %
+/// heavy, after 1 s of tracking sines from their start; and `max ||e||`
+/// over [0.5, 1] s.
+fn torque_output_in_force(
+    master: Master,
+    inertia: ftc_law::InertiaEstimate,
+    torque_output: ftc_law::TorqueOutput,
+) -> (ftc_law::TorqueOutput, f64) {
+    use ftc_law::{
+        AccelerationSource, AccelerationTiming, Controller, Discretization, Measurement, Parameters,
+    };
+    let inverse = [1.0, 0.5];
+    let m_hat = [1.1, 0.0, 0.0, 2.2];
+    let mut parameters = Parameters {
+        inertia_estimate: inertia,
+        rho_model: 0.2,
+        acceleration_timing: AccelerationTiming::Inferred,
+        discretization: Discretization::Inferred,
+        torque_output,
+        ..Parameters::default()
+    };
+    parameters.estimation.acceleration = AccelerationSource::Inferred;
+    let mut controller = Controller::new(&parameters, &[0.0, 0.0]).unwrap();
+    let accel = |torque: &[f64]| [inverse[0] * torque[0], inverse[1] * torque[1]];
+    let h = 1e-3;
+    let (mut q, mut qdot) = ([0.0; 2], [0.5, 0.6]);
+    let mut held = controller.torque().to_vec();
+    let mut late = 0.0f64;
+    for k in 0..1000 {
+        let t = k as f64 * h;
+        let handed_out = controller.torque().to_vec();
+        if master == Master::DependencyOrder {
+            held.clone_from(&handed_out);
+        }
+        let qddot = accel(&held);
+        let reference = |d: usize| -> [f64; 2] {
+            let (w1, w2) = (1.0f64, 1.5f64);
+            let at = |w: f64, a: f64| {
+                a * w.powi(d as i32) * (w * t + d as f64 * std::f64::consts::FRAC_PI_2).sin()
+            };
+            [at(w1, 0.5), at(w2, 0.4)]
+        };
+        let (q_d, q_d_dot, q_d_ddot, q_d_dddot) =
+            (reference(0), reference(1), reference(2), reference(3));
+        controller
+            .step(
+                &Measurement {
+                    t,
+                    q: &q,
+                    qdot: &qdot,
+                    qddot: &qddot,
+                    qddot_estimate: None,
+                    q_d: &q_d,
+                    q_d_dot: &q_d_dot,
+                    q_d_ddot: &q_d_ddot,
+                    q_d_dddot: &q_d_dddot,
+                    f_hat: &[0.0, 0.0],
+                    m_hat: Some(&m_hat),
+                },
+                h,
+            )
+            .unwrap();
+        let slope = match master {
+            Master::Jacobi => {
+                held = handed_out;
+                [0.0; 2]
+            }
+            Master::DependencyOrder => [0.0; 2],
+            Master::GaussSeidel => {
+                held = controller.torque().to_vec();
+                [0.0; 2]
+            }
+            Master::Ramped => {
+                held = handed_out;
+                let vdot = &controller.report().vdot;
+                [vdot[0], vdot[1]]
+            }
+        };
+        let (a, jerk) = (accel(&held), accel(&slope));
+        for i in 0..2 {
+            q[i] += h * qdot[i] + h * h / 2.0 * a[i] + h * h * h / 6.0 * jerk[i];
+            qdot[i] += h * a[i] + h * h / 2.0 * jerk[i];
+        }
+        if master == Master::Ramped {
+            for (y, s) in held.iter_mut().zip(slope) {
+                *y += h * s;
+            }
+        }
+        if t >= 0.5 {
+            let e = ((q[0] - q_d[0]).powi(2) + (q[1] - q_d[1]).powi(2)).sqrt();
+            late = late.max(e);
+        }
+    }
+    (controller.torque_output_in_force(), late)
+}
+
+/// Under a master that holds the torque the law tells which one the arm
+/// holds and hands out the mean that hold calls for; under one that ramps it
+/// (where a held mean makes small jumps of its own, which the evidence
+/// cannot tell from a hold) the loop is as good as with the torque reached
+/// declared. With the scalar estimate the output is the torque reached.
+#[test]
+fn the_torque_the_arm_holds_is_inferred_and_decides_the_output() {
+    use ftc_law::{InertiaEstimate, TorqueOutput};
+    for (master, expected) in [
+        (Master::Jacobi, Some(TorqueOutput::HeldMean)),
+        (Master::DependencyOrder, Some(TorqueOutput::HeldMean)),
+        (Master::GaussSeidel, Some(TorqueOutput::StepMean)),
+        (Master::Ramped, None),
+    ] {
+        let (output, late) =
+            torque_output_in_force(master, InertiaEstimate::Model, TorqueOutput::Inferred);
+        let (_, declared) = torque_output_in_force(
+            master,
+            InertiaEstimate::Model,
+            expected.unwrap_or(TorqueOutput::Reached),
+        );
+        println!(
+            "{master:?}: {output:?}, max ||e|| on [0.5, 1] s {late:.2e}, declared {declared:.2e}"
+        );
+        if let Some(expected) = expected {
+            assert_eq!(output, expected, "{master:?}");
+        }
+        assert!(
+            late <= 1.5 * declared,
+            "{master:?}: {late:e} against {declared:e}"
+        );
+        let (scalar, _) =
+            torque_output_in_force(master, InertiaEstimate::Scalar, TorqueOutput::Inferred);
+        assert_eq!(scalar, TorqueOutput::Reached, "{master:?}, scalar estimate");
+    }
 }

@@ -34,7 +34,7 @@ fn fmi_schema_parses_every_description() {
         let table = variables(n);
         let list = &parsed.model_variables.variables;
         assert_eq!(list.len(), table.len());
-        assert_eq!(list.len(), 24 + 2 + 2 * n + 8 * n + n * n + 7 * n + 4);
+        assert_eq!(list.len(), 24 + 2 + 2 * n + 8 * n + n * n + 7 * n + 5);
         for (parsed, ours) in list.iter().zip(&table) {
             assert_eq!(parsed.name, ours.name);
             assert_eq!(parsed.value_reference, ours.value_reference);
@@ -48,7 +48,7 @@ fn fmi_schema_parses_every_description() {
             .iter()
             .filter(|v| v.causality == Causality::Output)
             .collect();
-        assert_eq!(outputs.len(), 7 * n + 4);
+        assert_eq!(outputs.len(), 7 * n + 5);
         assert_eq!(parsed.model_structure.outputs.unknowns.len(), outputs.len());
         for unknown in &parsed.model_structure.outputs.unknowns {
             // fmi-schema reads a missing list as empty too, so the text is checked as well.

@@ -162,8 +162,8 @@ fn parameters_outside_their_rules_are_refused() {
         &["rho_model = 1", "< 1"],
     );
     assert_refused(
-        slave.set_integer(&[vr(&fx.fmu, "discretization")], &[3]),
-        &["discretization = 3"],
+        slave.set_integer(&[vr(&fx.fmu, "discretization")], &[4]),
+        &["discretization = 4"],
     );
     let mut k1 = [0.0];
     slave.get_real(&[vr(&fx.fmu, "k1")], &mut k1).unwrap();

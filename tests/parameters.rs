@@ -154,15 +154,15 @@ fn rho_model_must_be_below_one() {
 
 #[test]
 fn choices_accept_only_their_codes() {
-    let message = set_refused(Field::Discretization, Value::Integer(3));
+    let message = set_refused(Field::Discretization, Value::Integer(4));
     assert_eq!(
         message,
-        "discretization = 3: must be 0 (implicit), 1 (explicit) or 2 (implicit, predicting s with the last step's disturbance)"
+        "discretization = 4: must be 0 (implicit), 1 (explicit), 2 (implicit, predicting s with the last step's disturbance) or 3 (inferred: 2 with a nominal model and qddot connected, 0 otherwise)"
     );
-    let message = set_refused(Field::TorqueOutput, Value::Integer(2));
+    let message = set_refused(Field::TorqueOutput, Value::Integer(4));
     assert_eq!(
         message,
-        "torque_output = 2: must be 0 (the torque reached, v(t + h)) or 1 (the torque to hold over the next step, v(t + h) + h v'/2)"
+        "torque_output = 4: must be 0 (the torque reached, v(t + h)), 1 (the mean to hold over the next step, v(t + h) + h v'/2), 2 (the mean over the step just taken, v(t + h) - h v'/2) or 3 (inferred from the master's hold with a nominal model and qddot connected; 0 otherwise)"
     );
     let message = set_refused(Field::InertiaEstimate, Value::Integer(-1));
     assert_eq!(

@@ -215,12 +215,17 @@ fn values_out_of_range_are_refused() {
             "hold = \"first-order\"\n{MINIMAL}\n[controller]\ntorque_output = \"held-mean\"\n"
         ),
         "controller.torque_output",
-        "set hold = \"zero-order\" or torque_output = \"reached\"",
+        "set hold = \"zero-order\" or torque_output = \"inferred\"",
     );
     refused(
         &format!("hold = \"zero-order\"\n{MINIMAL}\n[cosimulation]\nmaster = \"gauss-seidel\"\n[controller]\ntorque_output = 1\n"),
         "controller.torque_output",
-        "set torque_output = \"reached\" or master = \"jacobi\"",
+        "set torque_output = \"step-mean\" or \"inferred\"",
+    );
+    refused(
+        &format!("hold = \"zero-order\"\n{MINIMAL}\n[controller]\ntorque_output = \"step-mean\"\n"),
+        "controller.torque_output",
+        "set torque_output = \"held-mean\" or \"inferred\"",
     );
     refused(
         &format!("{MINIMAL}\n[initial]\nv = \"hanging\"\n"),

@@ -287,11 +287,6 @@ mass_scale = {mass_scale}
     Scenario::parse(&text, "toml", Path::new(&format!("{robot}.toml"))).unwrap()
 }
 
-/// The rules a master that holds the torque needs on these arms: the torque
-/// to hold (its mean over the next step) and `s` predicted with the last
-/// step's disturbance.
-const HELD_AND_PREDICTIVE: &str = "torque_output = \"held-mean\"\ndiscretization = \"predictive\"";
-
 /// The Panda and the UR5 with nominal models 10 % and 15 % off: through the
 /// pair of FMUs under a Jacobi master (measured `qddot`, the arm holding each
 /// torque), and with the current `qddot` and a first-order hold in the tool's
@@ -305,7 +300,7 @@ fn urdf_arms_track_through_the_fmus_with_a_nominal_model() {
         ("ur5", 5.67e-5, 0.22, 8.79e-8),
     ] {
         let folder = tempfile::tempdir().unwrap();
-        let scenario = urdf_scenario(robot, "zero-order", HELD_AND_PREDICTIVE);
+        let scenario = urdf_scenario(robot, "zero-order", "");
         let packaged = common::package(scenario.dof());
         let controller = Fmu::load(&packaged.path).unwrap();
         let arm_path = folder.path().join("ArmPlant.fmu");
@@ -346,14 +341,18 @@ fn urdf_arms_track_through_the_fmus_with_a_nominal_model() {
         );
         // The implicit rule alone, the torque not held at its mean, leaves
         // h times the unmodelled dynamics in s: twenty times the error.
-        let plain = pair(&urdf_scenario(robot, "zero-order", ""));
+        let plain = pair(&urdf_scenario(
+            robot,
+            "zero-order",
+            "discretization = \"implicit\"\ntorque_output = \"reached\"",
+        ));
         assert!(
             plain.max_error_after(3.0) > 20.0 * late,
             "{robot}: {:e} against {late:e}",
             plain.max_error_after(3.0)
         );
 
-        let ramped = urdf_scenario(robot, "first-order", "discretization = \"predictive\"");
+        let ramped = urdf_scenario(robot, "first-order", "");
         let parameters = Parameters {
             acceleration_timing: AccelerationTiming::Current,
             ..ramped.parameters.clone()
@@ -395,7 +394,7 @@ fn the_scalar_estimate_loses_the_panda() {
 /// (whose rate the tool's pair runner takes by central differences).
 #[test]
 fn the_nominal_model_packaged_in_the_fmu_replaces_the_inputs() {
-    let scenario = urdf_scenario("panda", "zero-order", HELD_AND_PREDICTIVE);
+    let scenario = urdf_scenario("panda", "zero-order", "");
     let chain = scenario
         .nominal_chain
         .clone()
@@ -566,11 +565,7 @@ fn urdf_files_that_cannot_give_an_arm_are_refused() {
 /// Rust master and fmpy's SSP runner run it as it is.
 #[test]
 fn the_panda_loop_as_an_ssp_file() {
-    let scenario = urdf_scenario(
-        "panda",
-        "zero-order",
-        &format!("{HELD_AND_PREDICTIVE}\ninertia_estimate = \"packaged\""),
-    );
+    let scenario = urdf_scenario("panda", "zero-order", "inertia_estimate = \"packaged\"");
     let folder = tempfile::tempdir().unwrap();
     let path = folder.path().join("panda.ssp");
     write_system(&scenario, Path::new("."), &path).unwrap();

@@ -118,8 +118,6 @@ def run(name, tool, folder):
         fmu.enterInitializationMode()
         for key, value in parameters.items():
             fmu.setReal([variables[key].valueReference], [value])
-        for key, code in (("discretization", 2), ("torque_output", 1)):
-            fmu.setInteger([variables[key].valueReference], [code])
         fmu.setReal(reference_of("v_start"), list(v_start))
         fmu.exitInitializationMode()
         inputs = sum((reference_of(b) for b in

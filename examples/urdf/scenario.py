@@ -48,8 +48,6 @@ mass_scale = {arm['mass_scale']}
 [controller]
 inertia_estimate = "packaged"
 rho_model = 0.2
-discretization = "predictive"
-torque_output = "held-mean"
 """.replace("'", '"')
 
 

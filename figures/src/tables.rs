@@ -219,16 +219,23 @@ fn coupling_inferred() -> Result<String, String> {
     let arms = [
         ("2-DOF reference arm", TWO_LINK),
         ("7-joint tapered planar arm", SEVEN_LINK),
+        ("Franka Panda, nominal model packaged", PANDA),
+        ("UR5, nominal model packaged", UR5),
     ];
     let masters = [
         ("Jacobi", JACOBI),
         ("Gauss-Seidel", GAUSS_SEIDEL),
         ("dependency order (OMSimulator's)", DEPENDENCY_ORDER),
     ];
-    let told = |arm: usize, master: usize| match (arm, master) {
+    let told = |arm: usize, master: usize| {
+        match (arm, master) {
         (0, 0) => "acceleration_timing = \"previous-torque\"\njump_estimate = \"inertia\"",
-        (_, 0) => "acceleration_timing = \"previous-torque\"\njump_estimate = \"identified\"",
-        _ => "acceleration_timing = \"current\"",
+        (1, 0) => "acceleration_timing = \"previous-torque\"\njump_estimate = \"identified\"",
+        (0 | 1, _) => "acceleration_timing = \"current\"",
+        (_, 0) => "acceleration_timing = \"previous-torque\"\ndiscretization = \"predictive\"\ntorque_output = \"held-mean\"",
+        (_, 1) => "acceleration_timing = \"current\"\ndiscretization = \"predictive\"\ntorque_output = \"step-mean\"",
+        _ => "acceleration_timing = \"current\"\ndiscretization = \"predictive\"\ntorque_output = \"held-mean\"",
+    }
     };
     let mut table = Vec::new();
     for (a, (arm, base)) in arms.iter().enumerate() {
@@ -433,25 +440,22 @@ fn pair() -> Result<String, String> {
 /// the implicit rule only, and in the tool's loop with a first-order hold.
 fn urdf() -> Result<String, String> {
     let implicit = controller("discretization = \"implicit\"\ntorque_output = \"reached\"");
-    let ramped = format!(
-        "hold = \"first-order\"\n[cosimulation]\nmaster = \"in-process\"\n{}",
-        controller("torque_output = \"reached\"")
-    );
+    let ramped = "hold = \"first-order\"\n[cosimulation]\nmaster = \"in-process\"\n";
     let mut table = Vec::new();
     for (arm, base) in [("Franka Panda", PANDA), ("UR5", UR5)] {
         table.push(vec![
             arm.into(),
             late_and_step(&simulated(base, "")?),
             late(&simulated(base, &implicit)?),
-            late(&simulated(base, &ramped)?),
+            late(&simulated(base, ramped)?),
         ]);
     }
     Ok(markdown(
         &[
             "arm",
-            "pair under the Jacobi master (arm FMU from the URDF, torque held), `discretization = 2`, `torque_output = 1`",
+            "pair under the Jacobi master (arm FMU from the URDF, torque held), defaults (inferred: the predictive rule, the mean to hold)",
             "same, implicit rule only (`discretization = 0`, `torque_output = 0`)",
-            "tool's loop, first-order hold, `discretization = 2`",
+            "tool's loop, first-order hold, defaults (inferred: the torque reached)",
         ],
         table,
     ))

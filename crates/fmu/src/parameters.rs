@@ -1,6 +1,6 @@
 //! The law's parameters as FMU variables: the numeric ones under the law's own
 //! names, Real or Integer (the odd exponent pair), and the choices as Integer
-//! codes, 0 the default.
+//! codes.
 
 use ftc_law::{
     AccelerationSource, AccelerationTiming, Discretization, InertiaEstimate, JumpEstimate,
@@ -9,15 +9,18 @@ use ftc_law::{
 use std::fmt;
 
 /// The parameters an instance starts with (the description's start values):
-/// the law's defaults, with the acceleration's source and timing inferred
-/// from the signals (a master's order, and whether its arm reports `q''`,
-/// are not for the user to declare), the jump of `q''` a torque change makes
-/// identified from the arm's response where the law corrects for it, and
-/// with a nominal model packaged in the FMU `inertia_estimate = 2`.
+/// the law's defaults, with the acceleration's source and timing, the
+/// discretization and the torque output inferred (a master's order, and
+/// whether its arm reports `q''`, are not for the user to declare), the jump
+/// of `q''` a torque change makes identified from the arm's response where
+/// the law corrects for it, and with a nominal model packaged in the FMU
+/// `inertia_estimate = 2`.
 pub fn start_parameters(packaged_model: bool) -> Parameters {
     let mut parameters = Parameters {
         acceleration_timing: AccelerationTiming::Inferred,
         jump_estimate: JumpEstimate::Identified,
+        discretization: Discretization::Inferred,
+        torque_output: TorqueOutput::Inferred,
         ..Parameters::default()
     };
     parameters.estimation.acceleration = AccelerationSource::Inferred;
@@ -86,7 +89,7 @@ impl Field {
                 "must be 0 (scalar mu I from the eigenvalue bounds), 1 (the M_hat and F_hat inputs) or 2 (the nominal model packaged in the FMU)"
             }
             Field::Discretization => {
-                "must be 0 (implicit), 1 (explicit) or 2 (implicit, predicting s with the last step's disturbance)"
+                "must be 0 (implicit), 1 (explicit), 2 (implicit, predicting s with the last step's disturbance) or 3 (inferred: 2 with a nominal model and qddot connected, 0 otherwise)"
             }
             Field::AccelerationSource => {
                 "must be 0 (the qddot input), 1 (estimated from qdot by a differentiator), 2 (estimated from qdot's change over each step) or 3 (inferred: the qddot input while it carries the arm's acceleration, 2 while it does not)"
@@ -101,7 +104,7 @@ impl Field {
                 "must be 0 (Mh^-1 times the torque's change) or 1 (the arm's response identified while the loop runs)"
             }
             Field::TorqueOutput => {
-                "must be 0 (the torque reached, v(t + h)) or 1 (the torque to hold over the next step, v(t + h) + h v'/2)"
+                "must be 0 (the torque reached, v(t + h)), 1 (the mean to hold over the next step, v(t + h) + h v'/2), 2 (the mean over the step just taken, v(t + h) - h v'/2) or 3 (inferred from the master's hold with a nominal model and qddot connected; 0 otherwise)"
             }
             Field::Law(_) => "",
         }
@@ -140,6 +143,16 @@ fn source_code(source: Source) -> i32 {
     }
 }
 
+/// The `torque_output` code of `output`.
+pub fn torque_output_code(output: TorqueOutput) -> i32 {
+    match output {
+        TorqueOutput::Reached => 0,
+        TorqueOutput::HeldMean => 1,
+        TorqueOutput::StepMean => 2,
+        TorqueOutput::Inferred => 3,
+    }
+}
+
 /// The value of `field` in `parameters`, typed as the FMU declares it.
 pub fn get(parameters: &Parameters, field: Field) -> Value {
     let code = match field {
@@ -156,6 +169,7 @@ pub fn get(parameters: &Parameters, field: Field) -> Value {
             Discretization::Implicit => 0,
             Discretization::Explicit => 1,
             Discretization::Predictive => 2,
+            Discretization::Inferred => 3,
         },
         Field::AccelerationSource => match parameters.estimation.acceleration {
             AccelerationSource::Input => 0,
@@ -173,10 +187,7 @@ pub fn get(parameters: &Parameters, field: Field) -> Value {
             JumpEstimate::Inertia => 0,
             JumpEstimate::Identified => 1,
         },
-        Field::TorqueOutput => match parameters.torque_output {
-            TorqueOutput::Reached => 0,
-            TorqueOutput::HeldMean => 1,
-        },
+        Field::TorqueOutput => torque_output_code(parameters.torque_output),
     };
     Value::Integer(code)
 }
@@ -198,8 +209,8 @@ pub fn set(parameters: &mut Parameters, field: Field, value: Value) -> Result<()
         return parameters.set(parameter, value.number());
     }
     let largest = match field {
-        Field::AccelerationSource => 3,
-        Field::Discretization | Field::InertiaEstimate | Field::AccelerationTiming => 2,
+        Field::AccelerationSource | Field::Discretization | Field::TorqueOutput => 3,
+        Field::InertiaEstimate | Field::AccelerationTiming => 2,
         _ => 1,
     };
     if !(0..=largest).contains(&code) {
@@ -227,7 +238,8 @@ pub fn set(parameters: &mut Parameters, field: Field, value: Value) -> Result<()
             parameters.discretization = match code {
                 0 => Discretization::Implicit,
                 1 => Discretization::Explicit,
-                _ => Discretization::Predictive,
+                2 => Discretization::Predictive,
+                _ => Discretization::Inferred,
             }
         }
         Field::AccelerationSource => {
@@ -254,10 +266,11 @@ pub fn set(parameters: &mut Parameters, field: Field, value: Value) -> Result<()
             }
         }
         Field::TorqueOutput => {
-            parameters.torque_output = if code == 0 {
-                TorqueOutput::Reached
-            } else {
-                TorqueOutput::HeldMean
+            parameters.torque_output = match code {
+                0 => TorqueOutput::Reached,
+                1 => TorqueOutput::HeldMean,
+                2 => TorqueOutput::StepMean,
+                _ => TorqueOutput::Inferred,
             }
         }
         Field::Law(_) => {}

@@ -153,6 +153,8 @@ pub enum OutputKind {
     DesiredJerkUsed,
     /// How the last step took `q''`: the code of [`ftc_law::AccelerationTaken`].
     AccelerationInForce,
+    /// The torque output the last step handed out: a `torque_output` code.
+    TorqueOutputInForce,
 }
 
 impl OutputKind {
@@ -278,6 +280,7 @@ const fn output(kind: OutputKind, unit: Option<&'static str>, description: &'sta
             OutputKind::DesiredAccelerationUsed => "q_d_ddot_used",
             OutputKind::DesiredJerkUsed => "q_d_dddot_used",
             OutputKind::AccelerationInForce => "acceleration_in_force",
+            OutputKind::TorqueOutputInForce => "torque_output_in_force",
         },
         shape: if matches!(
             kind,
@@ -285,6 +288,7 @@ const fn output(kind: OutputKind, unit: Option<&'static str>, description: &'sta
                 | OutputKind::Kappa
                 | OutputKind::Saturated
                 | OutputKind::AccelerationInForce
+                | OutputKind::TorqueOutputInForce
         ) {
             Shape::Scalar
         } else {
@@ -346,7 +350,7 @@ const ROWS: &[Row] = &[
     parameter(
         Field::Discretization,
         None,
-        "0: implicit unit vector (no chattering); 1: explicit sign (for comparison); 2: implicit, applied to s predicted over the step with the equivalent disturbance the last step revealed",
+        "0: implicit unit vector (no chattering); 1: explicit sign (for comparison); 2: implicit, applied to s predicted over the step with the equivalent disturbance the last step revealed; 3 (the start value): inferred, 2 with a nominal model (inertia_estimate = 1 or 2) while qddot carries the arm's acceleration, 0 otherwise",
     ),
     parameter(
         Field::Law(Parameter::ReachingSteps),
@@ -376,7 +380,7 @@ const ROWS: &[Row] = &[
     parameter(
         Field::TorqueOutput,
         None,
-        "0: the output v is the torque reached at the step's end, v(t + h), to ramp with its derivative (first-order hold); 1: v(t + h) + h v'/2, the mean over the next step of the torque continued at its rate, for a master that holds each output over a step (zero-order hold)",
+        "0: the output v is the torque reached at the step's end, v(t + h), to ramp with its derivative (first-order hold); 1: v(t + h) + h v'/2, the mean over the next step of the torque continued at its rate, for a master that holds each output over the step from the point it is handed out at (zero-order hold: a Jacobi master, dependency order); 2: v(t + h) - h v'/2, the mean of the torque over the step just taken, for a master that has the arm hold each output over the step that computed it (Gauss-Seidel, this FMU stepped first); 3 (the start value): inferred from the signals with a nominal model (inertia_estimate = 1 or 2) while qddot carries the arm's acceleration, 1 or 2 for the master's hold, 0 where it ramps the torque; 0 otherwise",
     ),
     parameter(
         Field::Law(Parameter::LipschitzAcceleration),
@@ -508,6 +512,11 @@ const ROWS: &[Row] = &[
         None,
         "how the last step took q'': 0 estimated from q' (qddot not connected, or told so), 1 the qddot input, taken under the torque of the step that ended (Jacobi order) and corrected, 2 the qddot input, taken under the torque acting now and used as it is",
     ),
+    output(
+        OutputKind::TorqueOutputInForce,
+        None,
+        "the torque the last step handed out, as a torque_output code: 0 the torque reached, 1 the mean to hold over the next step, 2 the mean over the step just taken (with torque_output = 3, what was inferred)",
+    ),
 ];
 
 /// The largest number of joints one FMU is packaged for.
@@ -533,7 +542,11 @@ impl Row {
             Causality::Output
                 if matches!(
                     self.quantity,
-                    Quantity::Output(OutputKind::Saturated | OutputKind::AccelerationInForce)
+                    Quantity::Output(
+                        OutputKind::Saturated
+                            | OutputKind::AccelerationInForce
+                            | OutputKind::TorqueOutputInForce
+                    )
                 ) =>
             {
                 (Variability::Discrete, Some(Initial::Calculated))

@@ -1,6 +1,6 @@
 //! The sampled law of docs/law.md section 6, one communication step at a time.
 
-use super::coupling::{AccelerationTaken, Coupling, CouplingInference};
+use super::coupling::{AccelerationTaken, Coupling, CouplingInForce, CouplingInference};
 use super::parameters::{
     AccelerationSource, AccelerationTiming, Discretization, Exponents, InertiaEstimate,
     JumpEstimate, ParameterError, Parameters, TorqueOutput,
@@ -363,10 +363,35 @@ impl Controller {
         )
     }
 
+    /// The torque output in force: the declared one, or what the inference
+    /// says where it asks for it.
+    pub fn torque_output_in_force(&self) -> TorqueOutput {
+        self.coupling().torque_output(
+            self.parameters.torque_output,
+            self.parameters.inertia_estimate,
+        )
+    }
+
+    /// The rule of the unit-vector term in force.
+    pub fn discretization_in_force(&self) -> Discretization {
+        self.coupling().discretization(
+            self.parameters.discretization,
+            self.parameters.inertia_estimate,
+        )
+    }
+
     /// How the last step took `q''`.
     pub fn acceleration_taken(&self) -> AccelerationTaken {
         let (source, timing) = self.acceleration_in_force();
         AccelerationTaken::of(source, timing)
+    }
+
+    /// How the last step took `q''` and which torque it handed out.
+    pub fn coupling_in_force(&self) -> CouplingInForce {
+        CouplingInForce {
+            acceleration: self.acceleration_taken(),
+            torque_output: self.torque_output_in_force(),
+        }
     }
 
     /// Whether the FMU works out its coupling and has seen evidence of it.
@@ -375,8 +400,12 @@ impl Controller {
     }
 
     fn infers(&self) -> bool {
-        self.parameters.estimation.acceleration == AccelerationSource::Inferred
-            || self.parameters.acceleration_timing == AccelerationTiming::Inferred
+        let p = &self.parameters;
+        p.estimation.acceleration == AccelerationSource::Inferred
+            || p.acceleration_timing == AccelerationTiming::Inferred
+            || (p.inertia_estimate == InertiaEstimate::Model
+                && (p.torque_output == TorqueOutput::Inferred
+                    || p.discretization == Discretization::Inferred))
     }
 
     /// Restores a state taken from a controller with the same parameters and `n`.
@@ -405,6 +434,11 @@ impl Controller {
         if self.infers() {
             std::mem::swap(&mut self.state.coupling, &mut self.coupling_next);
         }
+        let ahead = match self.torque_output_in_force() {
+            TorqueOutput::HeldMean => 0.5 * h,
+            TorqueOutput::StepMean => -0.5 * h,
+            TorqueOutput::Reached | TorqueOutput::Inferred => 0.0,
+        };
         let state = &mut self.state;
         let report = &mut self.reports[self.current];
         if !state.started {
@@ -428,10 +462,6 @@ impl Controller {
             *v = limited;
             *z += h * psi;
         }
-        let ahead = match self.parameters.torque_output {
-            TorqueOutput::Reached => 0.0,
-            TorqueOutput::HeldMean => 0.5 * h,
-        };
         for (((output, v), vdot), &limit) in state
             .output
             .iter_mut()
@@ -529,13 +559,17 @@ impl Controller {
         // before the torque's change, whatever acceleration_timing says.
         // A measured one is corrected to the torque v the law reached, from
         // the torque it was measured under.
-        let measured_under = match (source, timing, p.torque_output) {
+        let torque_output = coupling.torque_output(p.torque_output, p.inertia_estimate);
+        let discretization = coupling.discretization(p.discretization, p.inertia_estimate);
+        let measured_under = match (source, timing, torque_output) {
             (AccelerationSource::Input, AccelerationTiming::PreviousTorque, _) => {
                 Some(&last.output_start)
             }
-            (AccelerationSource::Input, AccelerationTiming::Current, TorqueOutput::HeldMean) => {
-                Some(&state.output)
-            }
+            (
+                AccelerationSource::Input,
+                AccelerationTiming::Current,
+                TorqueOutput::HeldMean | TorqueOutput::StepMean,
+            ) => Some(&state.output),
             _ => None,
         };
         let corrects = measured_under.is_some();
@@ -640,7 +674,7 @@ impl Controller {
         let disturbance = &mut r.disturbance[..n];
         let predicted = &mut self.predicted[..n];
         let mut predicted_norm = r.s_norm;
-        if p.discretization == Discretization::Predictive {
+        if discretization == Discretization::Predictive {
             // Over the last step s changed by h (u1 + w): what it did beyond
             // u1 is w, smoothed with a gain the bound rho keeps stable.
             let gain = self.disturbance_gain;
@@ -661,15 +695,13 @@ impl Controller {
             0.0
         } else {
             let gain = r.kappa / predicted_norm;
-            match p.discretization {
-                Discretization::Implicit | Discretization::Predictive => {
-                    gain.min(1.0 / (reaching_steps * h))
-                }
+            match discretization {
                 Discretization::Explicit => gain,
+                _ => gain.min(1.0 / (reaching_steps * h)),
             }
         };
         // The implicit rule acts on s, or on its prediction.
-        let s: &[f64] = if p.discretization == Discretization::Predictive {
+        let s: &[f64] = if discretization == Discretization::Predictive {
             predicted
         } else {
             s

@@ -1,6 +1,7 @@
 //! What the master hands the law, inferred from the signals while the loop
 //! runs (docs/law.md section 11): whether the `qddot` input is the arm's
-//! acceleration at all, and if it is, under which torque it was taken.
+//! acceleration at all, and if it is, under which torque it was taken and
+//! which torque the arm holds over a step.
 //!
 //! `q'` is the arm's state, the same whatever order a master steps its FMUs
 //! in, while `q''` has direct feedthrough from the torque. At the point
@@ -25,7 +26,9 @@
 //! the first is the larger in the first case, the second in the last, and
 //! the second is negative in the second case. Only the first case needs the
 //! law's correction; in the others the acceleration handed is the one the
-//! law needs as it is. In the third both are about 0: where `r`'s part
+//! law needs as it is. The arm holds the torque handed out at the step's
+//! start in the first two cases and the one of the step being taken in the
+//! last ([`TorqueHeld`]). In the third both are about 0: where `r`'s part
 //! along each change is below a quarter of `lambda_min(M^-1) |d|^2` (half
 //! the least a jump could give), the torque is taken as ramped and `q''` as
 //! it is. While the torque changes smoothly `d_k ~ d_(k+1)` and the two
@@ -49,7 +52,9 @@
 //! value). The law then goes on from `q'` alone.
 
 use crate::last_point::LastPoint;
-use crate::parameters::{AccelerationSource, AccelerationTiming};
+use crate::parameters::{
+    AccelerationSource, AccelerationTiming, Discretization, InertiaEstimate, TorqueOutput,
+};
 use serde::{Deserialize, Serialize};
 
 /// Steps: the time constant of the smoothed sums, in steps of the loop.
@@ -75,6 +80,19 @@ fn below_a_jump(cross: f64, changes: f64, response_floor: f64) -> bool {
     cross.abs() < JUMP_FRACTION * response_floor * changes
 }
 
+/// Which torque the arm holds over a step, as the residual shows it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TorqueHeld {
+    /// The one handed out at the step's start: a Jacobi master, OMSimulator's
+    /// dependency order, a loop that sets the torque before it reads `q''`.
+    HandedOut,
+    /// The one of the step being taken: a Gauss-Seidel master that steps the
+    /// controller first and the arm after it under the torque just computed.
+    OfTheStep,
+    /// Ramped, without jumps (a first-order hold).
+    Ramped,
+}
+
 /// What the master hands, as the law last inferred it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Coupling {
@@ -82,6 +100,9 @@ pub struct Coupling {
     pub measured: bool,
     /// Under which torque it was taken (meaningful while `measured`).
     pub timing: AccelerationTiming,
+    /// Which torque the arm holds over a step (seen only while `measured`;
+    /// kept from the last evidence otherwise).
+    pub held: TorqueHeld,
 }
 
 impl Coupling {
@@ -91,6 +112,7 @@ impl Coupling {
     pub const START: Coupling = Coupling {
         measured: true,
         timing: AccelerationTiming::PreviousTorque,
+        held: TorqueHeld::HandedOut,
     };
 
     /// The acceleration source and timing the law uses with this inference,
@@ -110,6 +132,31 @@ impl Coupling {
             declared => declared,
         };
         (source, timing)
+    }
+
+    /// The torque output in force with this inference, for the declared one
+    /// and the inertia estimate: a mean over a step only where a nominal
+    /// model predicts the ramp well and the acceleration handed shows which
+    /// torque the arm holds.
+    pub fn torque_output(self, declared: TorqueOutput, inertia: InertiaEstimate) -> TorqueOutput {
+        if declared != TorqueOutput::Inferred {
+            return declared;
+        }
+        match (inertia, self.measured, self.held) {
+            (InertiaEstimate::Model, true, TorqueHeld::HandedOut) => TorqueOutput::HeldMean,
+            (InertiaEstimate::Model, true, TorqueHeld::OfTheStep) => TorqueOutput::StepMean,
+            _ => TorqueOutput::Reached,
+        }
+    }
+
+    /// The discretization in force with this inference, for the declared one
+    /// and the inertia estimate.
+    pub fn discretization(
+        self,
+        declared: Discretization,
+        inertia: InertiaEstimate,
+    ) -> Discretization {
+        declared.in_force(inertia, self.measured)
     }
 }
 
@@ -159,6 +206,14 @@ impl AccelerationTaken {
             }
         }
     }
+}
+
+/// What a step did with what the master hands: how it took `q''`, and which
+/// torque it handed out.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct CouplingInForce {
+    pub acceleration: AccelerationTaken,
+    pub torque_output: TorqueOutput,
 }
 
 /// The evidence: the last point's signals and the smoothed sums.
@@ -241,13 +296,15 @@ impl CouplingInference {
         self.last.record(qdot, qddot, change, h);
     }
 
-    /// The timing the evidence points to: the case whose correlation is
-    /// decisive and leads the others' by the margin; the one in force
-    /// while none does, or before both changes have been seen.
-    fn timing(&self, response_floor: f64) -> AccelerationTiming {
+    /// The timing and the torque held that the evidence points to: the case
+    /// whose correlation is decisive and leads the others' by the margin;
+    /// the ones in force while none does, or before both changes have been
+    /// seen.
+    fn order(&self, response_floor: f64) -> (AccelerationTiming, TorqueHeld) {
         let (previous, current, seen) = self.correlations();
+        let in_force = (self.verdict.timing, self.verdict.held);
         if !seen {
-            return self.verdict.timing;
+            return in_force;
         }
         // No jump along either change: the master ramps the torque, and
         // there is nothing to correct.
@@ -255,7 +312,7 @@ impl CouplingInference {
         if below_a_jump(cross_before, changes_before, response_floor)
             && below_a_jump(cross_now, changes_now, response_floor)
         {
-            return AccelerationTiming::Current;
+            return (AccelerationTiming::Current, TorqueHeld::Ramped);
         }
         // The first case's score, then the second's and the last's.
         let scores = [previous, -current, current];
@@ -268,12 +325,12 @@ impl CouplingInference {
             )
         };
         if scores[best] < DECISIVE || scores[best] < runner_up + MARGIN {
-            return self.verdict.timing;
+            return in_force;
         }
-        if best == 0 {
-            AccelerationTiming::PreviousTorque
-        } else {
-            AccelerationTiming::Current
+        match best {
+            0 => (AccelerationTiming::PreviousTorque, TorqueHeld::HandedOut),
+            1 => (AccelerationTiming::Current, TorqueHeld::HandedOut),
+            _ => (AccelerationTiming::Current, TorqueHeld::OfTheStep),
         }
     }
 
@@ -335,16 +392,29 @@ impl CouplingInference {
             (false, _) => 0,
         };
         let measured = self.unchanged < UNCHANGED_POINTS;
-        let timing = if first_change {
-            // step[1] is r . d_(k+1), step[4] |d_(k+1)|^2.
+        let (timing, seen_held) = if first_change {
+            // step[1] is r . d_(k+1), step[4] |d_(k+1)|^2; its sign tells the
+            // last two cases apart.
             if below_a_jump(step[1], step[4], response_floor) {
-                AccelerationTiming::PreviousTorque
+                (AccelerationTiming::PreviousTorque, TorqueHeld::HandedOut)
+            } else if step[1] < 0.0 {
+                (AccelerationTiming::Current, TorqueHeld::HandedOut)
             } else {
-                AccelerationTiming::Current
+                (AccelerationTiming::Current, TorqueHeld::OfTheStep)
             }
         } else {
-            self.timing(response_floor)
+            self.order(response_floor)
         };
-        self.verdict = Coupling { measured, timing };
+        // An input not connected says nothing of the torque held.
+        let held = if measured {
+            seen_held
+        } else {
+            self.verdict.held
+        };
+        self.verdict = Coupling {
+            measured,
+            timing,
+            held,
+        };
     }
 }

@@ -14,7 +14,7 @@ pub use controller::{
     all_finite, is_symmetric_positive_definite, norm, Controller, ControllerState, Measurement,
     StepError, StepReport,
 };
-pub use coupling::AccelerationTaken;
+pub use coupling::{AccelerationTaken, CouplingInForce};
 pub use parameters::{
     AccelerationSource, AccelerationTiming, Discretization, Estimation, Exponents, InertiaEstimate,
     JumpEstimate, NominalSource, Parameter, ParameterError, Parameters, Source, TorqueOutput,

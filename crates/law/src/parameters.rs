@@ -29,6 +29,23 @@ pub enum Discretization {
     /// removes the `h` times the unmodelled dynamics that the implicit rule
     /// leaves in `s`.
     Predictive,
+    /// [`Self::Predictive`] with a nominal inertia ([`InertiaEstimate::Model`]),
+    /// whose declared `rho_model` keeps the prediction stable, while the
+    /// `qddot` input carries the arm's acceleration (inferred,
+    /// [`crate::coupling`]); [`Self::Implicit`] otherwise.
+    Inferred,
+}
+
+impl Discretization {
+    /// The rule in force with the inertia estimate `inertia`, where
+    /// `measured` says whether `qddot` carries the arm's acceleration.
+    pub fn in_force(self, inertia: InertiaEstimate, measured: bool) -> Discretization {
+        match (self, inertia, measured) {
+            (Discretization::Inferred, InertiaEstimate::Model, true) => Discretization::Predictive,
+            (Discretization::Inferred, _, _) => Discretization::Implicit,
+            (declared, _, _) => declared,
+        }
+    }
 }
 
 /// When the measured `q''` was taken, relative to the torque: a master that
@@ -69,6 +86,33 @@ pub enum TorqueOutput {
     /// continued at its last rate, so that holding it applies over each step
     /// the mean torque the ramp would (docs/law.md section 10).
     HeldMean,
+    /// `v(t + h) - h v' / 2`: the mean of the ramp over the step just taken,
+    /// for a master that has the arm hold each output over the step that
+    /// computed it (Gauss-Seidel, this controller stepped first).
+    StepMean,
+    /// With a nominal inertia ([`InertiaEstimate::Model`]) and the `qddot`
+    /// input carrying the arm's acceleration, the mean the master's hold
+    /// calls for, as inferred from the signals ([`crate::coupling`]):
+    /// [`Self::HeldMean`] where the arm holds each output over the step from
+    /// the point it is handed out at, [`Self::StepMean`] where over the step
+    /// that computed it, [`Self::Reached`] where the master ramps it;
+    /// [`Self::Reached`] otherwise.
+    Inferred,
+}
+
+impl TorqueOutput {
+    /// What the output handed out is, for a log.
+    pub fn describe(self) -> &'static str {
+        match self {
+            TorqueOutput::Reached | TorqueOutput::Inferred => "the torque output is the torque reached",
+            TorqueOutput::HeldMean => {
+                "the torque output is the mean to hold over the next step (the arm holds each output from the point it is handed out at)"
+            }
+            TorqueOutput::StepMean => {
+                "the torque output is the mean over the step just taken (the arm holds each output over the step that computed it)"
+            }
+        }
+    }
 }
 
 /// Every parameter of the law. Build one, change fields, then [`Parameters::check`]

@@ -159,7 +159,7 @@ impl Instance {
             .controller
             .as_ref()
             .filter(|c| c.coupling_inferred())
-            .map(|c| (c.acceleration_taken(), f64::NEG_INFINITY));
+            .map(|c| (c.coupling_in_force(), f64::NEG_INFINITY));
         Ok(())
     }
 }

@@ -134,7 +134,7 @@ impl Instance {
         self.used_candidate[..n].copy_from_slice(&controller.report().qddot);
         let inferred_coupling = controller
             .coupling_inferred()
-            .then(|| controller.acceleration_taken());
+            .then(|| controller.coupling_in_force());
         if let Some(symptom) = self.watch.observe(controller.report()) {
             self.log(
                 Status::Warning,
@@ -150,12 +150,12 @@ impl Instance {
         Ok(())
     }
 
-    /// Logs how `q''` is taken once it is first inferred, and again when it
-    /// changes: as an event while the inference settles (the first
-    /// [`SETTLING`] s after its first verdict), as a warning after that.
-    /// Formatted only for a logger that takes it: the steps of a master
-    /// without one allocate nothing.
-    fn log_coupling(&mut self, taken: AccelerationTaken, t: f64) {
+    /// Logs how `q''` is taken and which torque is handed out once they are
+    /// first inferred, and again when they change: as an event while the
+    /// inference settles (the first [`SETTLING`] s after its first verdict),
+    /// as a warning after that. Formatted only for a logger that takes it:
+    /// the steps of a master without one allocate nothing.
+    fn log_coupling(&mut self, taken: CouplingInForce, t: f64) {
         let call = self.calls.do_step;
         let (status, category, message) = match self.coupling_logged {
             None => (Status::Ok, Category::Events, ""),
@@ -173,7 +173,11 @@ impl Instance {
             self.log(
                 status,
                 category,
-                &format!("{call}: at t = {t}: {message}{}", taken.describe()),
+                &format!(
+                    "{call}: at t = {t}: {message}{}; {}",
+                    taken.acceleration.describe(),
+                    taken.torque_output.describe()
+                ),
             );
         }
         let first = self.coupling_logged.map_or(t, |(_, first)| first);

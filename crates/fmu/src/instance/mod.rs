@@ -21,8 +21,8 @@ use ftc_fmi2_export::{Category, FmiError, MachineState, Session, Status};
 use ftc_law::estimation::{AccelerationEstimator, Differentiator};
 use ftc_law::DivergenceWatch;
 use ftc_law::{
-    all_finite, AccelerationSource, AccelerationTaken, Controller, ControllerState,
-    InertiaEstimate, Measurement, NominalSource, Parameters, Source, StepReport,
+    all_finite, AccelerationSource, Controller, ControllerState, CouplingInForce, InertiaEstimate,
+    Measurement, NominalSource, Parameters, Source, StepReport,
 };
 use serde::{Deserialize, Serialize};
 
@@ -53,7 +53,7 @@ pub struct Instance {
     watch: DivergenceWatch,
     /// How `q''` was taken as last logged, and when the coupling was first
     /// inferred.
-    coupling_logged: Option<(AccelerationTaken, f64)>,
+    coupling_logged: Option<(CouplingInForce, f64)>,
     /// The nominal model packaged in the FMU, if it has one.
     nominal: Option<NominalModel>,
     /// The standard's function names, as the messages cite them.

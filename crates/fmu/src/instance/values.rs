@@ -138,6 +138,13 @@ impl Instance {
                     .as_ref()
                     .map_or(0.0, |c| f64::from(c.acceleration_taken().code())),
             ),
+            Location::Output(OutputKind::TorqueOutputInForce, _) => {
+                Value::Real(self.controller.as_ref().map_or(0.0, |c| {
+                    f64::from(crate::parameters::torque_output_code(
+                        c.torque_output_in_force(),
+                    ))
+                }))
+            }
             Location::Input(index) => Value::Real(self.inputs[index]),
             Location::Mu => Value::Real(self.parameters.mu()),
             Location::Rho => Value::Real(self.parameters.rho()),
@@ -153,7 +160,8 @@ impl Instance {
                         OutputKind::Kappa => report.kappa,
                         OutputKind::Torque
                         | OutputKind::Saturated
-                        | OutputKind::AccelerationInForce => unreachable!("read above"),
+                        | OutputKind::AccelerationInForce
+                        | OutputKind::TorqueOutputInForce => unreachable!("read above"),
                         OutputKind::AccelerationUsed
                         | OutputKind::DesiredVelocityUsed
                         | OutputKind::DesiredAccelerationUsed
