@@ -370,15 +370,16 @@ enum Master {
     Ramped,
 }
 
-/// The torque output in force for `master` with `torque_output` declared, on
-/// an arm of constant inertia `diag(1, 2)` with its nominal `M_hat` 10 %
-/// heavy, after 1 s of tracking sines from their start; and `max ||e||`
-/// over [0.5, 1] s.
-fn torque_output_in_force(
-    master: Master,
+/// The torque output in force after each step under the master `master_at`
+/// gives for each time, with `torque_output` declared, on an arm of constant
+/// inertia `diag(1, 2)` with its nominal `M_hat` 10 % heavy, tracking sines
+/// from their start for `duration`; and `max ||e||` over its second half.
+fn torque_outputs_in_force(
+    master_at: impl Fn(f64) -> Master,
+    duration: f64,
     inertia: ftc_law::InertiaEstimate,
     torque_output: ftc_law::TorqueOutput,
-) -> (ftc_law::TorqueOutput, f64) {
+) -> (Vec<(f64, ftc_law::TorqueOutput)>, f64) {
     use ftc_law::{
         AccelerationSource, AccelerationTiming, Controller, Discretization, Measurement, Parameters,
     };
@@ -398,9 +399,10 @@ fn torque_output_in_force(
     let h = 1e-3;
     let (mut q, mut qdot) = ([0.0; 2], [0.5, 0.6]);
     let mut held = controller.torque().to_vec();
-    let mut late = 0.0f64;
-    for k in 0..1000 {
+    let (mut late, mut outputs) = (0.0f64, Vec::new());
+    for k in 0..(duration / h).round() as usize {
         let t = k as f64 * h;
+        let master = master_at(t);
         let handed_out = controller.torque().to_vec();
         if master == Master::DependencyOrder {
             held.clone_from(&handed_out);
@@ -459,12 +461,24 @@ fn torque_output_in_force(
                 *y += h * s;
             }
         }
-        if t >= 0.5 {
+        outputs.push((t + h, controller.torque_output_in_force()));
+        if t >= duration / 2.0 {
             let e = ((q[0] - q_d[0]).powi(2) + (q[1] - q_d[1]).powi(2)).sqrt();
             late = late.max(e);
         }
     }
-    (controller.torque_output_in_force(), late)
+    (outputs, late)
+}
+
+/// The torque output in force after 1 s under `master`, and `max ||e||` on
+/// [0.5, 1] s.
+fn torque_output_in_force(
+    master: Master,
+    inertia: ftc_law::InertiaEstimate,
+    torque_output: ftc_law::TorqueOutput,
+) -> (ftc_law::TorqueOutput, f64) {
+    let (outputs, late) = torque_outputs_in_force(|_| master, 1.0, inertia, torque_output);
+    (outputs.last().expect("steps were taken").1, late)
 }
 
 /// Under a master that holds the torque the law tells which one the arm
@@ -502,4 +516,54 @@ fn the_torque_the_arm_holds_is_inferred_and_decides_the_output() {
             torque_output_in_force(master, InertiaEstimate::Scalar, TorqueOutput::Inferred);
         assert_eq!(scalar, TorqueOutput::Reached, "{master:?}, scalar estimate");
     }
+}
+
+/// A master that turns from Jacobi to Gauss-Seidel order at 0.5 s and to
+/// dependency order at 1 s: the output follows each change within a few
+/// steps and keeps it.
+#[test]
+fn the_torque_output_follows_a_master_that_changes_its_order() {
+    use ftc_law::{InertiaEstimate, TorqueOutput};
+    let master_at = |t: f64| match t {
+        t if t < 0.5 => Master::Jacobi,
+        t if t < 1.0 => Master::GaussSeidel,
+        _ => Master::DependencyOrder,
+    };
+    let (outputs, late) = torque_outputs_in_force(
+        master_at,
+        1.5,
+        InertiaEstimate::Model,
+        TorqueOutput::Inferred,
+    );
+    let at = |t: f64| {
+        outputs
+            .iter()
+            .find(|(time, _)| *time >= t)
+            .map(|(_, output)| *output)
+    };
+    let followed_after = |switch: f64, expected: TorqueOutput| {
+        outputs
+            .iter()
+            .find(|(t, output)| *t > switch && *output == expected)
+            .map(|(t, _)| t - switch)
+    };
+    let delays = [
+        followed_after(0.5, TorqueOutput::StepMean),
+        followed_after(1.0, TorqueOutput::HeldMean),
+    ];
+    println!("followed after {delays:?} s; max ||e|| on [0.75, 1.5] s {late:.2e}");
+    // docs/law.md quotes 3 and 9 ms.
+    for (delay, quoted) in delays.into_iter().zip([0.003, 0.009]) {
+        assert!(delay.is_some_and(|d| d <= 1.5 * quoted), "{delays:?}");
+    }
+    for (t, expected) in [
+        (0.45, TorqueOutput::HeldMean),
+        (0.55, TorqueOutput::StepMean),
+        (0.95, TorqueOutput::StepMean),
+        (1.05, TorqueOutput::HeldMean),
+        (1.5, TorqueOutput::HeldMean),
+    ] {
+        assert_eq!(at(t), Some(expected), "at {t} s");
+    }
+    assert!(late < 1e-3, "{late:e}");
 }

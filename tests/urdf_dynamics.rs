@@ -482,25 +482,42 @@ fn a_nominal_model_the_fmu_does_not_have_or_cannot_read_is_refused() {
 
 /// examples/urdf: fmpy couples the controller FMU, the nominal model packaged
 /// in it, to the arm simulated by Pinocchio from the same URDF, in Jacobi
-/// order, the arm holding the torque.
+/// and in Gauss-Seidel order, the arm holding the torque, the controller at
+/// its defaults. The figures examples/urdf/README.md quotes.
 #[test]
 fn fmpy_couples_the_packaged_fmu_to_a_pinocchio_arm() {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/urdf/fmpy_pinocchio.py");
-    for robot in ["panda", "ur5"] {
+    for (robot, order, quoted_late, quoted_step) in [
+        ("panda", "jacobi", 3.78e-5, 0.135),
+        ("panda", "gauss-seidel", 3.74e-5, 0.135),
+        ("ur5", "jacobi", 1.78e-5, 0.156),
+        ("ur5", "gauss-seidel", 1.77e-5, 0.156),
+    ] {
         let output = Command::new("python3")
             .arg(&script)
             .arg(robot)
-            .arg("--tool")
+            .args(["--order", order, "--tool"])
             .arg(env!("CARGO_BIN_EXE_finite-time-controller"))
-            .args(["--expect-max", "1e-3"])
             .output()
             .unwrap();
         let stdout = String::from_utf8_lossy(&output.stdout);
-        eprint!("{stdout}");
         assert!(
             output.status.success(),
-            "{robot}: {stdout}\n{}",
+            "{robot}, {order}: {stdout}\n{}",
             String::from_utf8_lossy(&output.stderr)
+        );
+        let what = format!("{robot}, fmpy, {order} order");
+        common::assert_within(
+            common::printed_figure(&stdout, "max ||e|| on [3, 6] s:"),
+            quoted_late,
+            1.5,
+            &format!("{what}: max ||e|| on [3, 6] s"),
+        );
+        common::assert_within(
+            common::printed_figure(&stdout, "largest torque step:"),
+            quoted_step,
+            1.5,
+            &format!("{what}: largest torque step"),
         );
     }
 }

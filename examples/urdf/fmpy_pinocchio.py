@@ -1,15 +1,17 @@
 """A real arm in Python, the controller as an FMU: fmpy couples the
 controller FMU, with the arm's nominal model packaged in it, to the arm
 simulated by Pinocchio from the same URDF (true masses, a disturbance the
-controller is only given a bound of), the way a Jacobi master does: at every
-1 ms step both read each other's values at t, then both step, the arm
-holding the torque over the step.
+controller is only given a bound of), the arm holding the torque over each
+1 ms step. In Jacobi order (the default) both read each other's values at t,
+then both step; in Gauss-Seidel order the controller steps first and the arm
+then holds the torque it just computed. The controller is told neither.
 
-    python3 examples/urdf/fmpy_pinocchio.py panda [--tool finite-time-controller]
+    python3 examples/urdf/fmpy_pinocchio.py panda [--order gauss-seidel] [--tool finite-time-controller]
 
 The tool writes the FMU (`package --urdf`) and samples the bounds
 (`bounds --urdf --json`). Prints max ||e|| on [3, 6] s and the largest
-torque step; --expect-max E exits 1 unless max ||e|| on [3, 6] s <= E.
+torque step (rad, N m); --expect-max E exits 1 unless max ||e|| on [3, 6] s
+<= E.
 """
 import argparse
 import json
@@ -83,7 +85,7 @@ def reference(arm, t):
             -amplitudes * w**2 * s, -amplitudes * w**3 * c]
 
 
-def run(name, tool, folder):
+def run(name, order, tool, folder):
     arm = ARMS[name]
     n = len(arm["joints"])
     fmu_path = Path(folder) / f"{name}.fmu"
@@ -128,18 +130,22 @@ def run(name, tool, folder):
         late, largest_step = 0.0, 0.0
         for k in range(round(DURATION / STEP)):
             t = k * STEP
-            # Both read each other's values at t: the arm's q'' is under the
-            # torque it held over the step that just ended.
+            # The arm's q'' is under the torque it held over the step that
+            # just ended.
             qddot = plant.acceleration(t, q, qdot, held)
             error = float(np.linalg.norm(q - reference(arm, t)[0]))
             if t >= 3.0:
                 late = max(late, error)
-            largest_step = max(largest_step, float(np.max(np.abs(y - held))))
-            held = y
+            if order == "jacobi":
+                largest_step = max(largest_step, float(np.max(np.abs(y - held))))
+                held = y
             values = np.concatenate([q, qdot, qddot, *reference(arm, t)])
             fmu.setReal(inputs, list(values))
             fmu.doStep(currentCommunicationPoint=t, communicationStepSize=STEP)
             y = np.array(fmu.getReal(torque))
+            if order == "gauss-seidel":
+                largest_step = max(largest_step, float(np.max(np.abs(y - held))))
+                held = y
             q, qdot = plant.step(t, q, qdot, held, STEP)
             if not np.all(np.isfinite(q)):
                 raise SystemExit(f"{name}: the arm diverged at t = {t}")
@@ -153,12 +159,15 @@ def run(name, tool, folder):
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("arm", choices=sorted(ARMS))
+    parser.add_argument("--order", choices=["jacobi", "gauss-seidel"], default="jacobi")
     parser.add_argument("--tool", default="finite-time-controller")
     parser.add_argument("--expect-max", type=float)
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as folder:
-        late, largest_step = run(args.arm, args.tool, folder)
-    print(f"{args.arm}: max ||e|| on [3, 6] s {late:.3g} rad, largest torque step {largest_step:.3g} N m")
+        late, largest_step = run(args.arm, args.order, args.tool, folder)
+    print(f"{args.arm}, {args.order} order")
+    print(f"max ||e|| on [3, 6] s: {late:.3g}")
+    print(f"largest torque step: {largest_step:.3g}")
     if args.expect_max is not None and not late <= args.expect_max:
         raise SystemExit(f"expected max ||e|| on [3, 6] s <= {args.expect_max}")
 

@@ -1,7 +1,7 @@
 """Prints the scenario file of a real arm for `finite-time-controller
 simulate`: the URDF where example-robot-data installed it, the nominal model
-10 % (Panda) or 15 % (UR5) off, packaged in the controller FMU, and the
-rules a Jacobi master holding the torque needs.
+10 % (Panda) or 15 % (UR5) off, packaged in the controller FMU; the
+controller's rules are the ones it infers.
 
     python3 examples/urdf/scenario.py panda > panda.toml
     finite-time-controller simulate --scenario panda.toml
