@@ -372,14 +372,6 @@ impl Controller {
         )
     }
 
-    /// The rule of the unit-vector term in force.
-    pub fn discretization_in_force(&self) -> Discretization {
-        self.coupling().discretization(
-            self.parameters.discretization,
-            self.parameters.inertia_estimate,
-        )
-    }
-
     /// How the last step took `q''`.
     pub fn acceleration_taken(&self) -> AccelerationTaken {
         let (source, timing) = self.acceleration_in_force();

@@ -150,13 +150,18 @@ impl Coupling {
     }
 
     /// The discretization in force with this inference, for the declared one
-    /// and the inertia estimate.
+    /// and the inertia estimate: the predictive rule only where a nominal
+    /// model keeps it stable and `q''` is measured.
     pub fn discretization(
         self,
         declared: Discretization,
         inertia: InertiaEstimate,
     ) -> Discretization {
-        declared.in_force(inertia, self.measured)
+        match (declared, inertia, self.measured) {
+            (Discretization::Inferred, InertiaEstimate::Model, true) => Discretization::Predictive,
+            (Discretization::Inferred, _, _) => Discretization::Implicit,
+            (declared, _, _) => declared,
+        }
     }
 }
 

@@ -36,18 +36,6 @@ pub enum Discretization {
     Inferred,
 }
 
-impl Discretization {
-    /// The rule in force with the inertia estimate `inertia`, where
-    /// `measured` says whether `qddot` carries the arm's acceleration.
-    pub fn in_force(self, inertia: InertiaEstimate, measured: bool) -> Discretization {
-        match (self, inertia, measured) {
-            (Discretization::Inferred, InertiaEstimate::Model, true) => Discretization::Predictive,
-            (Discretization::Inferred, _, _) => Discretization::Implicit,
-            (declared, _, _) => declared,
-        }
-    }
-}
-
 /// When the measured `q''` was taken, relative to the torque: a master that
 /// steps the arm and the controller side by side (Jacobi) hands the controller
 /// the arm's acceleration under the torque of the step that just ended.
