@@ -26,3 +26,4 @@ rustup target add x86_64-pc-windows-gnu aarch64-unknown-linux-gnu x86_64-apple-d
 python3 -m pip install --quiet --disable-pip-version-check -r tests/python/requirements.txt
 [ -x target/fmi-sim/bin/fmi-sim ] ||
     cargo install fmi-sim --version 0.7.0 --locked --quiet --root target/fmi-sim --target-dir target/fmi-sim/build
+rm -rf target/fmi-sim/build
