@@ -799,12 +799,12 @@ fn law_trace(
     let arm_path = arm.as_ref().map(|(_, path)| path.as_path());
     let parameters = &scenario.parameters;
     let timed = |fmu: ControllerFmu, fmu_path: &Path, progress: compare::Progress| {
-        let start = Instant::now();
-        let outcome = compare::law_run(fmu, arm_fmu, scenario, parameters, progress);
+        let (outcome, loop_seconds) =
+            compare::timed_law_run(fmu, arm_fmu, scenario, parameters, progress);
         LawTrace {
             outcome,
             description: describe(scenario, fmu_path, arm_path),
-            loop_seconds: start.elapsed().as_secs_f64(),
+            loop_seconds,
         }
     };
     if fmi == FmiVersion::Three {

@@ -11,6 +11,7 @@ use ftc_master::Fmu;
 use ftc_sim::baselines::{BoundaryLayerSlidingMode, PdComputedTorque};
 use ftc_sim::bounds;
 use ftc_sim::{simulate_observed, Trace, TrackingController};
+use std::time::Instant;
 
 /// Called with the simulated time after every step.
 pub type Progress<'a> = &'a mut dyn FnMut(f64);
@@ -60,6 +61,19 @@ pub fn law_run<'a>(
     };
     let arm = arm.ok_or("a pair of FMUs needs the arm FMU")?;
     through_pair(fmu, arm, scenario, parameters, coupling, progress)
+}
+
+/// [`law_run`], and the seconds it took.
+pub fn timed_law_run<'a>(
+    fmu: impl Into<ControllerFmu<'a>>,
+    arm: Option<&Fmu>,
+    scenario: &Scenario,
+    parameters: &Parameters,
+    progress: Progress,
+) -> (Result<Trace, String>, f64) {
+    let start = Instant::now();
+    let outcome = law_run(fmu, arm, scenario, parameters, progress);
+    (outcome, start.elapsed().as_secs_f64())
 }
 
 /// The scenario with `parameters`, through an instance of `fmu` in the

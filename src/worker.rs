@@ -156,15 +156,13 @@ impl Worker {
             self.arm = Some(Fmu::open(self.folder.path())?);
         }
         let controller = self.controllers.of(scenario, self.folder.path())?;
-        let start = Instant::now();
-        let outcome = compare::law_run(
+        Ok(compare::timed_law_run(
             controller.as_controller(),
             self.arm.as_ref(),
             scenario,
             &scenario.parameters,
             &mut |_| {},
-        );
-        Ok((outcome, start.elapsed().as_secs_f64()))
+        ))
     }
 }
 
