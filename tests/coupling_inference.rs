@@ -30,25 +30,6 @@ frequencies = [1.0, 1.5]
 /// The 7-joint arm of the docs' figure tables.
 const SEVEN_LINK: &str = include_str!("../figures/scenarios/seven_link.toml");
 
-/// The arm of `examples/urdf` named `robot`, its nominal model packaged in
-/// the controller FMU, as `scenario.py` prints it: its last table is
-/// `[controller]`.
-fn urdf_arm(robot: &str) -> String {
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/urdf/scenario.py");
-    let output = Command::new("python3")
-        .arg(&script)
-        .arg(robot)
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "{} (pip install -r tests/python/requirements.txt): {}",
-        script.display(),
-        String::from_utf8_lossy(&output.stderr)
-    );
-    String::from_utf8(output.stdout).unwrap()
-}
-
 /// `max ||e||` on [3, 6] s of `simulate --json` on `scenario` with the
 /// `[cosimulation]` and `[controller]` lines given (added to the scenario's
 /// own `[controller]` table where it ends in one).
@@ -163,10 +144,10 @@ fn urdf_arms_with_a_nominal_model_take_the_rules_each_master_needs() {
         format!("acceleration_timing = \"{timing}\"\ndiscretization = \"predictive\"\ntorque_output = \"{output}\"")
     };
     for (robot, figures, without_qddot) in [
-        ("panda", [5.20e-5, 5.20e-5, 3.51e-5], 5.51e-3),
-        ("ur5", [5.67e-5, 5.66e-5, 6.81e-5], 3.22e-3),
+        ("panda", [5.20e-5, 5.20e-5, 3.51e-5], 1.91e-3),
+        ("ur5", [5.67e-5, 5.66e-5, 6.81e-5], 1.41e-3),
     ] {
-        let scenario = urdf_arm(robot);
+        let scenario = common::urdf_arm(robot);
         let told = [
             ("jacobi", rules("previous-torque", "held-mean")),
             ("gauss-seidel", rules("current", "step-mean")),
@@ -380,9 +361,7 @@ fn torque_outputs_in_force(
     inertia: ftc_law::InertiaEstimate,
     torque_output: ftc_law::TorqueOutput,
 ) -> (Vec<(f64, ftc_law::TorqueOutput)>, f64) {
-    use ftc_law::{
-        AccelerationSource, AccelerationTiming, Controller, Discretization, Measurement, Parameters,
-    };
+    use ftc_law::{AccelerationSource, AccelerationTiming, Controller, Discretization, Parameters};
     let inverse = [1.0, 0.5];
     let m_hat = [1.1, 0.0, 0.0, 2.2];
     let mut parameters = Parameters {
@@ -408,33 +387,7 @@ fn torque_outputs_in_force(
             held.clone_from(&handed_out);
         }
         let qddot = accel(&held);
-        let reference = |d: usize| -> [f64; 2] {
-            let (w1, w2) = (1.0f64, 1.5f64);
-            let at = |w: f64, a: f64| {
-                a * w.powi(d as i32) * (w * t + d as f64 * std::f64::consts::FRAC_PI_2).sin()
-            };
-            [at(w1, 0.5), at(w2, 0.4)]
-        };
-        let (q_d, q_d_dot, q_d_ddot, q_d_dddot) =
-            (reference(0), reference(1), reference(2), reference(3));
-        controller
-            .step(
-                &Measurement {
-                    t,
-                    q: &q,
-                    qdot: &qdot,
-                    qddot: &qddot,
-                    qddot_estimate: None,
-                    q_d: &q_d,
-                    q_d_dot: &q_d_dot,
-                    q_d_ddot: &q_d_ddot,
-                    q_d_dddot: &q_d_dddot,
-                    f_hat: &[0.0, 0.0],
-                    m_hat: Some(&m_hat),
-                },
-                h,
-            )
-            .unwrap();
+        let q_d = common::step_on_two_sines(&mut controller, t, [&q, &qdot, &qddot], &m_hat, h);
         let slope = match master {
             Master::Jacobi => {
                 held = handed_out;

@@ -92,6 +92,14 @@ fn late(outcome: &Result<Figures, String>) -> String {
     cell(outcome, |f| error(f.late))
 }
 
+/// `defaults / told`, where both runs held.
+fn ratio(defaults: &Result<Figures, String>, told: &Result<Figures, String>) -> String {
+    match (defaults, told) {
+        (Ok(d), Ok(t)) => format!("{:.2}", d.late / t.late),
+        _ => String::new(),
+    }
+}
+
 fn step(outcome: &Result<Figures, String>) -> String {
     cell(outcome, |f| newton_metres(f.step))
 }
@@ -243,10 +251,6 @@ fn coupling_inferred() -> Result<String, String> {
             let defaults = simulated(*base, set)?;
             let setting = told(a, m);
             let by_hand = simulated(*base, &format!("{set}{}", controller(setting)))?;
-            let ratio = match (&defaults, &by_hand) {
-                (Ok(d), Ok(t)) => format!("{:.2}", d.late / t.late),
-                _ => String::new(),
-            };
             table.push(vec![
                 arm.to_string(),
                 master.to_string(),
@@ -254,21 +258,24 @@ fn coupling_inferred() -> Result<String, String> {
                 late(&defaults),
                 late(&by_hand),
                 format!("`{}`", setting.replace('\n', "`, `")),
-                ratio,
+                ratio(&defaults, &by_hand),
             ]);
         }
     }
+    let estimated = "acceleration_source = \"step-means\"\nreaching_steps = 2";
     for (arm, base) in arms {
         for (master, set) in &masters[..2] {
-            let defaults = simulated(base, &format!("{set}{NOT_CONNECTED}"))?;
+            let set = format!("{set}{NOT_CONNECTED}");
+            let defaults = simulated(base, &set)?;
+            let by_hand = simulated(base, &format!("{set}{}", controller(estimated)))?;
             table.push(vec![
                 arm.into(),
                 master.to_string(),
                 "not connected".into(),
                 late(&defaults),
-                String::new(),
-                String::new(),
-                String::new(),
+                late(&by_hand),
+                format!("`{}`", estimated.replace('\n', "`, `")),
+                ratio(&defaults, &by_hand),
             ]);
         }
     }

@@ -101,6 +101,62 @@ pub fn python(script: &str, args: &[&std::ffi::OsStr]) -> (bool, String, String)
     )
 }
 
+/// The arm of `examples/urdf` named `robot`, its nominal model packaged in
+/// the controller FMU, as `scenario.py` prints it: its last table is
+/// `[controller]`.
+pub fn urdf_arm(robot: &str) -> String {
+    let script = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/urdf/scenario.py");
+    let output = std::process::Command::new("python3")
+        .arg(&script)
+        .arg(robot)
+        .output()
+        .unwrap();
+    assert!(
+        output.status.success(),
+        "{} (pip install -r tests/python/requirements.txt): {}",
+        script.display(),
+        String::from_utf8_lossy(&output.stderr)
+    );
+    String::from_utf8(output.stdout).unwrap()
+}
+
+/// One step of a 2-joint `controller` at `t` with `[q, q', q'']` measured and
+/// the nominal inertia `m_hat`, tracking `(0.5 sin t, 0.4 sin 1.5t)`; the
+/// reference's position at `t`.
+pub fn step_on_two_sines(
+    controller: &mut Controller,
+    t: f64,
+    [q, qdot, qddot]: [&[f64; 2]; 3],
+    m_hat: &[f64],
+    h: f64,
+) -> [f64; 2] {
+    let reference = |d: usize| -> [f64; 2] {
+        let at = |w: f64, a: f64| {
+            a * w.powi(d as i32) * (w * t + d as f64 * std::f64::consts::FRAC_PI_2).sin()
+        };
+        [at(1.0, 0.5), at(1.5, 0.4)]
+    };
+    controller
+        .step(
+            &ftc_law::Measurement {
+                t,
+                q,
+                qdot,
+                qddot,
+                qddot_estimate: None,
+                q_d: &reference(0),
+                q_d_dot: &reference(1),
+                q_d_ddot: &reference(2),
+                q_d_dddot: &reference(3),
+                f_hat: &[0.0, 0.0],
+                m_hat: Some(m_hat),
+            },
+            h,
+        )
+        .unwrap();
+    reference(0)
+}
+
 /// The reference scenario's settings for an `n`-joint arm starting at rest at
 /// `q0`, with zero torque.
 pub fn config_for(n: usize, q0: Vec<f64>, duration: f64, hold: Hold) -> SimConfig {

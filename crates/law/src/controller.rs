@@ -207,6 +207,12 @@ fn disturbance_gain(rho: f64) -> f64 {
     }
 }
 
+/// The predictive rule's disturbance gain, at most, while `q''` is estimated
+/// from `q'`: the revealed `w` is a difference quotient of `s` and carries
+/// the estimate's error divided by `h`, so it is averaged over about ten
+/// steps.
+const ESTIMATED_DISTURBANCE_GAIN: f64 = 0.1;
+
 /// The steps the implicit rule reaches `s = 0` over, at least, while the
 /// inferred source has the law estimate `q''` from `q'`: the estimate is half
 /// a step old, and a deadbeat reach on it rings on arms of many joints.
@@ -239,8 +245,9 @@ pub struct Controller {
     response_next: TorqueResponse,
     response_observed: bool,
     response_scratch: Vec<f64>,
-    /// `s` predicted over the step ([`Discretization::Predictive`]), and
-    /// the gain of its disturbance estimate.
+    /// `s` predicted over the steps the rule reaches over
+    /// ([`Discretization::Predictive`]), and the gain of its disturbance
+    /// estimate for a measured `q''`.
     predicted: Vec<f64>,
     disturbance_gain: f64,
     /// The change of the torque handed out at the step's start.
@@ -669,7 +676,11 @@ impl Controller {
         if discretization == Discretization::Predictive {
             // Over the last step s changed by h (u1 + w): what it did beyond
             // u1 is w, smoothed with a gain the bound rho keeps stable.
-            let gain = self.disturbance_gain;
+            // Predicted over the reaching steps, the rule's u1 cancels w.
+            let gain = match source {
+                AccelerationSource::Input => self.disturbance_gain,
+                _ => self.disturbance_gain.min(ESTIMATED_DISTURBANCE_GAIN),
+            };
             let mut squared = 0.0;
             for i in 0..n {
                 let revealed = if state.started && last.h > 0.0 {
@@ -678,7 +689,7 @@ impl Controller {
                     0.0
                 };
                 disturbance[i] = last.disturbance[i] + gain * (revealed - last.disturbance[i]);
-                predicted[i] = s[i] + h * disturbance[i];
+                predicted[i] = s[i] + reaching_steps * h * disturbance[i];
                 squared += predicted[i] * predicted[i];
             }
             predicted_norm = squared.sqrt();

@@ -151,16 +151,16 @@ impl Coupling {
 
     /// The discretization in force with this inference, for the declared one
     /// and the inertia estimate: the predictive rule only where a nominal
-    /// model keeps it stable and `q''` is measured.
+    /// model keeps it stable.
     pub fn discretization(
         self,
         declared: Discretization,
         inertia: InertiaEstimate,
     ) -> Discretization {
-        match (declared, inertia, self.measured) {
-            (Discretization::Inferred, InertiaEstimate::Model, true) => Discretization::Predictive,
-            (Discretization::Inferred, _, _) => Discretization::Implicit,
-            (declared, _, _) => declared,
+        match (declared, inertia) {
+            (Discretization::Inferred, InertiaEstimate::Model) => Discretization::Predictive,
+            (Discretization::Inferred, _) => Discretization::Implicit,
+            (declared, _) => declared,
         }
     }
 }
