@@ -1,16 +1,28 @@
 //! What a campaign's run costs in instructions (callgrind, whose counts do not
 //! move with the machine's load): the 2-DOF pair of FMUs under the Jacobi
 //! master beside the same scenario in the tool's own loop (the controller FMU
-//! and the arm in process, the same sub-steps), at the figures
-//! docs/performance.md gives.
+//! and the arm in process, the same sub-steps), and the UR5's pair loop, at
+//! the figures docs/performance.md gives.
+
+mod common;
 
 use std::path::Path;
 use std::process::Command;
 
-/// docs/performance.md, "Cost of a campaign's run": instructions of the run's
+/// docs/performance.md, "A campaign's run": instructions of the run's
 /// loop (`law_run`: the FMUs instantiated, initialized and stepped for 6 s).
 const PAIR: f64 = 161.6e6;
 const IN_PROCESS: f64 = 135.5e6;
+/// docs/performance.md, "A campaign's run": the UR5 of `examples/urdf` under
+/// the Jacobi master.
+const UR5_PAIR: f64 = 1.14e9;
+
+fn assert_at(measured: f64, claimed: f64, what: &str) {
+    assert!(
+        measured <= 1.5 * claimed && measured >= claimed / 1.5,
+        "the {what} loop counts {measured:.4e} instructions; the docs say {claimed:.4e}"
+    );
+}
 
 fn loop_instructions(scenario: &Path) -> f64 {
     let out = scenario.with_extension("callgrind");
@@ -53,15 +65,24 @@ fn the_pair_loop_costs_at_most_twice_the_in_process_loop() {
         "pair {pair:.4e}, in process {in_process:.4e}: ratio {:.3}",
         pair / in_process
     );
-    for (measured, claimed, what) in [(pair, PAIR, "pair"), (in_process, IN_PROCESS, "in-process")]
-    {
-        assert!(
-            measured <= 1.5 * claimed && measured >= claimed / 1.5,
-            "the {what} loop counts {measured:.4e} instructions; the docs say {claimed:.4e}"
-        );
-    }
+    assert_at(pair, PAIR, "pair");
+    assert_at(in_process, IN_PROCESS, "in-process");
     assert!(
         pair <= 2.0 * in_process,
         "{pair:.4e} against {in_process:.4e}"
     );
+}
+
+#[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "counts the optimized build: cargo test --release --test loop_instructions"
+)]
+fn the_ur5_pair_loop_costs_what_the_docs_say() {
+    let folder = tempfile::tempdir().unwrap();
+    let scenario = folder.path().join("ur5.toml");
+    std::fs::write(&scenario, common::urdf_arm("ur5")).unwrap();
+    let pair = loop_instructions(&scenario);
+    println!("UR5 pair {pair:.4e}");
+    assert_at(pair, UR5_PAIR, "UR5 pair");
 }

@@ -37,11 +37,18 @@ pub struct Data {
     forces: Vec<Force>,
     force_rates: Vec<Force>,
     composites: Vec<Inertia>,
-    /// The joint-space inertia matrix, row-major, and the buffer its
-    /// Cholesky factorization works in.
+    /// The joint-space inertia matrix, row-major.
     mass_matrix: Vec<f64>,
+    /// What [`forward_dynamics`] computed at `factored_q`, `factored_qdot`
+    /// (NaN until the first call): `H + G`, the Cholesky factor of `M` and
+    /// the inverses of its diagonal, and whether `M` is positive definite.
+    /// Another torque at the same state needs only the solve.
+    bias: Vec<f64>,
     factor: Vec<f64>,
-    scratch: Vec<f64>,
+    inverse_diagonal: Vec<f64>,
+    positive_definite: bool,
+    factored_q: Vec<f64>,
+    factored_qdot: Vec<f64>,
 }
 
 /// A rotation whose third column is the unit `axis`: the coordinates of a
@@ -91,8 +98,12 @@ impl Data {
             force_rates: vec![Force::zero(); n],
             composites: vec![Inertia::zero(); n],
             mass_matrix: vec![0.0; n * n],
+            bias: vec![0.0; n],
             factor: vec![0.0; n * n],
-            scratch: vec![0.0; n],
+            inverse_diagonal: vec![0.0; n],
+            positive_definite: false,
+            factored_q: vec![f64::NAN; n],
+            factored_qdot: vec![f64::NAN; n],
         }
     }
 
@@ -341,8 +352,9 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) {
 }
 
 /// Forward dynamics: `q'' = M^-1 (tau - H - G)`, into `qddot`, by [`crba`],
-/// [`rnea`] with `q'' = 0` and a Cholesky factorization of `M`. `false` if `M`
-/// is not positive definite at `q` (which a physical arm never gives).
+/// [`rnea`] with `q'' = 0` and a Cholesky factorization of `M`, which a call
+/// at the same `q` and `q'` (another torque) reuses. `false` if `M` is not
+/// positive definite at `q` (which a physical arm never gives).
 pub fn forward_dynamics(
     model: &Model,
     data: &mut Data,
@@ -352,25 +364,35 @@ pub fn forward_dynamics(
     qddot: &mut [f64],
 ) -> bool {
     let n = data.joints.len();
-    let mut bias = std::mem::take(&mut data.scratch);
-    qddot.fill(0.0);
-    rnea(model, data, JointMotion { q, qdot, qddot }, &mut bias);
-    crba(model, data, q);
-    for i in 0..n {
-        qddot[i] = tau[i] - bias[i];
+    if data.factored_q != q || data.factored_qdot != qdot {
+        let mut bias = std::mem::take(&mut data.bias);
+        qddot.fill(0.0);
+        rnea(model, data, JointMotion { q, qdot, qddot }, &mut bias);
+        data.bias = bias;
+        crba(model, data, q);
+        data.factor.copy_from_slice(&data.mass_matrix);
+        data.positive_definite = cholesky_factor(&mut data.factor, n, &mut data.inverse_diagonal);
+        data.factored_q.copy_from_slice(q);
+        data.factored_qdot.copy_from_slice(qdot);
     }
-    data.factor.copy_from_slice(&data.mass_matrix);
-    let solved = cholesky_solve(&mut data.factor, n, &mut bias, qddot);
-    data.scratch = bias;
-    solved
+    if !data.positive_definite {
+        return false;
+    }
+    for i in 0..n {
+        qddot[i] = tau[i] - data.bias[i];
+    }
+    cholesky_substitute(&data.factor, n, &data.inverse_diagonal, qddot);
+    true
 }
 
-/// Solves `A x = b` for a symmetric positive definite `A`, row-major `n` by
-/// `n`, which is overwritten by its Cholesky factor `L` on and below the
-/// diagonal; `b` is overwritten by `x`, `inverse_diagonal` by `1 / L_jj`.
+fn dot(x: &[f64], y: &[f64]) -> f64 {
+    x.iter().zip(y).map(|(x, y)| x * y).sum::<f64>()
+}
+
+/// Overwrites the symmetric `A`, row-major `n` by `n`, by its Cholesky factor
+/// `L` on and below the diagonal, and `inverse_diagonal` by `1 / L_jj`.
 /// `false` if `A` is not positive definite.
-fn cholesky_solve(a: &mut [f64], n: usize, inverse_diagonal: &mut [f64], b: &mut [f64]) -> bool {
-    let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(x, y)| x * y).sum::<f64>();
+fn cholesky_factor(a: &mut [f64], n: usize, inverse_diagonal: &mut [f64]) -> bool {
     for j in 0..n {
         let (above, below) = a.split_at_mut((j + 1) * n);
         let row_j = &above[j * n..];
@@ -385,6 +407,12 @@ fn cholesky_solve(a: &mut [f64], n: usize, inverse_diagonal: &mut [f64], b: &mut
             row_i[j] = (row_i[j] - dot(&row_i[..j], &row_j[..j])) * inverse;
         }
     }
+    true
+}
+
+/// Solves `L L^T x = b` with the factor of [`cholesky_factor`]; `b` is
+/// overwritten by `x`.
+fn cholesky_substitute(a: &[f64], n: usize, inverse_diagonal: &[f64], b: &mut [f64]) {
     for (i, row) in a.chunks_exact(n).enumerate() {
         b[i] = (b[i] - dot(&row[..i], &b[..i])) * inverse_diagonal[i];
     }
@@ -392,7 +420,6 @@ fn cholesky_solve(a: &mut [f64], n: usize, inverse_diagonal: &mut [f64], b: &mut
         let below: f64 = (i + 1..n).map(|k| a[k * n + i] * b[k]).sum();
         b[i] = (b[i] - below) * inverse_diagonal[i];
     }
-    true
 }
 
 #[cfg(test)]
