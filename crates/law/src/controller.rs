@@ -676,7 +676,6 @@ impl Controller {
         if discretization == Discretization::Predictive {
             // Over the last step s changed by h (u1 + w): what it did beyond
             // u1 is w, smoothed with a gain the bound rho keeps stable.
-            // Predicted over the reaching steps, the rule's u1 cancels w.
             let gain = match source {
                 AccelerationSource::Input => self.disturbance_gain,
                 _ => self.disturbance_gain.min(ESTIMATED_DISTURBANCE_GAIN),
@@ -689,6 +688,7 @@ impl Controller {
                     0.0
                 };
                 disturbance[i] = last.disturbance[i] + gain * (revealed - last.disturbance[i]);
+                // Predicted over the steps u1 reaches over, u1 cancels w.
                 predicted[i] = s[i] + reaching_steps * h * disturbance[i];
                 squared += predicted[i] * predicted[i];
             }
