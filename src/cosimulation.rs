@@ -268,6 +268,28 @@ pub fn write_system(scenario: &Scenario, urdf_folder: &Path, out: &Path) -> Resu
 /// records the arm's `q, q'`, the trajectory's `q_d` and the controller's
 /// `v, s, kappa`.
 pub fn through_ssp(path: &Path, coupling: Coupling, h: f64) -> Result<Trace, String> {
+    through_ssp_from(path, coupling, h, Start::Exchanged)
+}
+
+/// What the inputs hold at the first step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Start {
+    /// Every input from its producer's output at the start time: the arm's
+    /// first acceleration is under the controller's starting torque.
+    Exchanged,
+    /// What each FMU held after its initialization: the arm's first
+    /// acceleration is under its own start torque, as in a loop that reads
+    /// every output before it sets any input.
+    AsInitialized,
+}
+
+/// [`through_ssp`], the inputs at the first step as `start` says.
+pub fn through_ssp_from(
+    path: &Path,
+    coupling: Coupling,
+    h: f64,
+    start: Start,
+) -> Result<Trace, String> {
     let ssp = SspFile::open(path)?;
     let fmus = ssp.load_fmus()?;
     let mut system = ssp.system(&fmus, coupling)?;
@@ -296,7 +318,9 @@ pub fn through_ssp(path: &Path, coupling: Coupling, h: f64) -> Result<Trace, Str
     let steps = ((structure.stop_time - structure.start_time) / h).round() as usize;
     let mut samples = Vec::with_capacity(steps + 1);
     let (mut state, mut q_d) = (vec![0.0; 2 * n], vec![0.0; n]);
-    start_exchange(&mut system)?;
+    if start == Start::Exchanged {
+        start_exchange(&mut system)?;
+    }
     for k in 0..=steps {
         let t = structure.start_time + k as f64 * h;
         let component = |name| system.component(name).expect("checked above");

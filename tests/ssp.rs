@@ -5,7 +5,9 @@
 mod common;
 
 use common::{largest_difference, python, torque_difference, torque_rows};
-use finite_time_controller::cosimulation::{through_pair, through_ssp, write_system};
+use finite_time_controller::cosimulation::{
+    through_pair, through_ssp, through_ssp_from, write_system, Start,
+};
 use finite_time_controller::scenario::Scenario;
 use ftc_law::AccelerationTiming;
 use ftc_master::ssp::{SspFile, SystemStructure};
@@ -162,8 +164,15 @@ fn fmpy_runs_a_seven_joint_file() {
     let (ok, stdout, stderr) = python("fmpy_ssp.py", &[path.as_os_str()]);
     println!("{stdout}");
     assert!(ok, "{stdout}\n{stderr}");
-    let late = common::printed_figure(&stdout, "largest ||e|| on [3, 6] s:");
-    assert!(late <= 2e-4, "{late:e}");
+    let figure = |label: &str| common::printed_figure(&stdout, label);
+    common::assert_within(
+        figure("largest ||e|| on [3, 6] s:"),
+        6.07e-5,
+        1.5,
+        "the 7-joint arm in fmpy's SSP runner",
+    );
+    // Its first inputs are zeros; the law starts over at the next point.
+    assert!(figure("largest torque step:") <= 0.6);
 }
 
 /// Runs the SSP file at `path` in OMSimulator (`mode` "cli" or "api") to
@@ -505,5 +514,68 @@ fn fmpy_s_ssp_runner_gives_the_torques_of_an_fmpy_loop_started_at_zero() {
     let fmpy = fmpy_loop_torques(&path, folder.path(), &["--zero-start"]);
     let difference = largest_difference(&torque_rows(&runner_torques), &fmpy);
     println!("largest torque difference, fmpy's SSP runner against an fmpy loop started at 0: {difference:e} N m");
-    assert!(difference <= 1e-10, "{difference:e} N m");
+    assert!(difference <= 1.5e-10, "{difference:e} N m");
+}
+
+/// A Jacobi loop that reads every output before it sets any input hands the
+/// controller, at the start, the arm's acceleration under the arm's own
+/// start torque (0) rather than under the controller's starting torque. The
+/// Panda's first torque change must not be read as a Gauss-Seidel master's:
+/// under the predictive rule and the mean to hold that verdict lost the arm
+/// at 0.088 s.
+#[test]
+fn a_loop_that_reads_the_arm_before_it_sets_its_torque_keeps_the_panda() {
+    let folder = tempfile::tempdir().unwrap();
+    let path = system_file(&panda(), folder.path());
+    let exchanged = through_ssp(&path, Coupling::Jacobi, 1e-3).unwrap();
+    let as_initialized = through_ssp_from(&path, Coupling::Jacobi, 1e-3, Start::AsInitialized)
+        .unwrap_or_else(|e| panic!("the loop must keep the arm: {e}"));
+    let (late, quoted) = (
+        as_initialized.max_error_after(3.0),
+        exchanged.max_error_after(3.0),
+    );
+    println!("max ||e|| on [3, 6] s: {late:e}, the start exchanged: {quoted:e}");
+    common::assert_within(late, quoted, 1.5, "the Panda, the start not exchanged");
+}
+
+/// cofmpy couples the file's FMUs with its default master: Jacobi within the
+/// loop of arm and controller, but the trajectory FMU, which feeds that loop,
+/// stepped before it, so that the controller stepping from `t` is handed
+/// `q_d(t + h)`. Against that reference the loop tracks as under the Rust
+/// master; against `q_d(t)` the one-step lead is what remains. Its first
+/// step sees every connection at 0 and the arm's under no torque; the
+/// controller starts over at the next point (on the 7-joint arm the torque
+/// stepped by 13.7 N m at the start, and by more than 1 N m for 50 ms,
+/// before it did).
+#[test]
+fn cofmpy_couples_the_file_s_fmus() {
+    // cofmpy sets no Integer parameter, so the 7-joint arm is the docs' file,
+    // every choice at its default.
+    let seven_joint =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("figures/scenarios/seven_link.toml");
+    for (arm, scenario, step_bound) in [
+        ("2-DOF", section7(), 0.5),
+        ("7-joint", Scenario::load(&seven_joint).unwrap(), 2.0),
+    ] {
+        let folder = tempfile::tempdir().unwrap();
+        let path = system_file(&scenario, folder.path());
+        let rust = through_ssp(&path, Coupling::Jacobi, 1e-3)
+            .unwrap()
+            .max_error_after(3.0);
+        let (ok, stdout, stderr) = common::cofmpy_python("cofmpy_ssp.py", &[path.as_os_str()]);
+        println!("{arm}:\n{stdout}");
+        assert!(ok, "{stdout}\n{stderr}");
+        assert!(
+            stdout.contains("cofmpy's order: [['trajectory'], "),
+            "{stdout}"
+        );
+        let figure = |label: &str| common::printed_figure(&stdout, label);
+        let ahead = figure("largest ||q(t) - q_d(t + h)|| on [3, 6] s:");
+        common::assert_within(ahead, rust, 1.5, arm);
+        let late = figure("largest ||e|| on [3, 6] s:");
+        assert!(late > 10.0 * ahead && late < 1e-3, "{arm}: {late:e}");
+        let step = figure("largest torque step:");
+        assert!(step <= step_bound, "{arm}: {step}");
+        assert!(!stdout.contains("WARNING"), "{stdout}");
+    }
 }

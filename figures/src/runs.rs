@@ -178,14 +178,56 @@ pub fn rust_ssp(base: Base, set: &str, coupling: Coupling) -> Result<Figures, St
 /// `max ||e||` on [3, 6] s and the largest torque step of the scenario's SSP
 /// file run by fmpy's SSP runner (`tests/python/fmpy_ssp.py`).
 pub fn fmpy_ssp(base: Base, set: &str) -> Result<Figures, String> {
+    let stdout = python_ssp(&python(), "fmpy_ssp.py", base, set)?;
+    printed_figures(&stdout)
+}
+
+/// A run of cofmpy (`tests/python/cofmpy_ssp.py`, in the environment
+/// `tests/install.sh` makes for it): its figures, `max ||q(t) - q_d(t + h)||`
+/// on [3, 6] s (the reference cofmpy hands the controller), and the largest
+/// torque step after the first 10 ms.
+pub struct CofmpyRun {
+    pub figures: Figures,
+    pub ahead: f64,
+    pub settled_step: f64,
+}
+
+/// The scenario's SSP file's FMUs coupled by cofmpy.
+pub fn cofmpy_ssp(base: Base, set: &str) -> Result<CofmpyRun, String> {
+    let interpreter = std::env::var("COFMPY_PYTHON").unwrap_or_else(|_| {
+        root()
+            .join("target/cofmpy/bin/python")
+            .display()
+            .to_string()
+    });
+    let stdout = python_ssp(&interpreter, "cofmpy_ssp.py", base, set)?;
+    Ok(CofmpyRun {
+        figures: printed_figures(&stdout)?,
+        ahead: printed(&stdout, "largest ||q(t) - q_d(t + h)|| on [3, 6] s:")?,
+        settled_step: printed(&stdout, "largest torque step after 10 ms:")?,
+    })
+}
+
+fn printed_figures(stdout: &str) -> Result<Figures, String> {
+    Ok(Figures {
+        late: printed(stdout, "largest ||e|| on [3, 6] s:")?,
+        from_four: f64::NAN,
+        step: printed(stdout, "largest torque step:")?,
+        variation: f64::NAN,
+    })
+}
+
+/// What `script` of `tests/python` printed, run by `interpreter` on the
+/// scenario's SSP file.
+fn python_ssp(interpreter: &str, script: &str, base: Base, set: &str) -> Result<String, String> {
     let (_folder, path) = system_file(&scenario(base, set)?.0)?;
-    let script = root().join("tests/python/fmpy_ssp.py");
-    let output = Command::new(python())
+    let script = root().join("tests/python").join(script);
+    let output = Command::new(interpreter)
         .arg(&script)
         .arg(&path)
         .output()
-        .map_err(|e| format!("cannot run {}: {e}", script.display()))?;
-    let stdout = String::from_utf8_lossy(&output.stdout);
+        .map_err(|e| format!("cannot run {interpreter} {}: {e}", script.display()))?;
+    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
     if !output.status.success() {
         return Err(format!(
             "{}: {stdout}{}",
@@ -193,10 +235,5 @@ pub fn fmpy_ssp(base: Base, set: &str) -> Result<Figures, String> {
             String::from_utf8_lossy(&output.stderr)
         ));
     }
-    Ok(Figures {
-        late: printed(&stdout, "largest ||e|| on [3, 6] s:")?,
-        from_four: f64::NAN,
-        step: printed(&stdout, "largest torque step:")?,
-        variation: f64::NAN,
-    })
+    Ok(stdout)
 }

@@ -1,7 +1,7 @@
 //! The figure tables, by name: each runs its scenarios and writes its
 //! Markdown table.
 
-use crate::runs::{fmpy_ssp, rust_ssp, simulated, Base, Figures};
+use crate::runs::{cofmpy_ssp, fmpy_ssp, rust_ssp, simulated, Base, Figures};
 use finite_time_controller::demo;
 use ftc_master::Coupling;
 
@@ -22,6 +22,7 @@ const TABLES: &[(&str, Builder)] = &[
     ("estimation-noise", estimation_noise),
     ("acceleration-source", acceleration_source),
     ("ssp", ssp),
+    ("cofmpy", cofmpy),
 ];
 
 /// The names a doc may mark a table with.
@@ -596,6 +597,11 @@ fn ssp() -> Result<String, String> {
             "as above; `read_ssd` validates the schema, `validate_fmu` each FMU",
             Ok(fmpy_ssp(TWO_LINK, "")?),
         ),
+        (
+            "cofmpy 0.2.0 (cofmupy 1.0.0), its default master",
+            "`Coordinator().start(config)` with the file's FMUs, Real start values and connections, `run_simulation(1e-3, 6.0)`",
+            Ok(cofmpy_ssp(TWO_LINK, "")?.figures),
+        ),
     ];
     let table = rows
         .into_iter()
@@ -605,6 +611,41 @@ fn ssp() -> Result<String, String> {
         .collect();
     Ok(markdown(
         &["master", "how", "`‖e‖` on [3, 6] s", "largest torque step"],
+        table,
+    ))
+}
+
+/// The SSP files of several arms, their FMUs coupled by cofmpy, beside the
+/// Rust master's Jacobi run of the same file.
+fn cofmpy() -> Result<String, String> {
+    let rows = [
+        ("2-DOF reference arm", TWO_LINK),
+        ("7-joint tapered planar arm, scalar estimate", SEVEN_LINK),
+        ("Franka Panda, nominal model packaged", PANDA),
+        ("UR5, nominal model packaged", UR5),
+    ];
+    let mut table = Vec::new();
+    for (arm, base) in rows {
+        let run = cofmpy_ssp(base, "")?;
+        let rust = rust_ssp(base, "", Coupling::Jacobi)?;
+        table.push(vec![
+            arm.into(),
+            error(run.figures.late),
+            error(run.ahead),
+            error(rust.late),
+            newton_metres(run.figures.step),
+            newton_metres(run.settled_step),
+        ]);
+    }
+    Ok(markdown(
+        &[
+            "arm",
+            "`‖e‖` on [3, 6] s",
+            "`‖q(t) - q_d(t + h)‖` on [3, 6] s",
+            "the Rust master, Jacobi, same file",
+            "largest torque step",
+            "after the first 10 ms",
+        ],
         table,
     ))
 }

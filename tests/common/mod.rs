@@ -85,11 +85,23 @@ pub fn package(dof: usize) -> PackagedFmu {
 /// Runs `tests/python/<script>` with `args` under `$PYTHON` (default
 /// `python3`): success, standard output, standard error.
 pub fn python(script: &str, args: &[&std::ffi::OsStr]) -> (bool, String, String) {
+    let python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".into());
+    python_in(&python, script, args)
+}
+
+/// The same, in cofmpy's virtual environment (`tests/install.sh`).
+pub fn cofmpy_python(script: &str, args: &[&std::ffi::OsStr]) -> (bool, String, String) {
+    let python = std::env::var("COFMPY_PYTHON").unwrap_or_else(|_| {
+        concat!(env!("CARGO_MANIFEST_DIR"), "/target/cofmpy/bin/python").into()
+    });
+    python_in(&python, script, args)
+}
+
+fn python_in(python: &str, script: &str, args: &[&std::ffi::OsStr]) -> (bool, String, String) {
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/python")
         .join(script);
-    let python = std::env::var("PYTHON").unwrap_or_else(|_| "python3".into());
-    let output = std::process::Command::new(&python)
+    let output = std::process::Command::new(python)
         .arg(&path)
         .args(args)
         .output()

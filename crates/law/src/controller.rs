@@ -73,6 +73,10 @@ pub struct ControllerState {
     /// `e''(t0)`, remembered at the first step so that `s(t0) = 0`.
     pub e_ddot_0: Vec<f64>,
     pub started: bool,
+    /// The first point's `q`, `q'` and `q''` were all zero: a master that had
+    /// not connected its inputs yet, unless the next point is where an arm
+    /// at rest there could be a step later (judged at that point).
+    pub zero_start: bool,
     /// The torque `v`, integrated from `v' = Mh u + F_hat`.
     pub v: Vec<f64>,
     /// The torque the law hands out: `v`, or with
@@ -213,6 +217,11 @@ fn disturbance_gain(rho: f64) -> f64 {
 /// steps.
 const ESTIMATED_DISTURBANCE_GAIN: f64 = 0.1;
 
+/// How far, in rad (or m), the point after a start of zeros may be from
+/// where an arm at rest at 0 could be a step later (`h q' / 2`, up to the
+/// trapezoid rule's `O(h^3)` error) before the law starts over from it.
+const AT_REST_TOLERANCE: f64 = 1e-6;
+
 /// The steps the implicit rule reaches `s = 0` over, at least, while the
 /// inferred source has the law estimate `q''` from `q'`: the estimate is half
 /// a step old, and a deadbeat reach on it rings on arms of many joints.
@@ -252,6 +261,11 @@ pub struct Controller {
     disturbance_gain: f64,
     /// The change of the torque handed out at the step's start.
     applied_change: Vec<f64>,
+    /// `z` as it was, while a step that starts the law over is evaluated.
+    z_before_start: Vec<f64>,
+    /// `Mh^-1` times that change, where the inference checks its first
+    /// verdict against the nominal model.
+    nominal_jump: Vec<f64>,
     /// The inference as the step being evaluated leaves it, taken into the
     /// state when the step is accepted.
     coupling_next: CouplingInference,
@@ -274,6 +288,7 @@ impl Controller {
                 z: vec![0.0; n],
                 e_ddot_0: vec![0.0; n],
                 started: false,
+                zero_start: false,
                 v: v_start.to_vec(),
                 output: v_start.to_vec(),
                 response: TorqueResponse::new(n, parameters.mu()),
@@ -295,6 +310,8 @@ impl Controller {
             predicted: vec![0.0; n],
             disturbance_gain: disturbance_gain(parameters.rho()),
             applied_change: vec![0.0; n],
+            z_before_start: vec![0.0; n],
+            nominal_jump: vec![0.0; n],
             coupling_next: CouplingInference::new(n),
         };
         controller.reports[0].v_start.copy_from_slice(v_start);
@@ -425,7 +442,19 @@ impl Controller {
             return Err(StepError::StepSize(h));
         }
         self.check_lengths(m);
-        self.evaluate(m, h)?;
+        let starts_over = self.starts_over(m);
+        if starts_over {
+            self.z_before_start.copy_from_slice(&self.state.z);
+            self.state.z.fill(0.0);
+            self.state.started = false;
+        }
+        if let Err(error) = self.evaluate(m, h) {
+            if starts_over {
+                self.state.z.copy_from_slice(&self.z_before_start);
+                self.state.started = true;
+            }
+            return Err(error);
+        }
         self.current = 1 - self.current;
         if self.response_observed {
             std::mem::swap(&mut self.state.response, &mut self.response_next);
@@ -442,7 +471,12 @@ impl Controller {
         let report = &mut self.reports[self.current];
         if !state.started {
             state.e_ddot_0.copy_from_slice(&report.e_ddot);
+            // Judged once, at the point after the start.
+            state.zero_start =
+                !starts_over && m.q.iter().chain(m.qdot).chain(m.qddot).all(|&x| x == 0.0);
             state.started = true;
+        } else {
+            state.zero_start = false;
         }
         let mut saturated = 0;
         for (((v, z), (vdot, psi)), &limit) in state
@@ -472,6 +506,20 @@ impl Controller {
         }
         report.saturated = saturated;
         Ok(())
+    }
+
+    /// After a start of zeros, a point no arm at rest at 0 could reach in a
+    /// step: the start was not the arm's (fmpy's SSP runner and cofmpy start
+    /// every connection at 0), and the law starts over from this point, with
+    /// `s = 0` and `z = 0` here, from the torque it handed out.
+    pub fn starts_over(&self, m: &Measurement) -> bool {
+        let h = self.reports[self.current].h;
+        self.state.started
+            && self.state.zero_start
+            && m.q
+                .iter()
+                .zip(m.qdot)
+                .any(|(q, qdot)| (q - 0.5 * h * qdot).abs() > AT_REST_TOLERANCE)
     }
 
     fn check_lengths(&self, m: &Measurement) {
@@ -536,7 +584,23 @@ impl Controller {
         let coupling = if infers {
             let next = &mut self.coupling_next;
             next.copy_from(&state.coupling);
-            next.observe(&m.qdot[..n], &m.qddot[..n], applied, h, p.lambda_min_inv_m);
+            let nominal_jump = match m_hat {
+                Some(_) if next.at_first_change(applied) => {
+                    let jump = &mut self.nominal_jump[..n];
+                    jump.copy_from_slice(applied);
+                    cholesky_solve(&self.cholesky_scratch, n, jump);
+                    Some(&*jump)
+                }
+                _ => None,
+            };
+            next.observe(
+                &m.qdot[..n],
+                &m.qddot[..n],
+                applied,
+                h,
+                p.lambda_min_inv_m,
+                nominal_jump,
+            );
             next.verdict()
         } else {
             Coupling::START

@@ -43,7 +43,13 @@
 //! arm whose law predicts and holds its torque: there `d_k = 0`, so in the
 //! first case `r` is the rule's error alone, while in the others its part
 //! along `d_(k+1)` is at least `lambda_min(M^-1) |d_(k+1)|^2 / 2`. Half of
-//! that, with the declared `lambda_min_invM`, is the threshold. A first point
+//! that, with the declared `lambda_min_invM`, is the threshold. With a
+//! nominal model the jump's residual is also predicted, `+-Mh^-1 d_(k+1) / 2`:
+//! one that misses it by more than its own size is a first point whose `q''`
+//! was taken under another torque than the one handed out there (a loop that
+//! read the arm before it set its torque, under the arm's start value), and
+//! that step is not weighed (a `q''` of zeros there is an input left at its
+//! start value, which the points it stays unchanged at judge). A first point
 //! whose `q'` and `q''` are all zero is a master that had not connected its
 //! inputs yet: neither the step from it nor the next is weighed.
 //!
@@ -283,10 +289,22 @@ impl CouplingInference {
         self.verdict = other.verdict;
     }
 
+    /// Whether the step that ends at the next point is the first the torque
+    /// changes after: the one whose verdict [`CouplingInference::observe`]
+    /// checks against a nominal model's response to `change`.
+    pub fn at_first_change(&self, change: &[f64]) -> bool {
+        self.last.recorded
+            && self.unconnected_steps == 0
+            && self.sums[3] == 0.0
+            && self.last.change.iter().all(|&d| d == 0.0)
+            && change.iter().any(|&d| d != 0.0)
+    }
+
     /// At a new point, with `q'`, the `qddot` input and the torque's
     /// `change` here: weighs the step that ended here, then records this
     /// point and `h`, the step to be taken from it. `response_floor` is the
-    /// declared lower bound of the eigenvalues of `M^-1`.
+    /// declared lower bound of the eigenvalues of `M^-1`; `nominal_jump`,
+    /// `Mh^-1 change` where a nominal model gives it at the first change.
     pub fn observe(
         &mut self,
         qdot: &[f64],
@@ -294,9 +312,10 @@ impl CouplingInference {
         change: &[f64],
         h: f64,
         response_floor: f64,
+        nominal_jump: Option<&[f64]>,
     ) {
         if self.last.recorded {
-            self.weigh(qdot, qddot, change, response_floor);
+            self.weigh(qdot, qddot, change, response_floor, nominal_jump);
         }
         self.last.record(qdot, qddot, change, h);
     }
@@ -341,13 +360,35 @@ impl CouplingInference {
 
     /// The step's terms of the sums, pooled over the joints, and whether the
     /// input stayed bit for bit the same and whether `q'` moved.
+    fn residual(&self, qdot: &[f64], qddot: &[f64], i: usize) -> f64 {
+        let last = &self.last;
+        (qdot[i] - last.qdot[i]) / last.step - 0.5 * (last.qddot[i] + qddot[i])
+    }
+
+    /// The residual misses `sign Mh^-1 d / 2` (`nominal_jump` is `Mh^-1 d`)
+    /// by more than that prediction's size.
+    fn misses_the_jump(
+        &self,
+        qdot: &[f64],
+        qddot: &[f64],
+        nominal_jump: &[f64],
+        sign: f64,
+    ) -> bool {
+        let (mut miss, mut size) = (0.0, 0.0);
+        for (i, jump) in nominal_jump.iter().enumerate() {
+            let predicted = 0.5 * sign * jump;
+            miss += (self.residual(qdot, qddot, i) - predicted).powi(2);
+            size += predicted * predicted;
+        }
+        miss > size
+    }
+
     fn step_terms(&self, qdot: &[f64], qddot: &[f64], change: &[f64]) -> ([f64; SUMS], bool, bool) {
         let last = &self.last;
         let mut step = [0.0; SUMS];
         let (mut same, mut moved) = (true, false);
         for i in 0..qdot.len() {
-            let step_mean = (qdot[i] - last.qdot[i]) / last.step;
-            let r = step_mean - 0.5 * (last.qddot[i] + qddot[i]);
+            let r = self.residual(qdot, qddot, i);
             let (before, now) = (last.change[i], change[i]);
             for (sum, x) in
                 step.iter_mut()
@@ -361,7 +402,14 @@ impl CouplingInference {
         (step, same, moved)
     }
 
-    fn weigh(&mut self, qdot: &[f64], qddot: &[f64], change: &[f64], response_floor: f64) {
+    fn weigh(
+        &mut self,
+        qdot: &[f64],
+        qddot: &[f64],
+        change: &[f64],
+        response_floor: f64,
+        nominal_jump: Option<&[f64]>,
+    ) {
         let (step, same, moved) = self.step_terms(qdot, qddot, change);
         // A start point of zeros is a master that had not connected its
         // inputs yet (fmpy's SSP runner starts every connection at 0, the
@@ -382,14 +430,21 @@ impl CouplingInference {
             return;
         }
         let first_change = self.sums[3] == 0.0 && step[3] == 0.0 && step[4] > 0.0;
-        let forget = (-1.0 / MEMORY).exp();
-        for (sum, x) in self.sums.iter_mut().zip(step) {
-            *sum = forget * *sum + (1.0 - forget) * x;
-        }
-        if !self.sums.iter().all(|sum| sum.is_finite()) {
-            // Evidence from inputs too large to weigh is no evidence.
-            self.sums = [0.0; SUMS];
-            return;
+        let misread_start = first_change
+            && !below_a_jump(step[1], step[4], response_floor)
+            && self.last.qddot.iter().any(|&x| x != 0.0)
+            && nominal_jump
+                .is_some_and(|jump| self.misses_the_jump(qdot, qddot, jump, step[1].signum()));
+        if !misread_start {
+            let forget = (-1.0 / MEMORY).exp();
+            for (sum, x) in self.sums.iter_mut().zip(step) {
+                *sum = forget * *sum + (1.0 - forget) * x;
+            }
+            if !self.sums.iter().all(|sum| sum.is_finite()) {
+                // Evidence from inputs too large to weigh is no evidence.
+                self.sums = [0.0; SUMS];
+                return;
+            }
         }
         self.unchanged = match (same, moved) {
             (true, true) => self.unchanged.saturating_add(1),
@@ -397,7 +452,9 @@ impl CouplingInference {
             (false, _) => 0,
         };
         let measured = self.unchanged < UNCHANGED_POINTS;
-        let (timing, seen_held) = if first_change {
+        let (timing, seen_held) = if misread_start {
+            (self.verdict.timing, self.verdict.held)
+        } else if first_change {
             // step[1] is r . d_(k+1), step[4] |d_(k+1)|^2; its sign tells the
             // last two cases apart.
             if below_a_jump(step[1], step[4], response_floor) {
