@@ -133,9 +133,11 @@ fn seven_joint_arm_under_a_jacobi_master() {
 }
 
 /// One warning, that the torque chatters, naming acceleration_timing among
-/// the causes.
+/// the causes, at the end of the first window (59 ms: the windows start
+/// after the first ten steps).
 fn assert_chatter_announced(warned: &[String]) {
     assert_eq!(warned.len(), 1, "one warning, not {warned:?}");
+    assert!(warned[0].contains("at t = 0.059"), "{}", warned[0]);
     assert!(
         warned[0].contains("the torque chatters") && warned[0].contains("acceleration_timing"),
         "{}",

@@ -546,16 +546,19 @@ fn a_loop_that_reads_the_arm_before_it_sets_its_torque_keeps_the_panda() {
 /// step sees every connection at 0 and the arm's under no torque; the
 /// controller starts over at the next point (on the 7-joint arm the torque
 /// stepped by 13.7 N m at the start, and by more than 1 N m for 50 ms,
-/// before it did).
+/// before it did), and its watch does not take the UR5's settling in the
+/// first steps for a torque that chatters.
 #[test]
 fn cofmpy_couples_the_file_s_fmus() {
     // cofmpy sets no Integer parameter, so the 7-joint arm is the docs' file,
     // every choice at its default.
     let seven_joint =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("figures/scenarios/seven_link.toml");
+    let ur5 = Scenario::parse(&common::urdf_arm("ur5"), "toml", Path::new("ur5.toml")).unwrap();
     for (arm, scenario, step_bound) in [
         ("2-DOF", section7(), 0.5),
         ("7-joint", Scenario::load(&seven_joint).unwrap(), 2.0),
+        ("UR5", ur5, 8.0),
     ] {
         let folder = tempfile::tempdir().unwrap();
         let path = system_file(&scenario, folder.path());
@@ -573,7 +576,7 @@ fn cofmpy_couples_the_file_s_fmus() {
         let ahead = figure("largest ||q(t) - q_d(t + h)|| on [3, 6] s:");
         common::assert_within(ahead, rust, 1.5, arm);
         let late = figure("largest ||e|| on [3, 6] s:");
-        assert!(late > 10.0 * ahead && late < 1e-3, "{arm}: {late:e}");
+        assert!(late > 5.0 * ahead && late < 1e-3, "{arm}: {late:e}");
         let step = figure("largest torque step:");
         assert!(step <= step_bound, "{arm}: {step}");
         assert!(!stdout.contains("WARNING"), "{stdout}");

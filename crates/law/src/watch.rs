@@ -160,9 +160,14 @@ impl DivergenceWatch {
     /// Follows the torque at the start of each step; the chattering symptom
     /// at the end of a window in which a joint's torque went back and forth.
     fn watch_torque(&mut self, torque: &[f64]) -> Option<Symptom> {
-        if self.steps == 0 {
+        if self.steps < FIRST_STEPS {
+            // The steps that set the scales open no window either: after a
+            // start of zeros the torque settles there by steps of several
+            // times its size.
             self.torque.copy_from_slice(torque);
             self.window_start.copy_from_slice(torque);
+            self.peak = torque.iter().fold(self.peak, |peak, v| peak.max(v.abs()));
+            return None;
         }
         for ((v, before), travel) in torque.iter().zip(&mut self.torque).zip(&mut self.travel) {
             *travel += (v - *before).abs();
