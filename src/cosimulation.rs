@@ -117,8 +117,8 @@ pub fn pair_connections(n: usize, qddot: QddotConnection) -> Vec<Connection> {
 /// The connections of the closed system: the pair's, and the trajectory's
 /// `q_d, q_d_dot, q_d_ddot, q_d_dddot` into the controller's inputs of the
 /// same names.
-pub fn system_connections(n: usize) -> Vec<Connection> {
-    let mut connections = pair_connections(n, QddotConnection::Connected);
+pub fn system_connections(n: usize, qddot: QddotConnection) -> Vec<Connection> {
+    let mut connections = pair_connections(n, qddot);
     for kind in REFERENCE_INPUTS {
         for i in 1..=n {
             connections.push(Connection {
@@ -182,7 +182,7 @@ pub fn system_structure(
             source(ARM, ftc_arm_fmu::variables::MODEL_NAME),
             source(TRAJECTORY, ftc_trajectory_fmu::MODEL_NAME),
         ],
-        connections: system_connections(n),
+        connections: system_connections(n, scenario.qddot),
         parameters: values,
         start_time: 0.0,
         stop_time: scenario.config.duration,

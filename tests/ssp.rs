@@ -582,3 +582,28 @@ fn cofmpy_couples_the_file_s_fmus() {
         assert!(!stdout.contains("WARNING"), "{stdout}");
     }
 }
+
+/// A scenario whose arm reports no acceleration writes a file without the
+/// `qddot` connections, and the controller in it goes on from `qdot` as in
+/// the pair (docs/manual.md: 9.34e-6 on [3, 6] s under the Jacobi master).
+#[test]
+fn a_scenario_without_qddot_writes_a_file_without_it() {
+    let mut scenario = section7();
+    scenario.qddot = finite_time_controller::scenario::QddotConnection::NotConnected;
+    let folder = tempfile::tempdir().unwrap();
+    let path = system_file(&scenario, folder.path());
+    let structure = SspFile::open(&path).unwrap().structure;
+    assert!(
+        structure
+            .connections
+            .iter()
+            .all(|c| !c.from.variable.starts_with("qddot")),
+        "{:?}",
+        structure.connections
+    );
+    assert_eq!(structure.connections.len(), 2 * 3 + 2 * 4);
+    let late = through_ssp(&path, Coupling::Jacobi, 1e-3)
+        .unwrap()
+        .max_error_after(3.0);
+    common::assert_within(late, 9.34e-6, 1.5, "the 2-DOF file without qddot");
+}

@@ -615,31 +615,36 @@ fn ssp() -> Result<String, String> {
     ))
 }
 
-/// The SSP files of several arms, their FMUs coupled by cofmpy, beside the
-/// Rust master's Jacobi run of the same file.
+/// The SSP files of several arms, `qddot` connected and not, their FMUs
+/// coupled by cofmpy, beside the Rust master's Jacobi run of the same file.
 fn cofmpy() -> Result<String, String> {
-    let rows = [
+    let arms = [
         ("2-DOF reference arm", TWO_LINK),
         ("7-joint tapered planar arm, scalar estimate", SEVEN_LINK),
         ("Franka Panda, nominal model packaged", PANDA),
         ("UR5, nominal model packaged", UR5),
     ];
+    let not_connected = format!("{JACOBI}{NOT_CONNECTED}");
     let mut table = Vec::new();
-    for (arm, base) in rows {
-        let run = cofmpy_ssp(base, "")?;
-        let rust = rust_ssp(base, "", Coupling::Jacobi)?;
-        table.push(vec![
-            arm.into(),
-            error(run.figures.late),
-            error(run.ahead),
-            error(rust.late),
-            newton_metres(run.figures.step),
-            newton_metres(run.settled_step),
-        ]);
+    for (qddot, set) in [("connected", ""), ("not connected", not_connected.as_str())] {
+        for (arm, base) in arms {
+            let run = cofmpy_ssp(base, set)?;
+            let rust = rust_ssp(base, set, Coupling::Jacobi)?;
+            table.push(vec![
+                arm.into(),
+                qddot.into(),
+                error(run.figures.late),
+                error(run.ahead),
+                error(rust.late),
+                newton_metres(run.figures.step),
+                newton_metres(run.settled_step),
+            ]);
+        }
     }
     Ok(markdown(
         &[
             "arm",
+            "`qddot`",
             "`‖e‖` on [3, 6] s",
             "`‖q(t) - q_d(t + h)‖` on [3, 6] s",
             "the Rust master, Jacobi, same file",
