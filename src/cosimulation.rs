@@ -277,9 +277,10 @@ pub enum Start {
     /// Every input from its producer's output at the start time: the arm's
     /// first acceleration is under the controller's starting torque.
     Exchanged,
-    /// What each FMU held after its initialization: the arm's first
-    /// acceleration is under its own start torque, as in a loop that reads
-    /// every output before it sets any input.
+    /// No exchange before the first step: the first step's exchange reads
+    /// the arm's acceleration as its initialization left it, under its own
+    /// start torque, as a loop does that reads every output before it sets
+    /// any input.
     AsInitialized,
 }
 

@@ -512,7 +512,7 @@ impl Controller {
     /// step: the start was not the arm's (fmpy's SSP runner and cofmpy start
     /// every connection at 0), and the law starts over from this point, with
     /// `s = 0` and `z = 0` here, from the torque it handed out.
-    pub fn starts_over(&self, m: &Measurement) -> bool {
+    fn starts_over(&self, m: &Measurement) -> bool {
         let h = self.reports[self.current].h;
         self.state.started
             && self.state.zero_start

@@ -358,8 +358,7 @@ impl CouplingInference {
         }
     }
 
-    /// The step's terms of the sums, pooled over the joints, and whether the
-    /// input stayed bit for bit the same and whether `q'` moved.
+    /// Joint `i`'s `r` over the step that ended here.
     fn residual(&self, qdot: &[f64], qddot: &[f64], i: usize) -> f64 {
         let last = &self.last;
         (qdot[i] - last.qdot[i]) / last.step - 0.5 * (last.qddot[i] + qddot[i])
@@ -383,6 +382,8 @@ impl CouplingInference {
         miss > size
     }
 
+    /// The step's terms of the sums, pooled over the joints, and whether the
+    /// input stayed bit for bit the same and whether `q'` moved.
     fn step_terms(&self, qdot: &[f64], qddot: &[f64], change: &[f64]) -> ([f64; SUMS], bool, bool) {
         let last = &self.last;
         let mut step = [0.0; SUMS];
