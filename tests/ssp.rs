@@ -138,21 +138,11 @@ fn seven_joint() -> Scenario {
     common::planar_scenario(arm, reference, config, base)
 }
 
-/// The Panda as the manual's walk-through makes it: `examples/urdf/scenario.py`.
-fn panda() -> Scenario {
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/urdf/scenario.py");
-    let output = std::process::Command::new("python3")
-        .arg(&script)
-        .arg("panda")
-        .output()
-        .unwrap();
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    let text = String::from_utf8(output.stdout).unwrap();
-    Scenario::parse(&text, "toml", Path::new("panda.toml")).unwrap()
+/// The arm of `examples/urdf` named `robot` as the manual's walk-through
+/// makes it: `examples/urdf/scenario.py`.
+fn urdf_scenario(robot: &str) -> Scenario {
+    let text = common::urdf_arm(robot);
+    Scenario::parse(&text, "toml", Path::new(&format!("{robot}.toml"))).unwrap()
 }
 
 /// The 7-joint arm as an SSP file: fmpy's SSP runner tracks it to the Rust
@@ -217,7 +207,7 @@ fn omsimulator_runs_the_files_as_written() {
     for (name, scenario, quoted) in [
         ("2-DOF", section7(), 1.42e-5),
         ("7-joint", seven_joint(), 6.06e-5),
-        ("Panda", panda(), 3.51e-5),
+        ("Panda", urdf_scenario("panda"), 3.51e-5),
     ] {
         let folder = tempfile::tempdir().unwrap();
         let path = system_file(&scenario, folder.path());
@@ -526,7 +516,7 @@ fn fmpy_s_ssp_runner_gives_the_torques_of_an_fmpy_loop_started_at_zero() {
 #[test]
 fn a_loop_that_reads_the_arm_before_it_sets_its_torque_keeps_the_panda() {
     let folder = tempfile::tempdir().unwrap();
-    let path = system_file(&panda(), folder.path());
+    let path = system_file(&urdf_scenario("panda"), folder.path());
     let exchanged = through_ssp(&path, Coupling::Jacobi, 1e-3).unwrap();
     let as_initialized = through_ssp_from(&path, Coupling::Jacobi, 1e-3, Start::AsInitialized)
         .unwrap_or_else(|e| panic!("the loop must keep the arm: {e}"));
@@ -554,11 +544,10 @@ fn cofmpy_couples_the_file_s_fmus() {
     // every choice at its default.
     let seven_joint =
         Path::new(env!("CARGO_MANIFEST_DIR")).join("figures/scenarios/seven_link.toml");
-    let ur5 = Scenario::parse(&common::urdf_arm("ur5"), "toml", Path::new("ur5.toml")).unwrap();
     for (arm, scenario, step_bound) in [
         ("2-DOF", section7(), 0.5),
         ("7-joint", Scenario::load(&seven_joint).unwrap(), 2.0),
-        ("UR5", ur5, 8.0),
+        ("UR5", urdf_scenario("ur5"), 8.0),
     ] {
         let folder = tempfile::tempdir().unwrap();
         let path = system_file(&scenario, folder.path());

@@ -5,8 +5,10 @@ default master (Jacobi, not iterative), h = 1 ms. cofmpy reads no SSP file,
 so the configuration is written from the file's connections and parameter
 bindings. cofmpy sets every start value with fmi2SetReal, so only the Real
 bindings go into it; the others must equal the FMU's start values, which is
-checked. Prints the largest ||e|| on [3, 6] s, the largest torque step and
-the order cofmpy steps the FMUs in.
+checked. Prints the order cofmpy steps the FMUs in, the largest ||e|| on
+[3, 6] s, the largest torque step (over the run and after the first 10 ms)
+and the largest ||q(t) - q_d(t + h)|| on [3, 6] s, against the reference
+cofmpy hands the controller.
 
     python3 tests/python/cofmpy_ssp.py system.ssp
 """

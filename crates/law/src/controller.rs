@@ -471,7 +471,7 @@ impl Controller {
         let report = &mut self.reports[self.current];
         if !state.started {
             state.e_ddot_0.copy_from_slice(&report.e_ddot);
-            // Judged once, at the point after the start.
+            // Set at the first point; judged at the next (starts_over).
             state.zero_start =
                 !starts_over && m.q.iter().chain(m.qdot).chain(m.qddot).all(|&x| x == 0.0);
             state.started = true;
