@@ -144,8 +144,8 @@ fn urdf_arms_with_a_nominal_model_take_the_rules_each_master_needs() {
         format!("acceleration_timing = \"{timing}\"\ndiscretization = \"predictive\"\ntorque_output = \"{output}\"")
     };
     for (robot, figures, without_qddot) in [
-        ("panda", [5.20e-5, 5.20e-5, 3.51e-5], 1.91e-3),
-        ("ur5", [5.67e-5, 5.66e-5, 6.81e-5], 1.41e-3),
+        ("panda", [5.20e-5, 5.20e-5, 3.51e-5], 5.05e-4),
+        ("ur5", [5.67e-5, 5.66e-5, 6.81e-5], 4.79e-4),
     ] {
         let scenario = common::urdf_arm(robot);
         let told = [

@@ -213,9 +213,9 @@ fn disturbance_gain(rho: f64) -> f64 {
 
 /// The predictive rule's disturbance gain, at most, while `q''` is estimated
 /// from `q'`: the revealed `w` is a difference quotient of `s` and carries
-/// the estimate's error divided by `h`, so it is averaged over about ten
+/// the estimate's error divided by `h`, so it is averaged over about twenty
 /// steps.
-const ESTIMATED_DISTURBANCE_GAIN: f64 = 0.1;
+const ESTIMATED_DISTURBANCE_GAIN: f64 = 0.05;
 
 /// How far, in rad (or m), the point after a start of zeros may be from
 /// where an arm at rest at 0 could be a step later (`h q' / 2`, up to the
@@ -226,6 +226,11 @@ const AT_REST_TOLERANCE: f64 = 1e-6;
 /// inferred source has the law estimate `q''` from `q'`: the estimate is half
 /// a step old, and a deadbeat reach on it rings on arms of many joints.
 const ESTIMATED_REACHING_STEPS: f64 = 3.0;
+
+/// The same for the predictive rule, whose disturbance estimate, averaged
+/// over [`ESTIMATED_DISTURBANCE_GAIN`]'s twenty steps, lags `w`: reached
+/// faster, `s` rings against that lag.
+const ESTIMATED_PREDICTIVE_REACHING_STEPS: f64 = 6.0;
 
 /// The finite-time controller for `n` joints. Allocates at construction only.
 #[derive(Debug, Clone)]
@@ -606,8 +611,15 @@ impl Controller {
             Coupling::START
         };
         let (source, timing) = coupling.resolve(p.estimation.acceleration, p.acceleration_timing);
-        let reaching_steps = match (p.estimation.acceleration, source) {
-            (AccelerationSource::Inferred, AccelerationSource::StepMeans) => {
+        let torque_output = coupling.torque_output(p.torque_output, p.inertia_estimate);
+        let discretization = coupling.discretization(p.discretization, p.inertia_estimate);
+        let reaching_steps = match (p.estimation.acceleration, source, discretization) {
+            (
+                AccelerationSource::Inferred,
+                AccelerationSource::StepMeans,
+                Discretization::Predictive,
+            ) => p.reaching_steps.max(ESTIMATED_PREDICTIVE_REACHING_STEPS),
+            (AccelerationSource::Inferred, AccelerationSource::StepMeans, _) => {
                 p.reaching_steps.max(ESTIMATED_REACHING_STEPS)
             }
             _ => p.reaching_steps,
@@ -618,12 +630,12 @@ impl Controller {
         };
         let used_qddot = &mut r.qddot[..n];
         used_qddot.copy_from_slice(&given[..n]);
-        // An acceleration estimated from q' has no timing: it is the one
-        // before the torque's change, whatever acceleration_timing says.
-        // A measured one is corrected to the torque v the law reached, from
-        // the torque it was measured under.
-        let torque_output = coupling.torque_output(p.torque_output, p.inertia_estimate);
-        let discretization = coupling.discretization(p.discretization, p.inertia_estimate);
+        // A measured acceleration is corrected to the torque v the law
+        // reached, from the torque it was measured under. The step means
+        // give the one before the torque's change, whatever
+        // acceleration_timing says: a nominal model corrects them from the
+        // torque handed out over the step that ended, the scalar Mh is too
+        // far from M^-1 to.
         let measured_under = match (source, timing, torque_output) {
             (AccelerationSource::Input, AccelerationTiming::PreviousTorque, _) => {
                 Some(&last.output_start)
@@ -633,6 +645,7 @@ impl Controller {
                 AccelerationTiming::Current,
                 TorqueOutput::HeldMean | TorqueOutput::StepMean,
             ) => Some(&state.output),
+            (AccelerationSource::StepMeans, _, _) if m_hat.is_some() => Some(&last.output_start),
             _ => None,
         };
         let corrects = measured_under.is_some();
