@@ -204,60 +204,59 @@ enum Handing {
     Disconnected,
 }
 
-/// A master that changes its order at 2 s and stops handing `qddot` at 4 s,
-/// on the 2-DOF pair of FMUs: the controller's `acceleration_in_force`
-/// follows each change within 50 ms, logs a warning for each, and the loop
-/// stays on the reference.
-#[test]
-fn a_master_that_changes_its_order_and_disconnects_qddot_is_followed() {
-    use finite_time_controller::cosimulation::plant_package;
-    use finite_time_controller::scenario::Scenario;
+/// What a master that changes its order at 2 s and stops handing `qddot` at
+/// 4 s got: how long after each change `acceleration_in_force` followed it
+/// (and kept it for a second), the warnings the controller logged, `max
+/// ||e||` on [5, 6] s and the largest torque step after the first 10 ms.
+struct Followed {
+    delays: [Option<f64>; 3],
+    warnings: Vec<String>,
+    late: f64,
+    largest_step: f64,
+}
+
+/// `controller` and `arm`, initialized, coupled for 6 s by a hand-written
+/// master that reads `qddot` before setting the torque until 2 s, after it
+/// until 4 s, and no more from then on, tracking `scenario`'s reference.
+fn through_a_changing_master(
+    scenario: &finite_time_controller::scenario::Scenario,
+    controller: &ftc_master::Slave,
+    controller_fmu: &ftc_master::Fmu,
+    arm: &ftc_master::Slave,
+    arm_fmu: &ftc_master::Fmu,
+) -> Followed {
     use ftc_master::Fmu;
     use ftc_sim::reference::{Reference, ReferenceSample};
 
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let scenario = Scenario::load(&root.join("examples/scenarios/two_link_sines.json")).unwrap();
-    let folder = tempfile::tempdir().unwrap();
-    let (controller_path, arm_path) = (folder.path().join("c.fmu"), folder.path().join("a.fmu"));
-    ftc_packaging::write_fmu(2, &controller_path).unwrap();
-    ftc_packaging::write_plant_fmu(&plant_package(&scenario), Path::new("."), &arm_path).unwrap();
-    let (controller_fmu, arm_fmu) = (
-        Fmu::load(&controller_path).unwrap(),
-        Fmu::load(&arm_path).unwrap(),
-    );
-    let (controller, arm) = (
-        common::initialized(&controller_fmu),
-        common::initialized(&arm_fmu),
-    );
-
+    let n = scenario.dof();
     let names = |bases: &[&str]| -> Vec<String> {
         bases
             .iter()
-            .flat_map(|b| (1..=2).map(move |i| format!("{b}[{i}]")))
+            .flat_map(|b| (1..=n).map(move |i| format!("{b}[{i}]")))
             .collect()
     };
     let refs = |fmu: &Fmu, list: &[String]| {
         fmu.value_references(&list.iter().map(String::as_str).collect::<Vec<_>>())
             .unwrap()
     };
-    let arm_state = refs(&arm_fmu, &names(&["q", "qdot"]));
-    let arm_qddot = refs(&arm_fmu, &names(&["qddot"]));
-    let arm_v = refs(&arm_fmu, &names(&["v"]));
+    let arm_state = refs(arm_fmu, &names(&["q", "qdot"]));
+    let arm_qddot = refs(arm_fmu, &names(&["qddot"]));
+    let arm_v = refs(arm_fmu, &names(&["v"]));
     let motion: Vec<&str> = ftc_fmu::variables::InputKind::MOTION
         .iter()
         .map(|kind| kind.name())
         .collect();
-    let inputs = refs(&controller_fmu, &names(&motion));
-    let torque = refs(&controller_fmu, &names(&["v"]));
+    let inputs = refs(controller_fmu, &names(&motion));
+    let torque = refs(controller_fmu, &names(&["v"]));
     let in_force = controller_fmu
         .value_reference("acceleration_in_force")
         .unwrap();
 
     let h = 1e-3;
-    let (mut state, mut qddot, mut v) = ([0.0; 4], [0.0; 2], [0.0; 2]);
-    let mut r = ReferenceSample::zeros(2);
+    let (mut state, mut qddot, mut v) = (vec![0.0; 2 * n], vec![0.0; n], vec![0.0; n]);
+    let mut r = ReferenceSample::zeros(n);
     let mut codes = Vec::new();
-    let (mut late, mut largest_step, mut previous_v) = (0.0f64, 0.0f64, None::<[f64; 2]>);
+    let (mut late, mut largest_step, mut previous_v) = (0.0f64, 0.0f64, None::<Vec<f64>>);
     for k in 0..6000 {
         let t = k as f64 * h;
         let handing = match t {
@@ -275,7 +274,7 @@ fn a_master_that_changes_its_order_and_disconnects_qddot_is_followed() {
             arm.get_real(&arm_qddot, &mut qddot).unwrap();
         }
         scenario.trajectory.sample_into(t, &mut r);
-        let mut values = state.to_vec();
+        let mut values = state.clone();
         values.extend_from_slice(&qddot);
         for block in [&r.q, &r.qdot, &r.qddot, &r.qdddot] {
             values.extend_from_slice(block);
@@ -286,14 +285,18 @@ fn a_master_that_changes_its_order_and_disconnects_qddot_is_followed() {
         let mut code = [0.0];
         controller.get_real(&[in_force], &mut code).unwrap();
         codes.push((t + h, code[0]));
-        let e = ((state[0] - r.q[0]).powi(2) + (state[1] - r.q[1]).powi(2)).sqrt();
+        let e = (0..n)
+            .map(|i| (state[i] - r.q[i]).powi(2))
+            .sum::<f64>()
+            .sqrt();
         if t >= 5.0 {
             late = late.max(e);
         }
-        if let Some(before) = previous_v.filter(|_| t > 0.01) {
-            largest_step = largest_step.max((v[0] - before[0]).abs().max((v[1] - before[1]).abs()));
+        if let Some(before) = previous_v.as_ref().filter(|_| t > 0.01) {
+            let step = v.iter().zip(before).map(|(a, b)| (a - b).abs());
+            largest_step = step.fold(largest_step, f64::max);
         }
-        previous_v = Some(v);
+        previous_v = Some(v.clone());
     }
     // The first time from `switch` on at which the output reads `code` and keeps it.
     let followed_at = |switch: f64, code: f64| {
@@ -308,31 +311,132 @@ fn a_master_that_changes_its_order_and_disconnects_qddot_is_followed() {
             })
             .map(|i| codes[i].0 - switch)
     };
-    let delays = [
-        followed_at(0.0, 1.0),
-        followed_at(2.0, 2.0),
-        followed_at(4.0, 0.0),
-    ];
-    let warnings: Vec<String> = controller
+    let warnings = controller
         .log()
         .into_iter()
         .filter(|record| record.message.contains("the master's coupling changed"))
         .map(|record| record.message)
         .collect();
-    println!("followed after {delays:?} s; {} warnings: {warnings:#?}; ||e|| on [5, 6] s {late:.2e}, largest torque step {largest_step:.3} N m", warnings.len());
-    // The manual quotes: followed within 4 ms, 0.24 N m, 9.3e-6 on [5, 6] s.
-    for delay in delays {
-        assert!(delay.is_some_and(|d| d <= 0.006), "{delays:?}");
+    Followed {
+        delays: [
+            followed_at(0.0, 1.0),
+            followed_at(2.0, 2.0),
+            followed_at(4.0, 0.0),
+        ],
+        warnings,
+        late,
+        largest_step,
     }
-    assert_eq!(warnings.len(), 2, "{warnings:?}");
+}
+
+/// Each change followed within `within` s, with a warning for each (after
+/// printing what `arm`'s loop gave).
+fn assert_followed(followed: &Followed, within: f64, arm: &str) {
+    let Followed {
+        delays,
+        warnings,
+        late,
+        largest_step,
+    } = followed;
+    println!("{arm}: followed after {delays:?} s; {} warnings: {warnings:#?}; ||e|| on [5, 6] s {late:.2e}, largest torque step {largest_step:.3} N m", warnings.len());
+    for delay in delays {
+        assert!(delay.is_some_and(|d| d <= within), "{arm}: {delays:?}");
+    }
+    assert_eq!(warnings.len(), 2, "{arm}: {warnings:?}");
     assert!(
         warnings[0].contains("under the torque acting now"),
-        "{}",
+        "{arm}: {}",
         warnings[0]
     );
-    assert!(warnings[1].contains("not connected"), "{}", warnings[1]);
-    assert_at(late, 9.3e-6, "followed, qddot disconnected at 4 s");
+    assert!(
+        warnings[1].contains("not connected"),
+        "{arm}: {}",
+        warnings[1]
+    );
+}
+
+/// A master that changes its order at 2 s and stops handing `qddot` at 4 s,
+/// on the 2-DOF pair of FMUs: the controller's `acceleration_in_force`
+/// follows each change within 50 ms, logs a warning for each, and the loop
+/// stays on the reference.
+#[test]
+fn a_master_that_changes_its_order_and_disconnects_qddot_is_followed() {
+    use finite_time_controller::cosimulation::plant_package;
+    use finite_time_controller::scenario::Scenario;
+    use ftc_master::Fmu;
+
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let scenario = Scenario::load(&root.join("examples/scenarios/two_link_sines.json")).unwrap();
+    let folder = tempfile::tempdir().unwrap();
+    let (controller_path, arm_path) = (folder.path().join("c.fmu"), folder.path().join("a.fmu"));
+    ftc_packaging::write_fmu(2, &controller_path).unwrap();
+    ftc_packaging::write_plant_fmu(&plant_package(&scenario), Path::new("."), &arm_path).unwrap();
+    let (controller_fmu, arm_fmu) = (
+        Fmu::load(&controller_path).unwrap(),
+        Fmu::load(&arm_path).unwrap(),
+    );
+    let (controller, arm) = (
+        common::initialized(&controller_fmu),
+        common::initialized(&arm_fmu),
+    );
+    let followed =
+        through_a_changing_master(&scenario, &controller, &controller_fmu, &arm, &arm_fmu);
+    // The manual quotes: followed within 4 ms, 0.24 N m, 9.3e-6 on [5, 6] s.
+    assert_followed(&followed, 0.006, "2-DOF");
+    assert_at(followed.late, 9.3e-6, "followed, qddot disconnected at 4 s");
+    let largest_step = followed.largest_step;
     assert!(largest_step <= 1.5 * 0.24, "{largest_step} N m");
+}
+
+/// The same master on the Panda and the UR5, their nominal models packaged
+/// in the controller FMU and their scenarios' start torques: each change is
+/// followed within 3 ms, where the correlations alone had left the
+/// correction of Jacobi order in force under dependency order and lost the
+/// Panda 31 ms after the change, and the loop tracks as it does without
+/// `qddot` once it is gone.
+#[test]
+fn a_changing_master_is_followed_on_arms_with_a_nominal_model() {
+    for (robot, quoted) in [("panda", 5.06e-4), ("ur5", 4.79e-4)] {
+        followed_with_a_nominal_model(robot, quoted);
+    }
+}
+
+fn followed_with_a_nominal_model(robot: &str, quoted: f64) {
+    use finite_time_controller::cosimulation::{
+        controller_fmu_for, plant_package, ControllerFmu, FmiVersion,
+    };
+    use finite_time_controller::scenario::Scenario;
+    use ftc_master::{Fmu, Member};
+
+    let folder = tempfile::tempdir().unwrap();
+    let scenario_path = folder.path().join(format!("{robot}.toml"));
+    std::fs::write(&scenario_path, common::urdf_arm(robot)).unwrap();
+    let scenario = Scenario::load(&scenario_path).unwrap();
+    let (controller_path, arm_path) = (folder.path().join("c.fmu"), folder.path().join("a.fmu"));
+    std::fs::write(
+        &controller_path,
+        controller_fmu_for(&scenario, FmiVersion::Two).unwrap(),
+    )
+    .unwrap();
+    ftc_packaging::write_plant_fmu(&plant_package(&scenario), Path::new("."), &arm_path).unwrap();
+    let (controller_fmu, arm_fmu) = (
+        Fmu::load(&controller_path).unwrap(),
+        Fmu::load(&arm_path).unwrap(),
+    );
+    let Ok(Member::Fmi2(controller)) =
+        ControllerFmu::Fmi2(&controller_fmu).initialized(&scenario.parameters, &scenario.config.v0)
+    else {
+        panic!("{robot}: the controller FMU initializes");
+    };
+    let arm = common::initialized(&arm_fmu);
+    let followed =
+        through_a_changing_master(&scenario, &controller, &controller_fmu, &arm, &arm_fmu);
+    assert_followed(&followed, 0.0035, robot);
+    assert_at(
+        followed.late,
+        quoted,
+        &format!("{robot}, followed, qddot disconnected at 4 s"),
+    );
 }
 
 /// How a hand-written master couples the law with an arm.
@@ -505,8 +609,8 @@ fn the_torque_output_follows_a_master_that_changes_its_order() {
         followed_after(1.0, TorqueOutput::HeldMean),
     ];
     println!("followed after {delays:?} s; max ||e|| on [0.75, 1.5] s {late:.2e}");
-    // docs/law.md quotes 3 and 9 ms.
-    for (delay, quoted) in delays.into_iter().zip([0.003, 0.009]) {
+    // docs/law.md quotes 3 and 2 ms.
+    for (delay, quoted) in delays.into_iter().zip([0.003, 0.002]) {
         assert!(delay.is_some_and(|d| d <= 1.5 * quoted), "{delays:?}");
     }
     for (t, expected) in [

@@ -270,7 +270,7 @@ pub struct Controller {
     z_before_start: Vec<f64>,
     /// `Mh^-1` times that change, where the inference checks its first
     /// verdict against the nominal model.
-    nominal_jump: Vec<f64>,
+    nominal_jumps: Vec<f64>,
     /// The inference as the step being evaluated leaves it, taken into the
     /// state when the step is accepted.
     coupling_next: CouplingInference,
@@ -316,7 +316,7 @@ impl Controller {
             disturbance_gain: disturbance_gain(parameters.rho()),
             applied_change: vec![0.0; n],
             z_before_start: vec![0.0; n],
-            nominal_jump: vec![0.0; n],
+            nominal_jumps: vec![0.0; 2 * n],
             coupling_next: CouplingInference::new(n),
         };
         controller.reports[0].v_start.copy_from_slice(v_start);
@@ -589,14 +589,16 @@ impl Controller {
         let coupling = if infers {
             let next = &mut self.coupling_next;
             next.copy_from(&state.coupling);
-            let nominal_jump = match m_hat {
-                Some(_) if next.at_first_change(applied) => {
-                    let jump = &mut self.nominal_jump[..n];
-                    jump.copy_from_slice(applied);
-                    cholesky_solve(&self.cholesky_scratch, n, jump);
-                    Some(&*jump)
+            let nominal_jumps = match m_hat {
+                Some(_) => {
+                    let (before, now) = self.nominal_jumps[..2 * n].split_at_mut(n);
+                    before.copy_from_slice(next.last_change());
+                    now.copy_from_slice(applied);
+                    cholesky_solve(&self.cholesky_scratch, n, before);
+                    cholesky_solve(&self.cholesky_scratch, n, now);
+                    Some([&*before, &*now])
                 }
-                _ => None,
+                None => None,
             };
             next.observe(
                 &m.qdot[..n],
@@ -604,7 +606,7 @@ impl Controller {
                 applied,
                 h,
                 p.lambda_min_inv_m,
-                nominal_jump,
+                nominal_jumps,
             );
             next.verdict()
         } else {

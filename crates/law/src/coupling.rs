@@ -289,22 +289,17 @@ impl CouplingInference {
         self.verdict = other.verdict;
     }
 
-    /// Whether the step that ends at the next point is the first the torque
-    /// changes after: the one whose verdict [`CouplingInference::observe`]
-    /// checks against a nominal model's response to `change`.
-    pub fn at_first_change(&self, change: &[f64]) -> bool {
-        self.last.recorded
-            && self.unconnected_steps == 0
-            && self.sums[3] == 0.0
-            && self.last.change.iter().all(|&d| d == 0.0)
-            && change.iter().any(|&d| d != 0.0)
+    /// The torque's change at the last point.
+    pub fn last_change(&self) -> &[f64] {
+        &self.last.change
     }
 
     /// At a new point, with `q'`, the `qddot` input and the torque's
     /// `change` here: weighs the step that ended here, then records this
     /// point and `h`, the step to be taken from it. `response_floor` is the
-    /// declared lower bound of the eigenvalues of `M^-1`; `nominal_jump`,
-    /// `Mh^-1 change` where a nominal model gives it at the first change.
+    /// declared lower bound of the eigenvalues of `M^-1`; `nominal_jumps`,
+    /// `Mh^-1` times the last point's change and times `change`, where a
+    /// nominal model gives them.
     pub fn observe(
         &mut self,
         qdot: &[f64],
@@ -312,10 +307,10 @@ impl CouplingInference {
         change: &[f64],
         h: f64,
         response_floor: f64,
-        nominal_jump: Option<&[f64]>,
+        nominal_jumps: Option<[&[f64]; 2]>,
     ) {
         if self.last.recorded {
-            self.weigh(qdot, qddot, change, response_floor, nominal_jump);
+            self.weigh(qdot, qddot, change, response_floor, nominal_jumps);
         }
         self.last.record(qdot, qddot, change, h);
     }
@@ -356,6 +351,55 @@ impl CouplingInference {
             1 => (AccelerationTiming::Current, TorqueHeld::HandedOut),
             _ => (AccelerationTiming::Current, TorqueHeld::OfTheStep),
         }
+    }
+
+    /// The case a step names against the verdict, with a nominal model's
+    /// `Mh^-1 d_k` and `Mh^-1 d_(k+1)` (`nominal_jumps`): each case predicts
+    /// `r` as half a jump (a Jacobi master `+Mh^-1 d_k / 2`, dependency order
+    /// `-Mh^-1 d_(k+1) / 2`, a Gauss-Seidel master that steps the controller
+    /// first `+Mh^-1 d_(k+1) / 2`). The step names the case it misses least
+    /// if it misses the verdict's by more than that prediction's size and
+    /// this one by less than half its own. A torque that alternates from
+    /// step to step, as a wrong correction soon makes it, leaves the
+    /// correlations no way to part the cases, but not this.
+    fn overturned(
+        &self,
+        qdot: &[f64],
+        qddot: &[f64],
+        [before, now]: [&[f64]; 2],
+    ) -> Option<(AccelerationTiming, TorqueHeld)> {
+        let cases = [
+            (
+                (AccelerationTiming::PreviousTorque, TorqueHeld::HandedOut),
+                before,
+                0.5,
+            ),
+            (
+                (AccelerationTiming::Current, TorqueHeld::HandedOut),
+                now,
+                -0.5,
+            ),
+            (
+                (AccelerationTiming::Current, TorqueHeld::OfTheStep),
+                now,
+                0.5,
+            ),
+        ];
+        let verdict = (self.verdict.timing, self.verdict.held);
+        let held = cases.iter().position(|(case, _, _)| *case == verdict)?;
+        let mut misses = [(0.0, 0.0); 3];
+        for i in 0..qdot.len() {
+            let r = self.residual(qdot, qddot, i);
+            for ((_, jump, sign), (miss, size)) in cases.iter().zip(misses.iter_mut()) {
+                let predicted = sign * jump[i];
+                *miss += (r - predicted) * (r - predicted);
+                *size += predicted * predicted;
+            }
+        }
+        let best = (0..cases.len()).min_by(|&a, &b| misses[a].0.total_cmp(&misses[b].0))?;
+        let ((best_miss, best_size), (held_miss, held_size)) = (misses[best], misses[held]);
+        (best != held && held_miss > held_size && best_miss < 0.25 * best_size)
+            .then_some(cases[best].0)
     }
 
     /// Joint `i`'s `r` over the step that ended here.
@@ -409,7 +453,7 @@ impl CouplingInference {
         qddot: &[f64],
         change: &[f64],
         response_floor: f64,
-        nominal_jump: Option<&[f64]>,
+        nominal_jumps: Option<[&[f64]; 2]>,
     ) {
         let (step, same, moved) = self.step_terms(qdot, qddot, change);
         // A start point of zeros is a master that had not connected its
@@ -434,8 +478,8 @@ impl CouplingInference {
         let misread_start = first_change
             && !below_a_jump(step[1], step[4], response_floor)
             && self.last.qddot.iter().any(|&x| x != 0.0)
-            && nominal_jump
-                .is_some_and(|jump| self.misses_the_jump(qdot, qddot, jump, step[1].signum()));
+            && nominal_jumps
+                .is_some_and(|[_, now]| self.misses_the_jump(qdot, qddot, now, step[1].signum()));
         if !misread_start {
             let forget = (-1.0 / MEMORY).exp();
             for (sum, x) in self.sums.iter_mut().zip(step) {
@@ -453,8 +497,18 @@ impl CouplingInference {
             (false, _) => 0,
         };
         let measured = self.unchanged < UNCHANGED_POINTS;
+        let overturned = match (misread_start || first_change, measured, nominal_jumps) {
+            (false, true, Some(jumps)) => self.overturned(qdot, qddot, jumps),
+            _ => None,
+        };
         let (timing, seen_held) = if misread_start {
             (self.verdict.timing, self.verdict.held)
+        } else if let Some(turned) = overturned {
+            // The old order's evidence would outvote the new one for several
+            // steps, while a wrong correction can lose the arm in as many: the
+            // evidence starts over from this step.
+            self.sums = step;
+            turned
         } else if first_change {
             // step[1] is r . d_(k+1), step[4] |d_(k+1)|^2; its sign tells the
             // last two cases apart.
