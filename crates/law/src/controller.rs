@@ -268,8 +268,8 @@ pub struct Controller {
     applied_change: Vec<f64>,
     /// `z` as it was, while a step that starts the law over is evaluated.
     z_before_start: Vec<f64>,
-    /// `Mh^-1` times that change, where the inference checks its first
-    /// verdict against the nominal model.
+    /// `Mh^-1` times the torque's change at the last point, then at this
+    /// one: the jumps the inference checks each step against.
     nominal_jumps: Vec<f64>,
     /// The inference as the step being evaluated leaves it, taken into the
     /// state when the step is accepted.

@@ -361,7 +361,8 @@ impl CouplingInference {
     /// if it misses the verdict's by more than that prediction's size and
     /// this one by less than half its own. A torque that alternates from
     /// step to step, as a wrong correction soon makes it, leaves the
-    /// correlations no way to part the cases, but not this.
+    /// correlations no way to part the cases; the nominal jumps still do.
+    /// A ramp's verdict is left to the correlations.
     fn overturned(
         &self,
         qdot: &[f64],
@@ -386,7 +387,7 @@ impl CouplingInference {
             ),
         ];
         let verdict = (self.verdict.timing, self.verdict.held);
-        let held = cases.iter().position(|(case, _, _)| *case == verdict)?;
+        let in_force = cases.iter().position(|(case, _, _)| *case == verdict)?;
         let mut misses = [(0.0, 0.0); 3];
         for i in 0..qdot.len() {
             let r = self.residual(qdot, qddot, i);
@@ -397,9 +398,8 @@ impl CouplingInference {
             }
         }
         let best = (0..cases.len()).min_by(|&a, &b| misses[a].0.total_cmp(&misses[b].0))?;
-        let ((best_miss, best_size), (held_miss, held_size)) = (misses[best], misses[held]);
-        (best != held && held_miss > held_size && best_miss < 0.25 * best_size)
-            .then_some(cases[best].0)
+        let ((best_miss, best_size), (miss, size)) = (misses[best], misses[in_force]);
+        (best != in_force && miss > size && best_miss < 0.25 * best_size).then_some(cases[best].0)
     }
 
     /// Joint `i`'s `r` over the step that ended here.
