@@ -329,6 +329,23 @@ fn through_a_changing_master(
     }
 }
 
+/// The controller FMU `write_controller` writes and the arm FMU of
+/// `scenario`, written into `folder` and loaded.
+fn pair_fmus(
+    folder: &Path,
+    scenario: &finite_time_controller::scenario::Scenario,
+    write_controller: impl FnOnce(&Path),
+) -> (ftc_master::Fmu, ftc_master::Fmu) {
+    use finite_time_controller::cosimulation::plant_package;
+    let (controller_path, arm_path) = (folder.join("c.fmu"), folder.join("a.fmu"));
+    write_controller(&controller_path);
+    ftc_packaging::write_plant_fmu(&plant_package(scenario), Path::new("."), &arm_path).unwrap();
+    (
+        ftc_master::Fmu::load(&controller_path).unwrap(),
+        ftc_master::Fmu::load(&arm_path).unwrap(),
+    )
+}
+
 /// Each change followed within `within` s, with a warning for each (after
 /// printing what `arm`'s loop gave).
 fn assert_followed(followed: &Followed, within: f64, arm: &str) {
@@ -361,20 +378,14 @@ fn assert_followed(followed: &Followed, within: f64, arm: &str) {
 /// stays on the reference.
 #[test]
 fn a_master_that_changes_its_order_and_disconnects_qddot_is_followed() {
-    use finite_time_controller::cosimulation::plant_package;
     use finite_time_controller::scenario::Scenario;
-    use ftc_master::Fmu;
 
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let scenario = Scenario::load(&root.join("examples/scenarios/two_link_sines.json")).unwrap();
     let folder = tempfile::tempdir().unwrap();
-    let (controller_path, arm_path) = (folder.path().join("c.fmu"), folder.path().join("a.fmu"));
-    ftc_packaging::write_fmu(2, &controller_path).unwrap();
-    ftc_packaging::write_plant_fmu(&plant_package(&scenario), Path::new("."), &arm_path).unwrap();
-    let (controller_fmu, arm_fmu) = (
-        Fmu::load(&controller_path).unwrap(),
-        Fmu::load(&arm_path).unwrap(),
-    );
+    let (controller_fmu, arm_fmu) = pair_fmus(folder.path(), &scenario, |path| {
+        ftc_packaging::write_fmu(2, path).unwrap()
+    });
     let (controller, arm) = (
         common::initialized(&controller_fmu),
         common::initialized(&arm_fmu),
@@ -402,27 +413,21 @@ fn a_changing_master_is_followed_on_arms_with_a_nominal_model() {
 }
 
 fn followed_with_a_nominal_model(robot: &str, quoted: f64) {
-    use finite_time_controller::cosimulation::{
-        controller_fmu_for, plant_package, ControllerFmu, FmiVersion,
-    };
+    use finite_time_controller::cosimulation::{controller_fmu_for, ControllerFmu, FmiVersion};
     use finite_time_controller::scenario::Scenario;
-    use ftc_master::{Fmu, Member};
+    use ftc_master::Member;
 
     let folder = tempfile::tempdir().unwrap();
     let scenario_path = folder.path().join(format!("{robot}.toml"));
     std::fs::write(&scenario_path, common::urdf_arm(robot)).unwrap();
     let scenario = Scenario::load(&scenario_path).unwrap();
-    let (controller_path, arm_path) = (folder.path().join("c.fmu"), folder.path().join("a.fmu"));
-    std::fs::write(
-        &controller_path,
-        controller_fmu_for(&scenario, FmiVersion::Two).unwrap(),
-    )
-    .unwrap();
-    ftc_packaging::write_plant_fmu(&plant_package(&scenario), Path::new("."), &arm_path).unwrap();
-    let (controller_fmu, arm_fmu) = (
-        Fmu::load(&controller_path).unwrap(),
-        Fmu::load(&arm_path).unwrap(),
-    );
+    let (controller_fmu, arm_fmu) = pair_fmus(folder.path(), &scenario, |path| {
+        std::fs::write(
+            path,
+            controller_fmu_for(&scenario, FmiVersion::Two).unwrap(),
+        )
+        .unwrap()
+    });
     let Ok(Member::Fmi2(controller)) =
         ControllerFmu::Fmi2(&controller_fmu).initialized(&scenario.parameters, &scenario.config.v0)
     else {

@@ -373,30 +373,22 @@ impl CouplingInference {
             (
                 (AccelerationTiming::PreviousTorque, TorqueHeld::HandedOut),
                 before,
-                0.5,
+                1.0,
             ),
             (
                 (AccelerationTiming::Current, TorqueHeld::HandedOut),
                 now,
-                -0.5,
+                -1.0,
             ),
             (
                 (AccelerationTiming::Current, TorqueHeld::OfTheStep),
                 now,
-                0.5,
+                1.0,
             ),
         ];
         let verdict = (self.verdict.timing, self.verdict.held);
         let in_force = cases.iter().position(|(case, _, _)| *case == verdict)?;
-        let mut misses = [(0.0, 0.0); 3];
-        for i in 0..qdot.len() {
-            let r = self.residual(qdot, qddot, i);
-            for ((_, jump, sign), (miss, size)) in cases.iter().zip(misses.iter_mut()) {
-                let predicted = sign * jump[i];
-                *miss += (r - predicted) * (r - predicted);
-                *size += predicted * predicted;
-            }
-        }
+        let misses = cases.map(|(_, jump, sign)| self.jump_miss(qdot, qddot, jump, sign));
         let best = (0..cases.len()).min_by(|&a, &b| misses[a].0.total_cmp(&misses[b].0))?;
         let ((best_miss, best_size), (miss, size)) = (misses[best], misses[in_force]);
         (best != in_force && miss > size && best_miss < 0.25 * best_size).then_some(cases[best].0)
@@ -408,22 +400,22 @@ impl CouplingInference {
         (qdot[i] - last.qdot[i]) / last.step - 0.5 * (last.qddot[i] + qddot[i])
     }
 
-    /// The residual misses `sign Mh^-1 d / 2` (`nominal_jump` is `Mh^-1 d`)
-    /// by more than that prediction's size.
-    fn misses_the_jump(
+    /// How far the residual is from `sign Mh^-1 d / 2` (`nominal_jump` is
+    /// `Mh^-1 d`), and that prediction's size, both squared.
+    fn jump_miss(
         &self,
         qdot: &[f64],
         qddot: &[f64],
         nominal_jump: &[f64],
         sign: f64,
-    ) -> bool {
+    ) -> (f64, f64) {
         let (mut miss, mut size) = (0.0, 0.0);
         for (i, jump) in nominal_jump.iter().enumerate() {
             let predicted = 0.5 * sign * jump;
             miss += (self.residual(qdot, qddot, i) - predicted).powi(2);
             size += predicted * predicted;
         }
-        miss > size
+        (miss, size)
     }
 
     /// The step's terms of the sums, pooled over the joints, and whether the
@@ -478,8 +470,10 @@ impl CouplingInference {
         let misread_start = first_change
             && !below_a_jump(step[1], step[4], response_floor)
             && self.last.qddot.iter().any(|&x| x != 0.0)
-            && nominal_jumps
-                .is_some_and(|[_, now]| self.misses_the_jump(qdot, qddot, now, step[1].signum()));
+            && nominal_jumps.is_some_and(|[_, now]| {
+                let (miss, size) = self.jump_miss(qdot, qddot, now, step[1].signum());
+                miss > size
+            });
         if !misread_start {
             let forget = (-1.0 / MEMORY).exp();
             for (sum, x) in self.sums.iter_mut().zip(step) {
