@@ -144,8 +144,8 @@ fn urdf_arms_with_a_nominal_model_take_the_rules_each_master_needs() {
         format!("acceleration_timing = \"{timing}\"\ndiscretization = \"predictive\"\ntorque_output = \"{output}\"")
     };
     for (robot, figures, without_qddot) in [
-        ("panda", [5.20e-5, 5.20e-5, 3.51e-5], 5.05e-4),
-        ("ur5", [5.67e-5, 5.66e-5, 6.81e-5], 4.79e-4),
+        ("panda", [3.48e-6, 4.13e-6, 5.22e-6], 5.05e-4),
+        ("ur5", [3.83e-6, 3.20e-6, 2.39e-6], 4.79e-4),
     ] {
         let scenario = common::urdf_arm(robot);
         let told = [
@@ -172,6 +172,19 @@ fn urdf_arms_with_a_nominal_model_take_the_rules_each_master_needs() {
             );
         }
     }
+}
+
+/// The xArm 7, whose wrist's inertia (1.4e-4 kg m^2) is 3100 times below
+/// its base's, under the Panda's disturbances, its nominal model 10 % off:
+/// with the defaults `e''(t0)` fades out of `s` and the model's misses of
+/// the arm's jumps are learnt (docs/law.md sections 4 and 9); without them
+/// the wrist swings 12.7 rad and is at 0.1 on [3, 6] s.
+#[test]
+fn a_light_wrist_is_held_with_the_defaults() {
+    let folder = tempfile::tempdir().unwrap();
+    let scenario = common::urdf_arm("xarm7");
+    let late = late_error(folder.path(), &scenario, "master = \"jacobi\"", "");
+    assert_at(late, 3.90e-4, "xArm 7, Jacobi, defaults");
 }
 
 #[test]

@@ -285,7 +285,13 @@ fn the_panda_with_its_nominal_model_packaged_runs_alike_in_both_versions() {
     assert_eq!(torques(&two), torques(&three));
     let late = three.max_error_after(3.0);
     println!("Panda, nominal model packaged, Jacobi: FMI 3.0 torques = FMI 2.0 torques; ||e|| on [3, 6] s {late:.2e}");
-    assert!(late < 1e-4, "{late}");
+    // The figure docs/manual.md quotes.
+    common::assert_within(
+        late,
+        3.48e-6,
+        1.5,
+        "Panda, FMI 3.0, Jacobi: max ||e|| on [3, 6] s",
+    );
 
     // Its n is the model's: another is refused, naming both.
     let slave = fmi3.instantiate("fixed n", false).unwrap();

@@ -296,8 +296,8 @@ fn urdf_arms_track_through_the_fmus_with_a_nominal_model() {
     // The figures docs/manual.md quotes: ||e|| on [3, 6] s and the largest
     // torque step through the pair, ||e|| with a first-order hold.
     for (robot, quoted_late, quoted_step, quoted_ramped) in [
-        ("panda", 5.20e-5, 0.08, 1.82e-7),
-        ("ur5", 5.67e-5, 0.22, 8.79e-8),
+        ("panda", 3.47e-6, 0.10, 1.82e-7),
+        ("ur5", 3.83e-6, 0.34, 8.79e-8),
     ] {
         let folder = tempfile::tempdir().unwrap();
         let scenario = urdf_scenario(robot, "zero-order", "");
@@ -488,10 +488,10 @@ fn a_nominal_model_the_fmu_does_not_have_or_cannot_read_is_refused() {
 fn fmpy_couples_the_packaged_fmu_to_a_pinocchio_arm() {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/urdf/fmpy_pinocchio.py");
     for (robot, order, quoted_late, quoted_step) in [
-        ("panda", "jacobi", 3.78e-5, 0.135),
-        ("panda", "gauss-seidel", 3.74e-5, 0.135),
-        ("ur5", "jacobi", 1.78e-5, 0.156),
-        ("ur5", "gauss-seidel", 1.77e-5, 0.156),
+        ("panda", "jacobi", 3.0e-6, 0.132),
+        ("panda", "gauss-seidel", 2.77e-6, 0.132),
+        ("ur5", "jacobi", 9.05e-7, 0.161),
+        ("ur5", "gauss-seidel", 8.0e-7, 0.161),
     ] {
         let output = Command::new("python3")
             .arg(&script)
@@ -591,9 +591,11 @@ fn the_panda_loop_as_an_ssp_file() {
     let (ok, stdout, stderr) = common::python("fmpy_ssp.py", &[path.as_os_str()]);
     eprintln!("Rust master: {late:.2e}, largest torque step {step:.3} N m\n{stdout}");
     assert!(ok, "{stdout}\n{stderr}");
-    assert!(late <= 1e-3 && step <= 1.0, "{late:e}, {step} N m");
+    // The figures docs/manual.md quotes for the file.
+    common::assert_within(late, 3.47e-6, 1.5, "Rust master: max ||e|| on [3, 6] s");
+    common::assert_within(step, 0.10, 1.5, "Rust master: largest torque step");
     let fmpy_late = common::printed_figure(&stdout, "largest ||e|| on [3, 6] s:");
-    assert!(fmpy_late <= 1e-3, "fmpy: {fmpy_late:e}");
+    common::assert_within(fmpy_late, 3.47e-6, 1.5, "fmpy: max ||e|| on [3, 6] s");
 }
 
 /// A payload on a URDF arm: the arm FMU's chain carries it, and its last

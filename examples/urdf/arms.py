@@ -22,6 +22,14 @@ ARMS = {
         "disturbance": [1.0, 1.0, 0.5, 0.2, 0.2, 0.1],
         "mass_scale": 0.85,
     },
+    "xarm7": {
+        "urdf": "xarm_description/urdf/xarm7.urdf",
+        "joints": [f"joint{i}" for i in range(1, 8)],
+        "locked": {},
+        "posture": [0.0, -0.5, 0.0, 0.8, 0.0, 1.0, 0.0],
+        "disturbance": [0.5, 0.5, 0.3, 0.3, 0.1, 0.1, 0.05],
+        "mass_scale": 1.1,
+    },
 }
 
 

@@ -1,6 +1,6 @@
 """Prints the scenario file of a real arm for `finite-time-controller
 simulate`: the URDF where example-robot-data installed it, the nominal model
-10 % (Panda) or 15 % (UR5) off, packaged in the controller FMU; the
+10 % (Panda, xArm 7) or 15 % (UR5) off, packaged in the controller FMU; the
 controller's rules are the ones it infers.
 
     python3 examples/urdf/scenario.py panda > panda.toml

@@ -1,6 +1,8 @@
 //! The sampled law of docs/law.md section 6, one communication step at a time.
 
-use super::coupling::{AccelerationTaken, Coupling, CouplingInForce, CouplingInference};
+use super::coupling::{
+    AccelerationTaken, Coupling, CouplingInForce, CouplingInference, TorqueHeld,
+};
 use super::parameters::{
     AccelerationSource, AccelerationTiming, Discretization, Exponents, InertiaEstimate,
     JumpEstimate, ParameterError, Parameters, TorqueOutput,
@@ -72,6 +74,11 @@ pub struct ControllerState {
     pub z: Vec<f64>,
     /// `e''(t0)`, remembered at the first step so that `s(t0) = 0`.
     pub e_ddot_0: Vec<f64>,
+    /// The time of the first point, `t0`.
+    pub t0: f64,
+    /// How long `e''(t0)` takes to fade out of `s`, in s: 0 (it stays)
+    /// with the scalar estimate.
+    pub fade: f64,
     pub started: bool,
     /// The first point's `q`, `q'` and `q''` were all zero: a master that had
     /// not connected its inputs yet, unless the next point is where an arm
@@ -104,11 +111,18 @@ pub struct StepReport {
     /// [`AccelerationSource::StepMeans`] (whose next estimate needs it); 0
     /// otherwise.
     pub qddot_jump: Vec<f64>,
+    /// With a nominal model and `q''` measured under the torque of the step
+    /// that ended (inferred): what `Mh^-1` missed of the arm's last jump,
+    /// seen a step late, scaled to the change being corrected and smoothed;
+    /// added to [`StepReport::qddot_jump`] (docs/law.md section 9). 0
+    /// otherwise.
+    pub jump_miss: Vec<f64>,
     pub e: Vec<f64>,
     pub e_dot: Vec<f64>,
     pub e_ddot: Vec<f64>,
     pub psi: Vec<f64>,
-    /// The integral sliding variable `s = e'' - e''(t0) + z`.
+    /// The integral sliding variable `s = e'' - phi(t) e''(t0) + z`
+    /// (docs/law.md section 4).
     pub s: Vec<f64>,
     pub u0: Vec<f64>,
     pub u: Vec<f64>,
@@ -138,6 +152,7 @@ impl StepReport {
         StepReport {
             qddot: vec![0.0; n],
             qddot_jump: vec![0.0; n],
+            jump_miss: vec![0.0; n],
             e: vec![0.0; n],
             e_dot: vec![0.0; n],
             e_ddot: vec![0.0; n],
@@ -232,6 +247,20 @@ const ESTIMATED_REACHING_STEPS: f64 = 3.0;
 /// faster, `s` rings against that lag.
 const ESTIMATED_PREDICTIVE_REACHING_STEPS: f64 = 6.0;
 
+/// How long, in s, a nominal model takes `e''(t0)` out of `s` at least
+/// (docs/law.md section 4): an arm whose start torque does not cancel the
+/// disturbance starts with the acceleration that torque leaves, which the
+/// sliding chain would otherwise carry into the error.
+const START_FADE: f64 = 0.05;
+
+/// The torque, in N m (N for a prismatic joint), the fade may take out of
+/// a joint's torque per step: a start far from the torque the arm needs
+/// (a master that starts every connection at 0) fades for longer.
+const FADE_TORQUE_STEP: f64 = 0.25;
+
+/// The smoothing gain of [`StepReport::jump_miss`]: about ten steps.
+const JUMP_MISS_GAIN: f64 = 0.1;
+
 /// The finite-time controller for `n` joints. Allocates at construction only.
 #[derive(Debug, Clone)]
 pub struct Controller {
@@ -292,6 +321,8 @@ impl Controller {
             state: ControllerState {
                 z: vec![0.0; n],
                 e_ddot_0: vec![0.0; n],
+                t0: 0.0,
+                fade: 0.0,
                 started: false,
                 zero_start: false,
                 v: v_start.to_vec(),
@@ -472,10 +503,16 @@ impl Controller {
             TorqueOutput::StepMean => -0.5 * h,
             TorqueOutput::Reached | TorqueOutput::Inferred => 0.0,
         };
+        let nominal = match self.parameters.inertia_estimate {
+            InertiaEstimate::Model => m.m_hat,
+            InertiaEstimate::Scalar => None,
+        };
         let state = &mut self.state;
         let report = &mut self.reports[self.current];
         if !state.started {
             state.e_ddot_0.copy_from_slice(&report.e_ddot);
+            state.t0 = m.t;
+            state.fade = fade_duration(nominal, &report.e_ddot, h);
             // Set at the first point; judged at the next (starts_over).
             state.zero_start =
                 !starts_over && m.q.iter().chain(m.qdot).chain(m.qddot).all(|&x| x == 0.0);
@@ -651,6 +688,27 @@ impl Controller {
             _ => None,
         };
         let corrects = measured_under.is_some();
+        // The arm's own jump shows in the residual 2 r over the step that
+        // ended, where the coupling's evidence records the points: under
+        // Jacobi timing the jump at the last point (+2 r, against Mh^-1
+        // d_k), in dependency order the one here (-2 r, against Mh^-1
+        // d_(k+1)), under a Gauss-Seidel master that steps the controller
+        // first the change to the torque it held (+2 r, against Mh^-1
+        // d_(k+1)).
+        let jump_seen = match (source, timing, coupling.held) {
+            _ if !(infers && m_hat.is_some() && state.started && state.coupling.recorded()) => None,
+            (AccelerationSource::Input, AccelerationTiming::PreviousTorque, _) => Some((1.0, 0)),
+            (AccelerationSource::Input, AccelerationTiming::Current, TorqueHeld::HandedOut) => {
+                Some((-1.0, n))
+            }
+            (AccelerationSource::Input, AccelerationTiming::Current, TorqueHeld::OfTheStep) => {
+                Some((1.0, n))
+            }
+            _ => None,
+        };
+        if jump_seen.is_none() {
+            r.jump_miss[..n].fill(0.0);
+        }
         let jump = &mut r.qddot_jump[..n];
         self.response_observed = false;
         // The step means' next estimate needs the jump at this instant, also
@@ -671,7 +729,27 @@ impl Controller {
                 None => jump.copy_from_slice(applied),
             }
             match m_hat {
-                Some(_) => cholesky_solve(&self.cholesky_scratch, n, jump),
+                Some(_) => {
+                    let seen_change = match jump_seen {
+                        Some((_, 0)) => state.coupling.last_change(),
+                        _ => &*applied,
+                    };
+                    let scale = change_ratio(jump, seen_change);
+                    cholesky_solve(&self.cholesky_scratch, n, jump);
+                    if let Some((sign, at)) = jump_seen {
+                        let nominal = &self.nominal_jumps[at..at + n];
+                        for (i, (miss, c)) in
+                            r.jump_miss[..n].iter_mut().zip(jump.iter_mut()).enumerate()
+                        {
+                            let seen = sign
+                                * state.coupling.arm_jump(&m.qdot[..n], &m.qddot[..n], i)
+                                - nominal[i];
+                            let before = last.jump_miss[i];
+                            *miss = before + JUMP_MISS_GAIN * (scale * seen - before);
+                            *c += *miss;
+                        }
+                    }
+                }
                 None if corrects && p.jump_estimate == JumpEstimate::Identified => {
                     let (next, scratch) = (&mut self.response_next, &mut self.response_scratch);
                     next.copy_from(&state.response);
@@ -725,11 +803,17 @@ impl Controller {
         // Scalars read into locals: the stores into the report's vectors could
         // alias them for all the compiler knows, and it would reload them.
         let (k1, k2, k3, started, mu) = (p.k1, p.k2, p.k3, state.started, self.mu);
+        let (elapsed, fade) = if started {
+            (m.t - state.t0, state.fade)
+        } else {
+            (0.0, fade_duration(m_hat, e_ddot, h))
+        };
+        let (weight, weight_rate) = start_weight(fade, elapsed);
         for i in 0..n {
             psi[i] = k3 * powers_ddot[i] + k2 * powers_dot[i] + k1 * powers_e[i];
             let start = if started { e_ddot_0[i] } else { e_ddot[i] };
-            s[i] = e_ddot[i] - start + z[i];
-            u0[i] = q_d_dddot[i] - psi[i];
+            s[i] = e_ddot[i] - weight * start + z[i];
+            u0[i] = q_d_dddot[i] - psi[i] + weight_rate * start;
             s_squared += s[i] * s[i];
             u0_squared += u0[i] * u0[i];
             finite &= psi[i].is_finite() & s[i].is_finite();
@@ -818,6 +902,53 @@ impl Controller {
         } else {
             Err(StepError::NonFinite(r.first_non_finite()))
         }
+    }
+}
+
+/// How long `e''(t0)` fades out of `s` (docs/law.md section 4), from the
+/// nominal inertia `m_hat` at the first point: [`START_FADE`], or longer
+/// where `Mh e''(t0)` would take more than [`FADE_TORQUE_STEP`] a step out
+/// of a joint's torque; 0 (no fade) with the scalar estimate.
+fn fade_duration(m_hat: Option<&[f64]>, e_ddot_0: &[f64], h: f64) -> f64 {
+    let Some(m_hat) = m_hat else {
+        return 0.0;
+    };
+    let torque = m_hat
+        .chunks_exact(e_ddot_0.len())
+        .map(|row| {
+            row.iter()
+                .zip(e_ddot_0)
+                .map(|(m, a)| m * a)
+                .sum::<f64>()
+                .abs()
+        })
+        .fold(0.0, f64::max);
+    START_FADE.max(h * torque / FADE_TORQUE_STEP)
+}
+
+/// The weight `phi` of `e''(t0)` in `s` at `elapsed` s after the first
+/// point, and its rate: falling from 1 to 0 over `fade` s, or 1 throughout
+/// for `fade = 0`.
+fn start_weight(fade: f64, elapsed: f64) -> (f64, f64) {
+    if fade == 0.0 {
+        (1.0, 0.0)
+    } else if elapsed < fade {
+        (1.0 - elapsed / fade, -1.0 / fade)
+    } else {
+        (0.0, 0.0)
+    }
+}
+
+/// How many times the torque's last change `before` the change `now` is,
+/// along `before` (`now . before / |before|^2`), kept within [-2, 2]: a
+/// model's miss along `before` is carried over to `now` in that ratio.
+fn change_ratio(now: &[f64], before: &[f64]) -> f64 {
+    let along: f64 = now.iter().zip(before).map(|(a, b)| a * b).sum();
+    let size: f64 = before.iter().map(|b| b * b).sum();
+    if size > 0.0 {
+        (along / size).clamp(-2.0, 2.0)
+    } else {
+        0.0
     }
 }
 

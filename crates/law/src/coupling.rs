@@ -394,6 +394,19 @@ impl CouplingInference {
         (best != in_force && miss > size && best_miss < 0.25 * best_size).then_some(cases[best].0)
     }
 
+    /// Whether a point has been recorded (the residual needs one).
+    pub fn recorded(&self) -> bool {
+        self.last.recorded
+    }
+
+    /// `2 r` of joint `i`: for a master that hands `q''` under the torque of
+    /// the step that ended, the jump the arm's `q''` made at the last point
+    /// (the trapezoid rule gives `q''` just after it); for one that hands it
+    /// under the torque acting from here on, minus the jump here.
+    pub fn arm_jump(&self, qdot: &[f64], qddot: &[f64], i: usize) -> f64 {
+        2.0 * self.residual(qdot, qddot, i)
+    }
+
     /// Joint `i`'s `r` over the step that ended here.
     fn residual(&self, qdot: &[f64], qddot: &[f64], i: usize) -> f64 {
         let last = &self.last;

@@ -92,6 +92,7 @@ impl Instance {
                 &state.output,
                 &report.qddot,
                 &report.qddot_jump,
+                &report.jump_miss,
                 &report.e,
                 &report.s,
                 &report.u0,
