@@ -1,8 +1,6 @@
 //! The sampled law of docs/law.md section 6, one communication step at a time.
 
-use super::coupling::{
-    AccelerationTaken, Coupling, CouplingInForce, CouplingInference, TorqueHeld,
-};
+use super::coupling::{jump_case, AccelerationTaken, Coupling, CouplingInForce, CouplingInference};
 use super::parameters::{
     AccelerationSource, AccelerationTiming, Discretization, Exponents, InertiaEstimate,
     JumpEstimate, ParameterError, Parameters, TorqueOutput,
@@ -688,24 +686,16 @@ impl Controller {
             _ => None,
         };
         let corrects = measured_under.is_some();
-        // The arm's own jump shows in the residual 2 r over the step that
-        // ended, where the coupling's evidence records the points: under
-        // Jacobi timing the jump at the last point (+2 r, against Mh^-1
-        // d_k), in dependency order the one here (-2 r, against Mh^-1
-        // d_(k+1)), under a Gauss-Seidel master that steps the controller
-        // first the change to the torque it held (+2 r, against Mh^-1
-        // d_(k+1)).
-        let jump_seen = match (source, timing, coupling.held) {
-            _ if !(infers && m_hat.is_some() && state.started && state.coupling.recorded()) => None,
-            (AccelerationSource::Input, AccelerationTiming::PreviousTorque, _) => Some((1.0, 0)),
-            (AccelerationSource::Input, AccelerationTiming::Current, TorqueHeld::HandedOut) => {
-                Some((-1.0, n))
-            }
-            (AccelerationSource::Input, AccelerationTiming::Current, TorqueHeld::OfTheStep) => {
-                Some((1.0, n))
-            }
-            _ => None,
-        };
+        // The arm's own jump shows in the residual over the step that
+        // ended, where the coupling's evidence records the points, as the
+        // case in force predicts it from Mh^-1 d (jump_case): 2 r / sign.
+        let jump_seen = (infers
+            && m_hat.is_some()
+            && state.started
+            && state.coupling.recorded()
+            && source == AccelerationSource::Input)
+            .then(|| jump_case(timing, coupling.held))
+            .flatten();
         if jump_seen.is_none() {
             r.jump_miss[..n].fill(0.0);
         }
@@ -730,14 +720,15 @@ impl Controller {
             }
             match m_hat {
                 Some(_) => {
-                    let seen_change = match jump_seen {
-                        Some((_, 0)) => state.coupling.last_change(),
-                        _ => &*applied,
-                    };
-                    let scale = change_ratio(jump, seen_change);
+                    // The miss seen along the last change or this one is
+                    // carried to v - y in the ratio of the two changes.
+                    let tracked = jump_seen.map(|(at, sign)| {
+                        let seen_change = [state.coupling.last_change(), &*applied][at];
+                        (at, sign, change_ratio(jump, seen_change))
+                    });
                     cholesky_solve(&self.cholesky_scratch, n, jump);
-                    if let Some((sign, at)) = jump_seen {
-                        let nominal = &self.nominal_jumps[at..at + n];
+                    if let Some((at, sign, scale)) = tracked {
+                        let nominal = &self.nominal_jumps[at * n..(at + 1) * n];
                         for (i, (miss, c)) in
                             r.jump_miss[..n].iter_mut().zip(jump.iter_mut()).enumerate()
                         {

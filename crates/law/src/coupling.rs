@@ -227,6 +227,23 @@ pub struct CouplingInForce {
     pub torque_output: TorqueOutput,
 }
 
+/// How a case predicts the residual from a jump: `r = sign Mh^-1 d / 2`,
+/// with `d` the torque's change at the last point (`at = 0`) or here
+/// (`at = 1`). `q''` taken under the torque of the step that ended sees the
+/// last point's jump (`+`); taken under the torque acting from here on, the
+/// jump here, which the arm made before (`-`, dependency order) or, holding
+/// the torque of the step being taken, over the step that ended (`+`, a
+/// Gauss-Seidel master that steps the controller first). `None` where no
+/// jump shows (a ramped torque).
+pub fn jump_case(timing: AccelerationTiming, held: TorqueHeld) -> Option<(usize, f64)> {
+    match (timing, held) {
+        (AccelerationTiming::PreviousTorque, _) => Some((0, 1.0)),
+        (AccelerationTiming::Current, TorqueHeld::HandedOut) => Some((1, -1.0)),
+        (AccelerationTiming::Current, TorqueHeld::OfTheStep) => Some((1, 1.0)),
+        _ => None,
+    }
+}
+
 /// The evidence: the last point's signals and the smoothed sums.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CouplingInference {
@@ -370,28 +387,19 @@ impl CouplingInference {
         [before, now]: [&[f64]; 2],
     ) -> Option<(AccelerationTiming, TorqueHeld)> {
         let cases = [
-            (
-                (AccelerationTiming::PreviousTorque, TorqueHeld::HandedOut),
-                before,
-                1.0,
-            ),
-            (
-                (AccelerationTiming::Current, TorqueHeld::HandedOut),
-                now,
-                -1.0,
-            ),
-            (
-                (AccelerationTiming::Current, TorqueHeld::OfTheStep),
-                now,
-                1.0,
-            ),
+            (AccelerationTiming::PreviousTorque, TorqueHeld::HandedOut),
+            (AccelerationTiming::Current, TorqueHeld::HandedOut),
+            (AccelerationTiming::Current, TorqueHeld::OfTheStep),
         ];
         let verdict = (self.verdict.timing, self.verdict.held);
-        let in_force = cases.iter().position(|(case, _, _)| *case == verdict)?;
-        let misses = cases.map(|(_, jump, sign)| self.jump_miss(qdot, qddot, jump, sign));
+        let in_force = cases.iter().position(|case| *case == verdict)?;
+        let misses = cases.map(|(timing, held)| {
+            let (at, sign) = jump_case(timing, held).expect("each case has a jump");
+            self.jump_miss(qdot, qddot, [before, now][at], sign)
+        });
         let best = (0..cases.len()).min_by(|&a, &b| misses[a].0.total_cmp(&misses[b].0))?;
         let ((best_miss, best_size), (miss, size)) = (misses[best], misses[in_force]);
-        (best != in_force && miss > size && best_miss < 0.25 * best_size).then_some(cases[best].0)
+        (best != in_force && miss > size && best_miss < 0.25 * best_size).then_some(cases[best])
     }
 
     /// Whether a point has been recorded (the residual needs one).
