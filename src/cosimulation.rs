@@ -21,7 +21,7 @@ use ftc_master::ssp::{
 };
 use ftc_master::{Component, Connection, Coupling, Fmu, Member, Port, System};
 use ftc_sim::reference::{Reference, ReferenceSample};
-use ftc_sim::{Sample, StepSchedule, Trace};
+use ftc_sim::{Hold, Sample, StepSchedule, Trace};
 use std::path::Path;
 
 /// The names the components have in connections and SSP files.
@@ -404,7 +404,9 @@ fn read(
 
 /// The scenario run as the pair of FMUs under `coupling`, with the law's
 /// `parameters` as given (`acceleration_timing` included). The arm holds each
-/// torque over the step (zero-order hold).
+/// torque over the step, or under first-order hold ramps it with the
+/// derivative the controller FMU gives (`fmi2GetRealOutputDerivatives`, set
+/// on the arm by `fmi2SetRealInputDerivatives`).
 pub fn through_pair<'a>(
     controller_fmu: impl Into<ControllerFmu<'a>>,
     arm_fmu: &Fmu,
@@ -480,6 +482,24 @@ pub fn through_pair<'a>(
         coupling,
     )
     .map_err(|e| e.to_string())?;
+    if scenario.pair_hold == Hold::FirstOrder {
+        if coupling == Coupling::Jacobi {
+            return Err(
+                "hold = \"first-order\" under the Jacobi master: it can only extrapolate the \
+                 controller's last ramp a step late, which the law does not follow; use \
+                 Gauss-Seidel or dependency order, or hold = \"zero-order\""
+                    .into(),
+            );
+        }
+        if system.hold_first_order() == 0 {
+            return Err(
+                "hold = \"first-order\": the pair's torque cannot ramp, since this master passes \
+                 output derivatives between FMI 2.0 FMUs only; use hold = \"zero-order\", or \
+                 master = \"in-process\""
+                    .into(),
+            );
+        }
+    }
     let nominal = scenario
         .nominal
         .as_ref()

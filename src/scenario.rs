@@ -243,8 +243,9 @@ struct ScenarioFile {
     #[serde(default = "default_step")]
     step: f64,
     variable_step: Option<VariableStep>,
-    #[serde(default = "default_hold")]
-    hold: Hold,
+    /// First-order in the tool's loop where the file gives none; a pair's
+    /// master then holds the torque.
+    hold: Option<Hold>,
     #[serde(default = "default_substeps")]
     substeps: usize,
     arm: ArmSpec,
@@ -272,14 +273,16 @@ pub enum Master {
     #[default]
     Jacobi,
     /// The pair of FMUs in Gauss-Seidel order, the controller first: its
-    /// `qddot` is read after the arm got the current torque.
+    /// `qddot` is read after the arm got the current torque. Under
+    /// first-order hold the arm ramps from the torque at the step's start at
+    /// the rate the controller's step gives.
     GaussSeidel,
     /// The pair of FMUs stepped side by side, each point's inputs set in
     /// dependency order (OMSimulator's master): the arm's `qddot` is read
     /// after it got the new torque.
     DependencyOrder,
-    /// The controller FMU in the tool's own loop, the arm in-process: noise,
-    /// variable steps and first-order hold are available only here.
+    /// The controller FMU in the tool's own loop, the arm in-process: noise
+    /// and variable steps are available only here.
     InProcess,
 }
 
@@ -319,9 +322,6 @@ fn one() -> f64 {
 }
 fn default_step() -> f64 {
     1e-3
-}
-fn default_hold() -> Hold {
-    Hold::FirstOrder
 }
 fn default_substeps() -> usize {
     4
@@ -393,6 +393,10 @@ pub struct Scenario {
     pub master: Master,
     /// Whether the pair's master connects the arm's `qddot`.
     pub qddot: QddotConnection,
+    /// How a pair's arm FMU sees the torque inside a step: the file's hold,
+    /// or zero-order where it gives none (`config.hold`, the tool's loop's,
+    /// is then first-order).
+    pub pair_hold: Hold,
     /// The model that supplies `M_hat` and `F_hat`, if the file gives one.
     pub nominal: Option<Arm>,
     /// For a URDF arm, that model as a chain the controller FMU can carry
@@ -759,13 +763,24 @@ impl Context<'_> {
             TorqueOutput::StepMean => Some("step-mean"),
             TorqueOutput::Reached | TorqueOutput::Inferred => None,
         };
-        if let Some(mean) = mean.filter(|_| file.hold == Hold::FirstOrder) {
+        let hold = file.hold.unwrap_or(Hold::FirstOrder);
+        if let Some(mean) = mean.filter(|_| hold == Hold::FirstOrder) {
             return self.fail(
                 "controller.torque_output",
                 format!(
                     "is \"{mean}\", a torque for a master that holds it, but hold = \"first-order\" \
                      ramps it: set hold = \"zero-order\" or torque_output = \"inferred\""
                 ),
+            );
+        }
+        if file.hold == Some(Hold::FirstOrder) && file.cosimulation.master == Master::Jacobi {
+            return self.fail(
+                "cosimulation.master",
+                "is \"jacobi\" (the default), but hold = \"first-order\": a Jacobi master can only \
+                 extrapolate the controller's last ramp a step late, which the law does not follow; \
+                 set master = \"gauss-seidel\" \
+                 (the arm ramps over the step that computed the torque), \"dependency-order\" or \
+                 \"in-process\", or hold = \"zero-order\"",
             );
         }
         let gauss_seidel = file.cosimulation.master == Master::GaussSeidel;
@@ -800,6 +815,7 @@ impl Context<'_> {
             arm_definition,
             master: file.cosimulation.master,
             qddot: file.cosimulation.qddot,
+            pair_hold: file.hold.unwrap_or(Hold::ZeroOrder),
             nominal,
             nominal_chain,
             trajectory,
@@ -807,7 +823,7 @@ impl Context<'_> {
                 steps,
                 duration,
                 substeps: file.substeps,
-                hold: file.hold,
+                hold,
                 q0,
                 qdot0,
                 v0,

@@ -127,6 +127,10 @@ fn a_restored_state_continues_bit_for_bit() {
         slave.get_real(&outputs, &mut values).unwrap();
         values
     };
+    // Set once: the restored state must carry the ramp.
+    slave
+        .set_real_input_derivatives(&v, &[1, 1], &[2.0, -1.0])
+        .unwrap();
     run(0, 500);
     let state = slave.get_state().unwrap();
     let bytes = slave.serialize_state(&state).unwrap();
@@ -181,4 +185,65 @@ fn reading_the_acceleration_one_element_at_a_time_leaves_the_motion_alone() {
     values(&read, &qddot);
     read.set_state(&earlier).unwrap();
     assert_eq!(values(&read, &qddot), at_earlier);
+}
+
+/// Under a first-order hold the master sets `v`'s derivative and the arm
+/// ramps the torque over the step as the tool's own loop ramps it, bit for
+/// bit; `v` then reads the torque the ramp reached.
+#[test]
+fn a_ramped_torque_moves_the_arm_along_its_line() {
+    let folder = tempfile::tempdir().unwrap();
+    let fmu = arm_fmu(folder.path());
+    let slave = initialized(&fmu);
+    let v = fmu.value_references(&["v[1]", "v[2]"]).unwrap();
+    let state = fmu
+        .value_references(&["q[1]", "q[2]", "qdot[1]", "qdot[2]"])
+        .unwrap();
+    let (start, rate, h) = ([3.0, -2.0], [40.0, 25.0], 1e-3);
+    slave.set_real(&v, &start).unwrap();
+    slave
+        .set_real_input_derivatives(&v, &[1, 1], &rate)
+        .unwrap();
+    let mut before = [0.0; 4];
+    slave.get_real(&state, &mut before).unwrap();
+    slave.do_step(0.0, h).unwrap();
+    let mut after = [0.0; 4];
+    slave.get_real(&state, &mut after).unwrap();
+
+    let scenario_path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenarios/two_link_sines.json");
+    let scenario = Scenario::load(&scenario_path).unwrap();
+    let (mut q, mut qdot) = ([before[0], before[1]], [before[2], before[3]]);
+    let substeps = scenario.config.substeps;
+    ftc_sim::integrate(
+        scenario.arm.plant(),
+        0.0,
+        h,
+        substeps,
+        &mut q,
+        &mut qdot,
+        &start,
+        &rate,
+        None,
+    );
+    assert_eq!(after, [q[0], q[1], qdot[0], qdot[1]]);
+    let mut reached = [0.0; 2];
+    slave.get_real(&v, &mut reached).unwrap();
+    assert_eq!(reached, [start[0] + h * rate[0], start[1] + h * rate[1]]);
+
+    let q1 = fmu.value_reference("q[1]").unwrap();
+    assert_refused(vec![
+        (
+            slave.set_real_input_derivatives(&[v[0]], &[2], &[1.0]),
+            "order = 2 for v[1]: only the first derivative is used",
+        ),
+        (
+            slave.set_real_input_derivatives(&[q1], &[1], &[1.0]),
+            "q[1] is not an input",
+        ),
+        (
+            slave.set_real_input_derivatives(&[v[1]], &[1], &[f64::INFINITY]),
+            "derivative of v[2] = inf: expected a finite number",
+        ),
+    ]);
 }

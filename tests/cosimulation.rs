@@ -222,7 +222,7 @@ fn the_identified_response_under_a_jacobi_master() {
             .join("examples/scenarios")
             .join(file);
         let mut scenario = Scenario::load(&path).unwrap();
-        scenario.config.hold = Hold::ZeroOrder;
+        scenario.pair_hold = Hold::ZeroOrder;
         let pair = pair(&scenario);
         let inertia = jacobi(&pair, &scenario);
         scenario.parameters.jump_estimate = JumpEstimate::Identified;

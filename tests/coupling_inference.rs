@@ -144,8 +144,8 @@ fn urdf_arms_with_a_nominal_model_take_the_rules_each_master_needs() {
         format!("acceleration_timing = \"{timing}\"\ndiscretization = \"predictive\"\ntorque_output = \"{output}\"")
     };
     for (robot, figures, without_qddot) in [
-        ("panda", [3.48e-6, 4.13e-6, 5.22e-6], 5.05e-4),
-        ("ur5", [3.83e-6, 3.20e-6, 2.39e-6], 4.79e-4),
+        ("panda", [3.48e-6, 4.13e-6, 5.22e-6], 4.55e-4),
+        ("ur5", [3.83e-6, 3.20e-6, 2.39e-6], 3.55e-4),
     ] {
         let scenario = common::urdf_arm(robot);
         let told = [
@@ -420,7 +420,7 @@ fn a_master_that_changes_its_order_and_disconnects_qddot_is_followed() {
 /// `qddot` once it is gone.
 #[test]
 fn a_changing_master_is_followed_on_arms_with_a_nominal_model() {
-    for (robot, quoted) in [("panda", 5.06e-4), ("ur5", 4.79e-4)] {
+    for (robot, quoted) in [("panda", 4.54e-4), ("ur5", 3.55e-4)] {
         followed_with_a_nominal_model(robot, quoted);
     }
 }
@@ -641,4 +641,49 @@ fn the_torque_output_follows_a_master_that_changes_its_order() {
         assert_eq!(at(t), Some(expected), "at {t} s");
     }
     assert!(late < 1e-3, "{late:e}");
+}
+
+/// Under a first-order hold the pair's Gauss-Seidel and dependency-order
+/// masters pass `v`'s derivative on and the arm FMU ramps the torque: with
+/// the defaults, docs/manual.md's figures (qddot connected, and the URDF
+/// arms without it). Gauss-Seidel's ramp is the tool's own loop's, so its
+/// figure is that loop's to rounding.
+#[test]
+fn a_master_that_ramps_the_torque_is_followed_with_the_defaults() {
+    let folder = tempfile::tempdir().unwrap();
+    let (panda, ur5) = (common::urdf_arm("panda"), common::urdf_arm("ur5"));
+    let rows: [(&str, &str, [f64; 2], Option<f64>); 4] = [
+        ("2-DOF", TWO_LINK, [1.40e-7, 1.75e-7], None),
+        ("7-joint", SEVEN_LINK, [5.03e-5, 5.05e-5], None),
+        ("Panda", &panda, [1.82e-7, 1.19e-6], Some(4.60e-4)),
+        ("UR5", &ur5, [8.79e-8, 5.26e-7], Some(3.58e-4)),
+    ];
+    for (arm, scenario, quoted, without_qddot) in rows {
+        let ramped = scenario.replace("hold = \"zero-order\"", "hold = \"first-order\"");
+        assert_ne!(ramped, scenario, "{arm}: the scenario states its hold");
+        for (master, quoted) in ["gauss-seidel", "dependency-order"].into_iter().zip(quoted) {
+            let late = late_error(
+                folder.path(),
+                &ramped,
+                &format!("master = \"{master}\""),
+                "",
+            );
+            assert_at(late, quoted, &format!("{arm}, {master}, first-order hold"));
+        }
+        let in_process = late_error(folder.path(), &ramped, "master = \"in-process\"", "");
+        let gauss_seidel = late_error(folder.path(), &ramped, "master = \"gauss-seidel\"", "");
+        assert!(
+            (gauss_seidel - in_process).abs() <= 1e-6 * in_process,
+            "{arm}: Gauss-Seidel {gauss_seidel:e}, the tool's loop {in_process:e}"
+        );
+        if let Some(quoted) = without_qddot {
+            let cosimulation = "master = \"gauss-seidel\"\nqddot = \"not-connected\"";
+            let late = late_error(folder.path(), &ramped, cosimulation, "");
+            assert_at(
+                late,
+                quoted,
+                &format!("{arm}, first-order hold, qddot not connected"),
+            );
+        }
+    }
 }

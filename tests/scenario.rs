@@ -218,6 +218,11 @@ fn values_out_of_range_are_refused() {
         "set hold = \"zero-order\" or torque_output = \"inferred\"",
     );
     refused(
+        &format!("hold = \"first-order\"\n{MINIMAL}"),
+        "cosimulation.master",
+        "set master = \"gauss-seidel\"",
+    );
+    refused(
         &format!("hold = \"zero-order\"\n{MINIMAL}\n[cosimulation]\nmaster = \"gauss-seidel\"\n[controller]\ntorque_output = 1\n"),
         "controller.torque_output",
         "set torque_output = \"step-mean\" or \"inferred\"",

@@ -271,7 +271,14 @@ mass_scale = {mass_scale}
 [controller]
 {inertia}rho_model = 0.2
 {controller}
+[cosimulation]
+master = "{master}"
 "#,
+        master = if hold == "first-order" {
+            "in-process"
+        } else {
+            "jacobi"
+        },
         inertia = if controller.contains("inertia_estimate") {
             ""
         } else {

@@ -14,6 +14,7 @@ const TABLES: &[(&str, Builder)] = &[
     ("compare-three-link", compare_three_link),
     ("coupling", coupling),
     ("coupling-inferred", coupling_inferred),
+    ("coupling-first-order", coupling_first_order),
     ("acceleration-timing", acceleration_timing),
     ("jump-estimate", jump_estimate),
     ("pair", pair),
@@ -40,6 +41,7 @@ const JACOBI: &str = "[cosimulation]\nmaster = \"jacobi\"\n";
 const GAUSS_SEIDEL: &str = "[cosimulation]\nmaster = \"gauss-seidel\"\n";
 const DEPENDENCY_ORDER: &str = "[cosimulation]\nmaster = \"dependency-order\"\n";
 const NOT_CONNECTED: &str = "qddot = \"not-connected\"\n";
+const FIRST_ORDER: &str = "hold = \"first-order\"\n";
 
 /// The table `name`.
 pub fn build(name: &str) -> Result<String, String> {
@@ -96,7 +98,8 @@ fn late(outcome: &Result<Figures, String>) -> String {
 /// `defaults / told`, where both runs held.
 fn ratio(defaults: &Result<Figures, String>, told: &Result<Figures, String>) -> String {
     match (defaults, told) {
-        (Ok(d), Ok(t)) => format!("{:.2}", d.late / t.late),
+        (Ok(d), Ok(t)) if d.late >= 0.01 * t.late => format!("{:.2}", d.late / t.late),
+        (Ok(d), Ok(t)) => format!("{:.1e}", d.late / t.late),
         _ => String::new(),
     }
 }
@@ -249,38 +252,53 @@ fn coupling_inferred() -> Result<String, String> {
     let mut table = Vec::new();
     for (a, (arm, base)) in arms.iter().enumerate() {
         for (m, (master, set)) in masters.iter().enumerate() {
-            let defaults = simulated(*base, set)?;
-            let setting = told(a, m);
-            let by_hand = simulated(*base, &format!("{set}{}", controller(setting)))?;
-            table.push(vec![
-                arm.to_string(),
-                master.to_string(),
-                "connected".into(),
-                late(&defaults),
-                late(&by_hand),
-                format!("`{}`", setting.replace('\n', "`, `")),
-                ratio(&defaults, &by_hand),
-            ]);
+            table.push(told_row(arm, master, "connected", *base, set, told(a, m))?);
         }
     }
-    let estimated = "acceleration_source = \"step-means\"\nreaching_steps = 2";
     for (arm, base) in arms {
         for (master, set) in &masters[..2] {
             let set = format!("{set}{NOT_CONNECTED}");
-            let defaults = simulated(base, &set)?;
-            let by_hand = simulated(base, &format!("{set}{}", controller(estimated)))?;
-            table.push(vec![
-                arm.into(),
-                master.to_string(),
-                "not connected".into(),
-                late(&defaults),
-                late(&by_hand),
-                format!("`{}`", estimated.replace('\n', "`, `")),
-                ratio(&defaults, &by_hand),
-            ]);
+            table.push(told_row(
+                arm,
+                master,
+                "not connected",
+                base,
+                &set,
+                ESTIMATED,
+            )?);
         }
     }
-    Ok(markdown(
+    Ok(told_table(table))
+}
+
+/// The setting told beside the defaults where `qddot` is not connected.
+const ESTIMATED: &str = "acceleration_source = \"step-means\"\nreaching_steps = 2";
+
+/// A row of a table of the defaults against a setting told by hand: the
+/// scenario `base` with `set`, then with `setting` added.
+fn told_row(
+    arm: &str,
+    master: &str,
+    qddot: &str,
+    base: Base,
+    set: &str,
+    setting: &str,
+) -> Result<Vec<String>, String> {
+    let defaults = simulated(base, set)?;
+    let by_hand = simulated(base, &format!("{set}{}", controller(setting)))?;
+    Ok(vec![
+        arm.into(),
+        master.into(),
+        qddot.into(),
+        late(&defaults),
+        late(&by_hand),
+        format!("`{}`", setting.replace('\n', "`, `")),
+        ratio(&defaults, &by_hand),
+    ])
+}
+
+fn told_table(rows: Vec<Vec<String>>) -> String {
+    markdown(
         &[
             "arm",
             "master",
@@ -290,8 +308,45 @@ fn coupling_inferred() -> Result<String, String> {
             "told setting",
             "defaults / told",
         ],
-        table,
-    ))
+        rows,
+    )
+}
+
+/// The same matrix under first-order hold, for the pair's masters that
+/// ramp the torque over the step: Gauss-Seidel from the torque at the
+/// step's start, dependency order from the torque handed out at it.
+fn coupling_first_order() -> Result<String, String> {
+    let arms = [
+        ("2-DOF reference arm", TWO_LINK, "acceleration_timing = \"current\""),
+        ("7-joint tapered planar arm", SEVEN_LINK, "acceleration_timing = \"current\""),
+        (
+            "Franka Panda, nominal model packaged",
+            PANDA,
+            "acceleration_timing = \"current\"\ndiscretization = \"predictive\"\ntorque_output = \"reached\"",
+        ),
+        (
+            "UR5, nominal model packaged",
+            UR5,
+            "acceleration_timing = \"current\"\ndiscretization = \"predictive\"\ntorque_output = \"reached\"",
+        ),
+    ];
+    let masters = [
+        ("Gauss-Seidel", GAUSS_SEIDEL),
+        ("dependency order (OMSimulator's)", DEPENDENCY_ORDER),
+    ];
+    let mut table = Vec::new();
+    for (arm, base, told) in arms {
+        for (qddot, more, setting) in [
+            ("connected", "", told),
+            ("not connected", NOT_CONNECTED, ESTIMATED),
+        ] {
+            for (master, set) in masters {
+                let set = format!("{FIRST_ORDER}{set}{more}");
+                table.push(told_row(arm, master, qddot, base, &set, setting)?);
+            }
+        }
+    }
+    Ok(told_table(table))
 }
 
 /// Each of the two timings told, right and wrong, under the two orders.

@@ -198,6 +198,7 @@ pub fn planar_scenario(
         arm: Arm::Planar(arm),
         master: Master::Jacobi,
         qddot: QddotConnection::Connected,
+        pair_hold: ftc_sim::Hold::ZeroOrder,
         nominal: None,
         nominal_chain: None,
         trajectory: Trajectory::Sines(reference),

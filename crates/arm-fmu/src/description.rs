@@ -58,7 +58,7 @@ pub fn model_description(package: &PlantPackage) -> (String, String) {
         description: "A robot arm: joint torques in, joint positions, velocities and accelerations out (RK4 inside the step)",
         stop_time: 6.0,
         step_size: 0.001,
-        can_interpolate_inputs: false,
+        can_interpolate_inputs: true,
         max_output_derivative_order: 0,
         units: UNITS,
     };

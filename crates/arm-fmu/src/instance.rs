@@ -3,7 +3,7 @@
 use crate::description::model_description;
 use crate::variables::{Block, PlantPackage, Variable, MAX_SUBSTEPS, PACKAGE_FILE};
 use ftc_fmi2_export::description::path_from_file_uri;
-use ftc_fmi2_export::{FmiError, MachineState, Model, Session, Snapshots, StateFormat};
+use ftc_fmi2_export::{FmiError, MachineState, Model, Session, Snapshots, StateFormat, Status};
 use ftc_sim::integrate;
 use ftc_sim::plant::Plant;
 use serde::{Deserialize, Serialize};
@@ -11,7 +11,7 @@ use std::path::PathBuf;
 
 const FORMAT: StateFormat = StateFormat {
     tag: *b"FTCA",
-    version: 1,
+    version: 2,
 };
 
 pub struct ArmInstance {
@@ -23,9 +23,10 @@ pub struct ArmInstance {
     /// The disturbance gain `plant` was built with.
     plant_gain: f64,
     values: Values,
-    /// `v + tau_ext`, and the zero torque rate of a held torque.
+    /// `v + tau_ext`, and its rate over a step (0 unless the master sets
+    /// the inputs' derivatives).
     torque: Vec<f64>,
-    zeros: Vec<f64>,
+    torque_rate: Vec<f64>,
     /// `q''` at the current state under the current torques, filled by the
     /// reads that ask for it.
     qddot: Vec<f64>,
@@ -51,8 +52,11 @@ pub struct Values {
     time: f64,
     q: Vec<f64>,
     qdot: Vec<f64>,
-    /// `v[1..n]` then `tau_ext[1..n]`.
+    /// `v[1..n]` then `tau_ext[1..n]`, and their first derivatives as the
+    /// master set them (`fmi2SetRealInputDerivatives`): over a step the
+    /// inputs follow `inputs + (t - t_k) rates`.
     inputs: Vec<f64>,
+    input_rates: Vec<f64>,
     q_start: Vec<f64>,
     qdot_start: Vec<f64>,
     substeps: usize,
@@ -67,6 +71,7 @@ impl ArmInstance {
             q: package.q_start.clone(),
             qdot: package.qdot_start.clone(),
             inputs: vec![0.0; 2 * n],
+            input_rates: vec![0.0; 2 * n],
             q_start: package.q_start.clone(),
             qdot_start: package.qdot_start.clone(),
             substeps: package.substeps,
@@ -88,9 +93,23 @@ impl ArmInstance {
         )
     }
 
+    /// Where an input's value (and its rate) is kept: `v[i]`, then `tau_ext[i]`.
+    fn input_index(&self, variable: Variable) -> Option<usize> {
+        match variable {
+            Variable::Element(Block::Torque, i) => Some(i),
+            Variable::Element(Block::ExternalTorque, i) => Some(self.n + i),
+            _ => None,
+        }
+    }
+
     fn torque_into(&mut self) {
-        let (v, external) = self.values.inputs.split_at(self.n);
+        let n = self.n;
+        let (v, external) = self.values.inputs.split_at(n);
         for ((t, v), e) in self.torque.iter_mut().zip(v).zip(external) {
+            *t = v + e;
+        }
+        let (v, external) = self.values.input_rates.split_at(n);
+        for ((t, v), e) in self.torque_rate.iter_mut().zip(v).zip(external) {
             *t = v + e;
         }
     }
@@ -228,7 +247,7 @@ impl Model for ArmInstance {
             plant,
             plant_gain: 1.0,
             torque: vec![0.0; n],
-            zeros: vec![0.0; n],
+            torque_rate: vec![0.0; n],
             qddot: vec![0.0; n],
             qddot_current: false,
             q_next: vec![0.0; n],
@@ -288,7 +307,7 @@ impl Model for ArmInstance {
             &mut self.q_next,
             &mut self.qdot_next,
             &self.torque,
-            &self.zeros,
+            &self.torque_rate,
             known,
         );
         self.qddot_current = false;
@@ -305,6 +324,11 @@ impl Model for ArmInstance {
         }
         std::mem::swap(&mut self.values.q, &mut self.q_next);
         std::mem::swap(&mut self.values.qdot, &mut self.qdot_next);
+        // A ramped input goes on along its ramp: q'' read now is under the
+        // torque the ramp has reached.
+        for (input, rate) in self.values.inputs.iter_mut().zip(&self.values.input_rates) {
+            *input += h * rate;
+        }
         self.values.time = t + h;
         Ok(())
     }
@@ -395,6 +419,41 @@ impl Model for ArmInstance {
         Ok(())
     }
 
+    fn set_real_input_derivatives(
+        &mut self,
+        value_references: &[u32],
+        orders: &[i32],
+        values: &[f64],
+    ) -> Result<Status, FmiError> {
+        for ((&vr, &order), &value) in value_references.iter().zip(orders).zip(values) {
+            let variable = self.variable(vr)?;
+            if self.input_index(variable).is_none() {
+                return Err(FmiError::error(format!(
+                    "{} is not an input: only v[i] and tau_ext[i] take derivatives",
+                    variable.name()
+                )));
+            }
+            if order != 1 {
+                return Err(FmiError::error(format!(
+                    "order = {order} for {}: only the first derivative is used (the torque is linear over a step)",
+                    variable.name()
+                )));
+            }
+            if !value.is_finite() {
+                return Err(FmiError::error(format!(
+                    "derivative of {} = {value}: expected a finite number",
+                    variable.name()
+                )));
+            }
+        }
+        for (&vr, &value) in value_references.iter().zip(values) {
+            if let Some(index) = self.variable(vr).ok().and_then(|v| self.input_index(v)) {
+                self.values.input_rates[index] = value;
+            }
+        }
+        Ok(Status::Ok)
+    }
+
     fn name_and_type(&self, value_reference: u32) -> Result<(String, &'static str), FmiError> {
         let variable = self.variable(value_reference)?;
         let type_name = if variable == Variable::Substeps {
@@ -425,7 +484,10 @@ impl Snapshots for ArmInstance {
             values.q_start.len(),
             values.qdot_start.len(),
         ];
-        if lengths.iter().any(|&l| l != n) || values.inputs.len() != 2 * n {
+        if lengths.iter().any(|&l| l != n)
+            || values.inputs.len() != 2 * n
+            || values.input_rates.len() != 2 * n
+        {
             return Err(FmiError::error(format!(
                 "FMU state refused: it is not for this {n}-joint arm"
             )));

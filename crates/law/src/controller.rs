@@ -243,7 +243,7 @@ const ESTIMATED_REACHING_STEPS: f64 = 3.0;
 /// The same for the predictive rule, whose disturbance estimate, averaged
 /// over [`ESTIMATED_DISTURBANCE_GAIN`]'s twenty steps, lags `w`: reached
 /// faster, `s` rings against that lag.
-const ESTIMATED_PREDICTIVE_REACHING_STEPS: f64 = 6.0;
+const ESTIMATED_PREDICTIVE_REACHING_STEPS: f64 = 8.0;
 
 /// How long, in s, a nominal model takes `e''(t0)` out of `s` at least
 /// (docs/law.md section 4): an arm whose start torque does not cancel the

@@ -4,7 +4,9 @@
 //! its producer just before the consumer steps; where the producer's output
 //! depends directly on its own inputs, those are brought up to date first), or
 //! in dependency order (every input set as Gauss-Seidel sets it, then every FMU
-//! stepped from the same point).
+//! stepped from the same point). Under first-order hold a Real output that
+//! has a first derivative feeding an input that interpolates carries the
+//! derivative along, so that the input ramps over the step.
 
 use crate::fmi3::Elements;
 use crate::{CallError, Slave};
@@ -203,6 +205,43 @@ impl<'fmu> Member<'fmu> {
             Member::Fmi3(elements) => elements.slave().do_step(t, h),
         }
     }
+
+    /// Whether its outputs have first derivatives (`maxOutputDerivativeOrder`
+    /// at least 1) and whether its inputs take them (`canInterpolateInputs`);
+    /// an FMI 3.0 member's are not passed on by this master.
+    fn ramp_capabilities(&self) -> (bool, bool) {
+        match self {
+            Member::Fmi2(slave) => {
+                slave
+                    .fmu()
+                    .description()
+                    .co_simulation
+                    .as_ref()
+                    .map_or((false, false), |cs| {
+                        (
+                            cs.max_output_derivative_order.unwrap_or(0) >= 1,
+                            cs.can_interpolate_inputs.unwrap_or(false),
+                        )
+                    })
+            }
+            Member::Fmi3(_) => (false, false),
+        }
+    }
+
+    fn get_rate(&self, vr: u32) -> Result<f64, CallError> {
+        let mut rate = [0.0];
+        if let Member::Fmi2(slave) = self {
+            slave.get_real_output_derivatives(&[vr], &[1], &mut rate)?;
+        }
+        Ok(rate[0])
+    }
+
+    fn set_rate(&self, vr: u32, rate: f64) -> Result<(), CallError> {
+        if let Member::Fmi2(slave) = self {
+            slave.set_real_input_derivatives(&[vr], &[1], &[rate])?;
+        }
+        Ok(())
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -226,6 +265,8 @@ struct Link {
     kind: Kind,
     /// The links into `from` whose inputs `from_vr` depends on directly.
     feeds: Vec<usize>,
+    /// Whether the output's first derivative is passed on with it.
+    ramps: bool,
 }
 
 /// Components and the links between them, stepped in one coupling order.
@@ -242,6 +283,12 @@ pub struct System<'fmu> {
     reals: Vec<f64>,
     integers: Vec<Value>,
     batch_values: Vec<f64>,
+    /// The derivatives a Jacobi exchange read, one per link (0 where it
+    /// does not ramp).
+    rates: Vec<f64>,
+    /// What a Gauss-Seidel step read of each ramped output before its
+    /// producer stepped.
+    ramp_starts: Vec<f64>,
 }
 
 /// The Real links one call reads from (or writes to) one component.
@@ -358,6 +405,7 @@ impl<'fmu> System<'fmu> {
                 to_vr: target.value_reference,
                 kind: source_kind,
                 feeds: Vec::new(),
+                ramps: false,
             });
         }
         for k in 0..links.len() {
@@ -393,7 +441,21 @@ impl<'fmu> System<'fmu> {
             reals: Vec::new(),
             integers: Vec::new(),
             batch_values: Vec::new(),
+            rates: Vec::new(),
+            ramp_starts: Vec::new(),
         })
+    }
+
+    /// First-order hold: every Real link whose output has a first derivative
+    /// and whose input interpolates carries the derivative from now on. How
+    /// many links do.
+    pub fn hold_first_order(&mut self) -> usize {
+        for link in &mut self.links {
+            let (derivatives, _) = self.components[link.from].slave.ramp_capabilities();
+            let (_, interpolates) = self.components[link.to].slave.ramp_capabilities();
+            link.ramps = link.kind == Kind::Real && derivatives && interpolates;
+        }
+        self.links.iter().filter(|link| link.ramps).count()
     }
 
     pub fn component(&self, name: &str) -> Option<&Member<'fmu>> {
@@ -442,7 +504,21 @@ impl<'fmu> System<'fmu> {
     }
 
     fn transfer(&self, link: &Link) -> Result<(), SystemError> {
-        self.write(link, self.read(link)?)
+        self.write(link, self.read(link)?)?;
+        if link.ramps {
+            self.pass_rate(link, self.read_rate(link)?)?;
+        }
+        Ok(())
+    }
+
+    fn read_rate(&self, link: &Link) -> Result<f64, SystemError> {
+        let source = &self.components[link.from].slave;
+        self.call(link.from, source.get_rate(link.from_vr))
+    }
+
+    fn pass_rate(&self, link: &Link, rate: f64) -> Result<(), SystemError> {
+        let target = &self.components[link.to].slave;
+        self.call(link.to, target.set_rate(link.to_vr, rate))
     }
 
     /// Sets the input of link `k` from its producer's output, after bringing
@@ -469,7 +545,9 @@ impl<'fmu> System<'fmu> {
         let mut reals = std::mem::take(&mut self.reals);
         let mut integers = std::mem::take(&mut self.integers);
         let mut batch_values = std::mem::take(&mut self.batch_values);
+        let mut rates = std::mem::take(&mut self.rates);
         reals.resize(self.links.len(), 0.0);
+        rates.resize(self.links.len(), 0.0);
         integers.clear();
         let integer_links = || self.links.iter().filter(|link| link.kind == Kind::Integer);
         let outcome = (|| {
@@ -485,6 +563,11 @@ impl<'fmu> System<'fmu> {
             for link in integer_links() {
                 integers.push(self.read(link)?);
             }
+            for (link, rate) in self.links.iter().zip(rates.iter_mut()) {
+                if link.ramps {
+                    *rate = self.read_rate(link)?;
+                }
+            }
             for batch in &self.writes {
                 batch_values.clear();
                 batch_values.extend(batch.links.iter().map(|&k| reals[k]));
@@ -495,11 +578,17 @@ impl<'fmu> System<'fmu> {
             for (link, &value) in integer_links().zip(&integers) {
                 self.write(link, value)?;
             }
+            for (link, &rate) in self.links.iter().zip(&rates) {
+                if link.ramps {
+                    self.pass_rate(link, rate)?;
+                }
+            }
             Ok(())
         })();
         self.reals = reals;
         self.integers = integers;
         self.batch_values = batch_values;
+        self.rates = rates;
         outcome
     }
 
@@ -514,15 +603,41 @@ impl<'fmu> System<'fmu> {
                 }
             }
             Coupling::GaussSeidel => {
-                for index in 0..self.components.len() {
-                    for k in 0..self.links.len() {
-                        if self.links[k].to == index {
-                            self.refresh(k)?;
-                        }
-                    }
-                    self.call(index, self.components[index].slave.do_step(t, h))?;
+                let mut starts = std::mem::take(&mut self.ramp_starts);
+                starts.resize(self.links.len(), 0.0);
+                let outcome = self.gauss_seidel_step(t, h, &mut starts);
+                self.ramp_starts = starts;
+                outcome?;
+            }
+        }
+        Ok(())
+    }
+
+    /// One component after the other. An input that ramps from a component
+    /// stepped before it starts from that output's value at `t`, read before
+    /// its producer stepped, with the derivative the producer gives after
+    /// its step: the line from `t` to `t + h`.
+    fn gauss_seidel_step(&self, t: f64, h: f64, starts: &mut [f64]) -> Result<(), SystemError> {
+        for index in 0..self.components.len() {
+            for (k, link) in self.links.iter().enumerate() {
+                if link.to != index {
+                    continue;
+                }
+                if link.ramps && link.from < index {
+                    self.write(link, Value::Real(starts[k]))?;
+                    self.pass_rate(link, self.read_rate(link)?)?;
+                } else {
+                    self.refresh(k)?;
                 }
             }
+            for (link, start) in self.links.iter().zip(starts.iter_mut()) {
+                if link.ramps && link.from == index && link.to > index {
+                    if let Value::Real(value) = self.read(link)? {
+                        *start = value;
+                    }
+                }
+            }
+            self.call(index, self.components[index].slave.do_step(t, h))?;
         }
         Ok(())
     }
