@@ -764,7 +764,12 @@ impl Context<'_> {
             TorqueOutput::Reached | TorqueOutput::Inferred => None,
         };
         let hold = file.hold.unwrap_or(Hold::FirstOrder);
-        if let Some(mean) = mean.filter(|_| hold == Hold::FirstOrder) {
+        let pair_hold = file.hold.unwrap_or(Hold::ZeroOrder);
+        let hold_of_the_run = match file.cosimulation.master {
+            Master::InProcess => hold,
+            _ => pair_hold,
+        };
+        if let Some(mean) = mean.filter(|_| hold_of_the_run == Hold::FirstOrder) {
             return self.fail(
                 "controller.torque_output",
                 format!(
@@ -815,7 +820,7 @@ impl Context<'_> {
             arm_definition,
             master: file.cosimulation.master,
             qddot: file.cosimulation.qddot,
-            pair_hold: file.hold.unwrap_or(Hold::ZeroOrder),
+            pair_hold,
             nominal,
             nominal_chain,
             trajectory,

@@ -69,6 +69,17 @@ fn defaults_fill_what_a_file_leaves_out() {
     assert_eq!(scenario.name, "my");
     assert_eq!(scenario.config.steps, StepSchedule::Fixed(1e-3));
     assert_eq!(scenario.config.substeps, 4);
+    // Without a hold the tool's loop ramps the torque and a pair holds it,
+    // so that the mean to hold is the pair's to ask for.
+    assert_eq!(scenario.config.hold, Hold::FirstOrder);
+    assert_eq!(scenario.pair_hold, Hold::ZeroOrder);
+    let held_mean = "[controller]\ntorque_output = \"held-mean\"\n";
+    assert!(parse(&format!("{MINIMAL}{held_mean}")).is_ok());
+    refused(
+        &format!("{MINIMAL}{held_mean}[cosimulation]\nmaster = \"in-process\"\n"),
+        "controller.torque_output",
+        "set hold = \"zero-order\"",
+    );
     assert_eq!(
         scenario.parameters,
         ftc_fmu::parameters::start_parameters(false)
