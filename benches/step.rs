@@ -87,6 +87,7 @@ fn law_step(c: &mut Criterion) {
                         q_d_dddot: &x[6],
                         f_hat: &x[7],
                         m_hat: None,
+                        torque_ramped: false,
                     };
                     controller.step(black_box(&m), 1e-3).unwrap();
                     t += 1e-3;

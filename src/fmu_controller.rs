@@ -291,9 +291,11 @@ impl<S: ControllerInstance> TrackingController for FmuController<'_, S> {
         slave
             .get_real(&self.wiring.v, &mut self.v_now)
             .map_err(failed)?;
-        slave
-            .get_rate(&self.wiring.v, &self.wiring.first_order, &mut self.rate)
-            .map_err(failed)?;
+        if m.torque_ramped {
+            slave
+                .get_rate(&self.wiring.v, &self.wiring.first_order, &mut self.rate)
+                .map_err(failed)?;
+        }
         slave
             .get_real(&self.wiring.sliding, &mut self.sliding_values)
             .map_err(failed)?;

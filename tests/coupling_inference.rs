@@ -193,7 +193,7 @@ fn an_arm_that_reports_no_acceleration_is_followed_from_qdot() {
     for (arm, scenario, master, quoted) in [
         ("2-DOF", TWO_LINK, "jacobi", 9.34e-6),
         ("2-DOF", TWO_LINK, "gauss-seidel", 9.33e-6),
-        ("7-link", SEVEN_LINK, "jacobi", 2.95e-2),
+        ("7-link", SEVEN_LINK, "jacobi", 6.65e-5),
         ("7-link", SEVEN_LINK, "gauss-seidel", 2.87e-2),
     ] {
         let cosimulation = format!("master = \"{master}\"\nqddot = \"not-connected\"");
@@ -230,37 +230,24 @@ struct Followed {
 
 /// `controller` and `arm`, initialized, coupled for 6 s by a hand-written
 /// master that reads `qddot` before setting the torque until 2 s, after it
-/// until 4 s, and no more from then on, tracking `scenario`'s reference.
+/// until 4 s, and no more from then on, tracking `scenario`'s reference;
+/// `estimated` is the `acceleration_in_force` code expected from 4 s on.
 fn through_a_changing_master(
+    estimated: f64,
     scenario: &finite_time_controller::scenario::Scenario,
     controller: &ftc_master::Slave,
     controller_fmu: &ftc_master::Fmu,
     arm: &ftc_master::Slave,
     arm_fmu: &ftc_master::Fmu,
 ) -> Followed {
-    use ftc_master::Fmu;
     use ftc_sim::reference::{Reference, ReferenceSample};
 
     let n = scenario.dof();
-    let names = |bases: &[&str]| -> Vec<String> {
-        bases
-            .iter()
-            .flat_map(|b| (1..=n).map(move |i| format!("{b}[{i}]")))
-            .collect()
-    };
-    let refs = |fmu: &Fmu, list: &[String]| {
-        fmu.value_references(&list.iter().map(String::as_str).collect::<Vec<_>>())
-            .unwrap()
-    };
-    let arm_state = refs(arm_fmu, &names(&["q", "qdot"]));
-    let arm_qddot = refs(arm_fmu, &names(&["qddot"]));
-    let arm_v = refs(arm_fmu, &names(&["v"]));
-    let motion: Vec<&str> = ftc_fmu::variables::InputKind::MOTION
-        .iter()
-        .map(|kind| kind.name())
-        .collect();
-    let inputs = refs(controller_fmu, &names(&motion));
-    let torque = refs(controller_fmu, &names(&["v"]));
+    let arm_state = references(arm_fmu, n, &["q", "qdot"]);
+    let arm_qddot = references(arm_fmu, n, &["qddot"]);
+    let arm_v = references(arm_fmu, n, &["v"]);
+    let inputs = references(controller_fmu, n, &motion_inputs());
+    let torque = references(controller_fmu, n, &["v"]);
     let in_force = controller_fmu
         .value_reference("acceleration_in_force")
         .unwrap();
@@ -268,8 +255,7 @@ fn through_a_changing_master(
     let h = 1e-3;
     let (mut state, mut qddot, mut v) = (vec![0.0; 2 * n], vec![0.0; n], vec![0.0; n]);
     let mut r = ReferenceSample::zeros(n);
-    let mut codes = Vec::new();
-    let (mut late, mut largest_step, mut previous_v) = (0.0f64, 0.0f64, None::<Vec<f64>>);
+    let (mut record, mut late) = (Record::default(), 0.0f64);
     for k in 0..6000 {
         let t = k as f64 * h;
         let handing = match t {
@@ -295,24 +281,65 @@ fn through_a_changing_master(
         controller.set_real(&inputs, &values).unwrap();
         controller.do_step(t, h).unwrap();
         arm.do_step(t, h).unwrap();
-        let mut code = [0.0];
-        controller.get_real(&[in_force], &mut code).unwrap();
-        codes.push((t + h, code[0]));
-        let e = (0..n)
-            .map(|i| (state[i] - r.q[i]).powi(2))
-            .sum::<f64>()
-            .sqrt();
+        record.after_step(t, h, controller, in_force, &v);
+        let e = distance(&state[..n], &r.q);
         if t >= 5.0 {
             late = late.max(e);
         }
-        if let Some(before) = previous_v.as_ref().filter(|_| t > 0.01) {
-            let step = v.iter().zip(before).map(|(a, b)| (a - b).abs());
-            largest_step = step.fold(largest_step, f64::max);
-        }
-        previous_v = Some(v.clone());
     }
-    // The first time from `switch` on at which the output reads `code` and keeps it.
-    let followed_at = |switch: f64, code: f64| {
+    let warnings = controller
+        .log()
+        .into_iter()
+        .filter(|record| record.message.contains("the master's coupling changed"))
+        .map(|record| record.message)
+        .collect();
+    Followed {
+        delays: [
+            record.followed_at(0.0, 1.0),
+            record.followed_at(2.0, 2.0),
+            record.followed_at(4.0, estimated),
+        ],
+        warnings,
+        late,
+        largest_step: record.largest_step,
+    }
+}
+
+/// What a hand-written master's loop records after each step: the
+/// controller's `acceleration_in_force` and the largest torque step after
+/// the first 10 ms.
+#[derive(Default)]
+struct Record {
+    codes: Vec<(f64, f64)>,
+    largest_step: f64,
+    previous_v: Option<Vec<f64>>,
+}
+
+impl Record {
+    /// After the step from `t`, with `v` the torque handed out over it: the
+    /// code read, the torque step taken.
+    fn after_step(
+        &mut self,
+        t: f64,
+        h: f64,
+        controller: &ftc_master::Slave,
+        in_force: u32,
+        v: &[f64],
+    ) {
+        let mut code = [0.0];
+        controller.get_real(&[in_force], &mut code).unwrap();
+        self.codes.push((t + h, code[0]));
+        if let Some(before) = self.previous_v.as_ref().filter(|_| t > 0.01) {
+            let step = v.iter().zip(before).map(|(a, b)| (a - b).abs());
+            self.largest_step = step.fold(self.largest_step, f64::max);
+        }
+        self.previous_v = Some(v.to_vec());
+    }
+
+    /// The first time after `switch` at which the code read `code` and kept
+    /// it for a second, from `switch`.
+    fn followed_at(&self, switch: f64, code: f64) -> Option<f64> {
+        let codes = &self.codes;
         codes
             .iter()
             .position(|&(t, c)| t > switch && c == code)
@@ -323,23 +350,34 @@ fn through_a_changing_master(
                     .all(|&(_, c)| c == code)
             })
             .map(|i| codes[i].0 - switch)
-    };
-    let warnings = controller
-        .log()
-        .into_iter()
-        .filter(|record| record.message.contains("the master's coupling changed"))
-        .map(|record| record.message)
-        .collect();
-    Followed {
-        delays: [
-            followed_at(0.0, 1.0),
-            followed_at(2.0, 2.0),
-            followed_at(4.0, 0.0),
-        ],
-        warnings,
-        late,
-        largest_step,
     }
+}
+
+/// `||a - b||`.
+fn distance(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(a, b)| (a - b).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
+
+/// The value references of `fmu`'s `base[1]` to `base[n]` for each base.
+fn references(fmu: &ftc_master::Fmu, n: usize, bases: &[&str]) -> Vec<u32> {
+    let names: Vec<String> = bases
+        .iter()
+        .flat_map(|b| (1..=n).map(move |i| format!("{b}[{i}]")))
+        .collect();
+    fmu.value_references(&names.iter().map(String::as_str).collect::<Vec<_>>())
+        .unwrap()
+}
+
+/// The controller's motion inputs, in the order of their blocks.
+fn motion_inputs() -> Vec<&'static str> {
+    ftc_fmu::variables::InputKind::MOTION
+        .iter()
+        .map(|kind| kind.name())
+        .collect()
 }
 
 /// The controller FMU `write_controller` writes and the arm FMU of
@@ -359,9 +397,56 @@ fn pair_fmus(
     )
 }
 
-/// Each change followed within `within` s, with a warning for each (after
-/// printing what `arm`'s loop gave).
-fn assert_followed(followed: &Followed, within: f64, arm: &str) {
+/// What the warnings of a changing master say: the order changed, `qddot`
+/// gone; with the scalar estimate, also the estimate corrected once the step
+/// means show the torque handed out held.
+const CHANGES: [&str; 3] = [
+    "under the torque acting now",
+    "not connected): the law estimates it from qdot;",
+    "corrects the estimate to the torque acting now",
+];
+
+/// The scenario `text`, written as `name`.toml into `folder` and loaded,
+/// with the controller FMU packaged for it and its arm FMU, loaded.
+fn scenario_pair(
+    folder: &Path,
+    name: &str,
+    text: &str,
+) -> (
+    finite_time_controller::scenario::Scenario,
+    ftc_master::Fmu,
+    ftc_master::Fmu,
+) {
+    use finite_time_controller::cosimulation::{controller_fmu_for, FmiVersion};
+    let path = folder.join(format!("{name}.toml"));
+    std::fs::write(&path, text).unwrap();
+    let scenario = finite_time_controller::scenario::Scenario::load(&path).unwrap();
+    let (controller_fmu, arm_fmu) = pair_fmus(folder, &scenario, |path| {
+        std::fs::write(
+            path,
+            controller_fmu_for(&scenario, FmiVersion::Two).unwrap(),
+        )
+        .unwrap()
+    });
+    (scenario, controller_fmu, arm_fmu)
+}
+
+/// The controller FMU initialized with `scenario`'s parameters and start
+/// torque.
+fn initialized_controller<'f>(
+    fmu: &'f ftc_master::Fmu,
+    scenario: &finite_time_controller::scenario::Scenario,
+) -> ftc_master::Slave<'f> {
+    use finite_time_controller::cosimulation::ControllerFmu;
+    match ControllerFmu::Fmi2(fmu).initialized(&scenario.parameters, &scenario.config.v0) {
+        Ok(ftc_master::Member::Fmi2(controller)) => controller,
+        _ => panic!("{}: the controller FMU initializes", scenario.name),
+    }
+}
+
+/// Each change followed within `within` s, with the warnings that say
+/// `warned`, in that order (after printing what `arm`'s loop gave).
+fn assert_followed(followed: &Followed, within: f64, warned: &[&str], arm: &str) {
     let Followed {
         delays,
         warnings,
@@ -372,17 +457,10 @@ fn assert_followed(followed: &Followed, within: f64, arm: &str) {
     for delay in delays {
         assert!(delay.is_some_and(|d| d <= within), "{arm}: {delays:?}");
     }
-    assert_eq!(warnings.len(), 2, "{arm}: {warnings:?}");
-    assert!(
-        warnings[0].contains("under the torque acting now"),
-        "{arm}: {}",
-        warnings[0]
-    );
-    assert!(
-        warnings[1].contains("not connected"),
-        "{arm}: {}",
-        warnings[1]
-    );
+    assert_eq!(warnings.len(), warned.len(), "{arm}: {warnings:?}");
+    for (warning, says) in warnings.iter().zip(warned) {
+        assert!(warning.contains(says), "{arm}: {warning}");
+    }
 }
 
 /// A master that changes its order at 2 s and stops handing `qddot` at 4 s,
@@ -404,10 +482,15 @@ fn a_master_that_changes_its_order_and_disconnects_qddot_is_followed() {
         common::initialized(&arm_fmu),
     );
     let followed =
-        through_a_changing_master(&scenario, &controller, &controller_fmu, &arm, &arm_fmu);
-    // The manual quotes: followed within 4 ms, 0.24 N m, 9.3e-6 on [5, 6] s.
-    assert_followed(&followed, 0.006, "2-DOF");
-    assert_at(followed.late, 9.3e-6, "followed, qddot disconnected at 4 s");
+        through_a_changing_master(3.0, &scenario, &controller, &controller_fmu, &arm, &arm_fmu);
+    // The manual quotes: followed within 4 ms, the estimate corrected 10 ms
+    // after qddot is gone, 0.24 N m, 1.36e-5 on [5, 6] s.
+    assert_followed(&followed, 0.012, &CHANGES, "2-DOF");
+    assert_at(
+        followed.late,
+        1.36e-5,
+        "followed, qddot disconnected at 4 s",
+    );
     let largest_step = followed.largest_step;
     assert!(largest_step <= 1.5 * 0.24, "{largest_step} N m");
 }
@@ -426,30 +509,14 @@ fn a_changing_master_is_followed_on_arms_with_a_nominal_model() {
 }
 
 fn followed_with_a_nominal_model(robot: &str, quoted: f64) {
-    use finite_time_controller::cosimulation::{controller_fmu_for, ControllerFmu, FmiVersion};
-    use finite_time_controller::scenario::Scenario;
-    use ftc_master::Member;
-
     let folder = tempfile::tempdir().unwrap();
-    let scenario_path = folder.path().join(format!("{robot}.toml"));
-    std::fs::write(&scenario_path, common::urdf_arm(robot)).unwrap();
-    let scenario = Scenario::load(&scenario_path).unwrap();
-    let (controller_fmu, arm_fmu) = pair_fmus(folder.path(), &scenario, |path| {
-        std::fs::write(
-            path,
-            controller_fmu_for(&scenario, FmiVersion::Two).unwrap(),
-        )
-        .unwrap()
-    });
-    let Ok(Member::Fmi2(controller)) =
-        ControllerFmu::Fmi2(&controller_fmu).initialized(&scenario.parameters, &scenario.config.v0)
-    else {
-        panic!("{robot}: the controller FMU initializes");
-    };
+    let (scenario, controller_fmu, arm_fmu) =
+        scenario_pair(folder.path(), robot, &common::urdf_arm(robot));
+    let controller = initialized_controller(&controller_fmu, &scenario);
     let arm = common::initialized(&arm_fmu);
     let followed =
-        through_a_changing_master(&scenario, &controller, &controller_fmu, &arm, &arm_fmu);
-    assert_followed(&followed, 0.0035, robot);
+        through_a_changing_master(0.0, &scenario, &controller, &controller_fmu, &arm, &arm_fmu);
+    assert_followed(&followed, 0.0035, &CHANGES[..2], robot);
     assert_at(
         followed.late,
         quoted,
@@ -686,4 +753,112 @@ fn a_master_that_ramps_the_torque_is_followed_with_the_defaults() {
             );
         }
     }
+}
+
+/// What a master that steps in Jacobi order, as a Gauss-Seidel master that
+/// steps the controller first from 2 s, and in Jacobi order again from 4 s,
+/// never handing `qddot`, got on `scenario`'s arm: how long after each
+/// change `acceleration_in_force` read 3, 0 and 3 (and kept it for a
+/// second), `max ||e||` on [1, 2], [3, 4] and [5, 6] s, and the largest
+/// torque step after the first 10 ms.
+fn without_qddot_through_a_changing_order(
+    scenario: &finite_time_controller::scenario::Scenario,
+    controller: &ftc_master::Slave,
+    controller_fmu: &ftc_master::Fmu,
+    arm: &ftc_master::Slave,
+    arm_fmu: &ftc_master::Fmu,
+) -> ([Option<f64>; 3], [f64; 3], f64) {
+    use ftc_sim::reference::{Reference, ReferenceSample};
+
+    let n = scenario.dof();
+    let arm_state = references(arm_fmu, n, &["q", "qdot"]);
+    let arm_v = references(arm_fmu, n, &["v"]);
+    let inputs = references(controller_fmu, n, &motion_inputs());
+    let torque = references(controller_fmu, n, &["v"]);
+    let in_force = controller_fmu
+        .value_reference("acceleration_in_force")
+        .unwrap();
+
+    let h = 1e-3;
+    let (mut state, mut v) = (vec![0.0; 2 * n], vec![0.0; n]);
+    let mut r = ReferenceSample::zeros(n);
+    let (mut record, mut errors) = (Record::default(), [0.0f64; 3]);
+    for k in 0..6000 {
+        let t = k as f64 * h;
+        arm.get_real(&arm_state, &mut state).unwrap();
+        scenario.trajectory.sample_into(t, &mut r);
+        let mut values = state.clone();
+        values.extend(std::iter::repeat_n(0.0, n));
+        for block in [&r.q, &r.qdot, &r.qddot, &r.qdddot] {
+            values.extend_from_slice(block);
+        }
+        if (2.0..4.0).contains(&t) {
+            controller.set_real(&inputs, &values).unwrap();
+            controller.do_step(t, h).unwrap();
+            controller.get_real(&torque, &mut v).unwrap();
+            arm.set_real(&arm_v, &v).unwrap();
+        } else {
+            controller.get_real(&torque, &mut v).unwrap();
+            arm.set_real(&arm_v, &v).unwrap();
+            controller.set_real(&inputs, &values).unwrap();
+            controller.do_step(t, h).unwrap();
+        }
+        arm.do_step(t, h).unwrap();
+        record.after_step(t, h, controller, in_force, &v);
+        let e = distance(&state[..n], &r.q);
+        for (window, late) in errors.iter_mut().enumerate() {
+            if (1.0 + 2.0 * window as f64..2.0 + 2.0 * window as f64).contains(&t) {
+                *late = late.max(e);
+            }
+        }
+    }
+    (
+        [
+            record.followed_at(0.0, 3.0),
+            record.followed_at(2.0, 0.0),
+            record.followed_at(4.0, 3.0),
+        ],
+        errors,
+        record.largest_step,
+    )
+}
+
+/// The 7-joint arm with the scalar estimate and no `qddot`, under a master
+/// that changes its order at 2 s and back at 4 s: the estimate is corrected
+/// to the torque acting now only while the arm holds the torque handed out,
+/// each change is followed within 50 ms, and the arm is not lost.
+#[test]
+fn an_arm_without_qddot_is_followed_when_the_master_changes_its_order() {
+    let folder = tempfile::tempdir().unwrap();
+    let (scenario, controller_fmu, arm_fmu) =
+        scenario_pair(folder.path(), "seven_link", SEVEN_LINK);
+    let controller = initialized_controller(&controller_fmu, &scenario);
+    let arm = common::initialized(&arm_fmu);
+    let (delays, errors, largest_step) = without_qddot_through_a_changing_order(
+        &scenario,
+        &controller,
+        &controller_fmu,
+        &arm,
+        &arm_fmu,
+    );
+    println!("followed after {delays:?} s; ||e|| on [1, 2], [3, 4], [5, 6] s {errors:?}; largest torque step {largest_step:.3} N m");
+    // The manual quotes: the estimate corrected after 11 ms, no longer 5 ms
+    // after the order changed, again 82 ms after it changed back; 1.50e-3 on
+    // [5, 6] s, 1.46e-2 on [3, 4] s; the largest torque step 2.07 N m, the
+    // start's.
+    let [corrected, uncorrected, corrected_again] = delays;
+    assert!(corrected.is_some_and(|d| d <= 0.015), "{delays:?}");
+    assert!(uncorrected.is_some_and(|d| d <= 0.008), "{delays:?}");
+    assert!(corrected_again.is_some_and(|d| d <= 0.1), "{delays:?}");
+    assert_at(
+        errors[2],
+        1.50e-3,
+        "7-link, qddot not connected, order changed back at 4 s",
+    );
+    assert_at(
+        errors[1],
+        1.46e-2,
+        "7-link, qddot not connected, Gauss-Seidel from 2 s",
+    );
+    assert!(largest_step <= 1.5 * 2.07, "{largest_step} N m");
 }

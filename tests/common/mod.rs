@@ -162,6 +162,7 @@ pub fn step_on_two_sines(
                 q_d_dddot: &reference(3),
                 f_hat: &[0.0, 0.0],
                 m_hat: Some(m_hat),
+                torque_ramped: false,
             },
             h,
         )

@@ -375,7 +375,7 @@ const ROWS: &[Row] = &[
     parameter(
         Field::JumpEstimate,
         None,
-        "with acceleration_timing = 1 and inertia_estimate = 0: 0: the torque's change over mu; 1: the arm's response M^-1 identified from its own jumps while the loop runs (only under a master that does hand the acceleration of the step just ended; the start value)",
+        "with acceleration_timing = 1 and inertia_estimate = 0: 0: the torque's change over mu; 1: the arm's response M^-1 identified from its own jumps while the loop runs (only under a master that does hand the acceleration of the step just ended; the start value; with acceleration_source = 3 and qddot not connected, identified from qdot and used to correct the estimate where the arm holds the torque handed out)",
     ),
     parameter(
         Field::TorqueOutput,
@@ -510,7 +510,7 @@ const ROWS: &[Row] = &[
     output(
         OutputKind::AccelerationInForce,
         None,
-        "how the last step took q'': 0 estimated from q' (qddot not connected, or told so), 1 the qddot input, taken under the torque of the step that ended (Jacobi order) and corrected, 2 the qddot input, taken under the torque acting now and used as it is",
+        "how the last step took q'': 0 estimated from q' (qddot not connected, or told so), 1 the qddot input, taken under the torque of the step that ended (Jacobi order) and corrected, 2 the qddot input, taken under the torque acting now and used as it is, 3 estimated from q' and corrected to the torque acting now with the arm's response identified from q' (the arm holds the torque handed out over each step)",
     ),
     output(
         OutputKind::TorqueOutputInForce,

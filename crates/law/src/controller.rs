@@ -1,6 +1,8 @@
 //! The sampled law of docs/law.md section 6, one communication step at a time.
 
-use super::coupling::{jump_case, AccelerationTaken, Coupling, CouplingInForce, CouplingInference};
+use super::coupling::{
+    jump_case, AccelerationTaken, Coupling, CouplingInForce, CouplingInference, TorqueHeld,
+};
 use super::parameters::{
     AccelerationSource, AccelerationTiming, Discretization, Exponents, InertiaEstimate,
     JumpEstimate, ParameterError, Parameters, TorqueOutput,
@@ -28,6 +30,9 @@ pub struct Measurement<'a> {
     pub q_d_dddot: &'a [f64],
     pub f_hat: &'a [f64],
     pub m_hat: Option<&'a [f64]>,
+    /// The torque handed out is ramped over each step at its rate
+    /// (first-order hold), as a master shows by reading the rate.
+    pub torque_ramped: bool,
 }
 
 /// Why a step was refused. The controller's state is then left as it was.
@@ -115,6 +120,9 @@ pub struct StepReport {
     /// added to [`StepReport::qddot_jump`] (docs/law.md section 9). 0
     /// otherwise.
     pub jump_miss: Vec<f64>,
+    /// The step corrected `q''` estimated from `q'` to the torque acting
+    /// now with the response identified from `q'` (docs/law.md section 8).
+    pub estimate_corrected: bool,
     pub e: Vec<f64>,
     pub e_dot: Vec<f64>,
     pub e_ddot: Vec<f64>,
@@ -151,6 +159,7 @@ impl StepReport {
             qddot: vec![0.0; n],
             qddot_jump: vec![0.0; n],
             jump_miss: vec![0.0; n],
+            estimate_corrected: false,
             e: vec![0.0; n],
             e_dot: vec![0.0; n],
             e_ddot: vec![0.0; n],
@@ -213,6 +222,16 @@ fn within(limit: f64, torque: f64) -> f64 {
     }
 }
 
+/// Whether the law identifies the arm's response from `q'` alone: the
+/// scalar `Mh`, the source inferred and found to be `q'`, the jump told to be
+/// identified.
+fn identifies_from_means(p: &Parameters, source: AccelerationSource) -> bool {
+    p.inertia_estimate == InertiaEstimate::Scalar
+        && p.estimation.acceleration == AccelerationSource::Inferred
+        && source == AccelerationSource::StepMeans
+        && p.jump_estimate == JumpEstimate::Identified
+}
+
 /// The gain of the predictive rule's disturbance estimate for the bound
 /// `||R - I|| <= rho` (docs/law.md section 10): stable for every `R` the
 /// bound allows, with a margin.
@@ -239,6 +258,12 @@ const AT_REST_TOLERANCE: f64 = 1e-6;
 /// inferred source has the law estimate `q''` from `q'`: the estimate is half
 /// a step old, and a deadbeat reach on it rings on arms of many joints.
 const ESTIMATED_REACHING_STEPS: f64 = 3.0;
+
+/// The points over which the reach falls from [`ESTIMATED_REACHING_STEPS`]
+/// to the one told once the estimate is corrected to the torque acting now:
+/// at once, the `s` the slower reach left would be taken out in a few steps
+/// of several N m.
+const CORRECTED_REACH_RAMP: f64 = 100.0;
 
 /// The same for the predictive rule, whose disturbance estimate, averaged
 /// over [`ESTIMATED_DISTURBANCE_GAIN`]'s twenty steps, lags `w`: reached
@@ -340,7 +365,7 @@ impl Controller {
             torque_limits: vec![0.0; n],
             response_next: TorqueResponse::new(n, parameters.mu()),
             response_observed: false,
-            response_scratch: vec![0.0; 2 * n],
+            response_scratch: vec![0.0; 5 * n],
             predicted: vec![0.0; n],
             disturbance_gain: disturbance_gain(parameters.rho()),
             applied_change: vec![0.0; n],
@@ -433,6 +458,9 @@ impl Controller {
     /// How the last step took `q''`.
     pub fn acceleration_taken(&self) -> AccelerationTaken {
         let (source, timing) = self.acceleration_in_force();
+        if self.report().estimate_corrected {
+            return AccelerationTaken::EstimatedAndCorrected;
+        }
         AccelerationTaken::of(source, timing)
     }
 
@@ -650,7 +678,22 @@ impl Controller {
         let (source, timing) = coupling.resolve(p.estimation.acceleration, p.acceleration_timing);
         let torque_output = coupling.torque_output(p.torque_output, p.inertia_estimate);
         let discretization = coupling.discretization(p.discretization, p.inertia_estimate);
+        // Once the step means show the arm holding the torque handed out
+        // over each step, and no master ramps it, the estimate is corrected
+        // to the torque acting now as a measured q'' is: no longer a step
+        // behind, the law reaches as told.
+        let identifies_from_means = identifies_from_means(p, source);
+        let corrects_estimate = identifies_from_means
+            && !m.torque_ramped
+            && state.response.means_timing() == Some(TorqueHeld::HandedOut);
+        r.estimate_corrected = corrects_estimate;
         let reaching_steps = match (p.estimation.acceleration, source, discretization) {
+            _ if corrects_estimate => {
+                let since = f64::from(state.response.points_since_timing_found());
+                let left = (1.0 - since / CORRECTED_REACH_RAMP).max(0.0);
+                let told = p.reaching_steps;
+                told + left * (ESTIMATED_REACHING_STEPS - told).max(0.0)
+            }
             (
                 AccelerationSource::Inferred,
                 AccelerationSource::StepMeans,
@@ -671,8 +714,8 @@ impl Controller {
         // reached, from the torque it was measured under. The step means
         // give the one before the torque's change, whatever
         // acceleration_timing says: a nominal model corrects them from the
-        // torque handed out over the step that ended, the scalar Mh is too
-        // far from M^-1 to.
+        // torque handed out over the step that ended; the scalar Mh is too
+        // far from M^-1 to, the response identified from q' is not.
         let measured_under = match (source, timing, torque_output) {
             (AccelerationSource::Input, AccelerationTiming::PreviousTorque, _) => {
                 Some(&last.output_start)
@@ -682,7 +725,9 @@ impl Controller {
                 AccelerationTiming::Current,
                 TorqueOutput::HeldMean | TorqueOutput::StepMean,
             ) => Some(&state.output),
-            (AccelerationSource::StepMeans, _, _) if m_hat.is_some() => Some(&last.output_start),
+            (AccelerationSource::StepMeans, _, _) if m_hat.is_some() || corrects_estimate => {
+                Some(&last.output_start)
+            }
             _ => None,
         };
         let corrects = measured_under.is_some();
@@ -740,6 +785,18 @@ impl Controller {
                             *c += *miss;
                         }
                     }
+                }
+                None if identifies_from_means => {
+                    let (next, scratch) = (&mut self.response_next, &mut self.response_scratch);
+                    next.copy_from(&state.response);
+                    next.observe_means(m.t, &m.qdot[..n], applied, h, scratch);
+                    if corrects_estimate {
+                        let bounds = (p.lambda_min_inv_m, p.lambda_max_inv_m);
+                        next.respond(jump, self.mu, bounds, scratch);
+                    } else {
+                        jump.iter_mut().for_each(|c| *c /= self.mu);
+                    }
+                    self.response_observed = true;
                 }
                 None if corrects && p.jump_estimate == JumpEstimate::Identified => {
                     let (next, scratch) = (&mut self.response_next, &mut self.response_scratch);

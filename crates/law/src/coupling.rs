@@ -182,6 +182,10 @@ pub enum AccelerationTaken {
     UnderPreviousTorque,
     /// The input, taken under the torque acting now, used as it is.
     UnderCurrentTorque,
+    /// Estimated from `q'` and corrected to the torque acting now with the
+    /// arm's response identified from `q'`: the step means show the arm
+    /// holding the torque handed out over each step.
+    EstimatedAndCorrected,
 }
 
 impl AccelerationTaken {
@@ -201,6 +205,7 @@ impl AccelerationTaken {
             AccelerationTaken::Estimated => 0,
             AccelerationTaken::UnderPreviousTorque => 1,
             AccelerationTaken::UnderCurrentTorque => 2,
+            AccelerationTaken::EstimatedAndCorrected => 3,
         }
     }
 
@@ -214,6 +219,9 @@ impl AccelerationTaken {
             }
             AccelerationTaken::UnderCurrentTorque => {
                 "qddot is taken under the torque acting now (Gauss-Seidel or dependency order): the law uses it as it is"
+            }
+            AccelerationTaken::EstimatedAndCorrected => {
+                "qddot is not the arm's acceleration (not connected): the law estimates it from qdot, and as the arm holds the torque handed out over each step, corrects the estimate to the torque acting now with the arm's response identified from qdot"
             }
         }
     }

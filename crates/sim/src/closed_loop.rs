@@ -381,6 +381,7 @@ pub fn simulate_observed(
             q_d_dddot: &r.qdddot,
             f_hat: &f_hat,
             m_hat: m_hat.as_deref(),
+            torque_ramped: config.hold == Hold::FirstOrder,
         };
         let segment = controller.step(&measurement, h)?;
         start.copy_from_slice(segment.start);

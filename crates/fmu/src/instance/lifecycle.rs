@@ -120,6 +120,7 @@ impl Instance {
             q_d_dddot: &used[3 * n..],
             f_hat,
             m_hat,
+            torque_ramped: self.torque_rate_read,
         };
         controller
             .step(&measurement, h)

@@ -56,6 +56,9 @@ pub struct Instance {
     coupling_logged: Option<(CouplingInForce, f64)>,
     /// The nominal model packaged in the FMU, if it has one.
     nominal: Option<NominalModel>,
+    /// The master has read the torque's rate: it ramps the torque over each
+    /// step (first-order hold).
+    torque_rate_read: bool,
     /// The standard's function names, as the messages cite them.
     calls: &'static CallNames,
 }
@@ -121,6 +124,7 @@ impl Instance {
             watch: DivergenceWatch::new(0),
             coupling_logged: None,
             nominal,
+            torque_rate_read: false,
             calls,
         };
         instance.set_start_values();
@@ -136,6 +140,7 @@ impl Instance {
         self.torque_limits = vec![0.0; n];
         self.inputs = (0..input_count(n)).map(|i| default_input(n, i)).collect();
         self.controller = None;
+        self.torque_rate_read = false;
         self.acceleration_estimator = None;
         self.reference_estimator = None;
         self.used = vec![0.0; 4 * n];

@@ -407,9 +407,10 @@ impl Instance {
         Ok(Status::Ok)
     }
 
-    /// `dv/dt` over the last step (0 before the first): `v` is linear in each step.
+    /// `dv/dt` over the last step (0 before the first): `v` is linear in each
+    /// step. A master that reads it ramps the torque, which the law is told.
     pub fn get_real_output_derivatives(
-        &self,
+        &mut self,
         value_references: &[u32],
         orders: &[i32],
         values: &mut [f64],
@@ -435,6 +436,7 @@ impl Instance {
                 *value = self.controller.as_ref().map_or(0.0, |c| c.report().vdot[i]);
             }
         }
+        self.torque_rate_read = true;
         Ok(())
     }
 }
