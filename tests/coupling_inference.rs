@@ -243,14 +243,14 @@ fn through_a_changing_master(
     use ftc_sim::reference::{Reference, ReferenceSample};
 
     let n = scenario.dof();
-    let arm_state = references(arm_fmu, n, &["q", "qdot"]);
-    let arm_qddot = references(arm_fmu, n, &["qddot"]);
-    let arm_v = references(arm_fmu, n, &["v"]);
-    let inputs = references(controller_fmu, n, &motion_inputs());
-    let torque = references(controller_fmu, n, &["v"]);
-    let in_force = controller_fmu
-        .value_reference("acceleration_in_force")
-        .unwrap();
+    let PairReferences {
+        arm_state,
+        arm_qddot,
+        arm_v,
+        inputs,
+        torque,
+        in_force,
+    } = PairReferences::of(controller_fmu, arm_fmu, n);
 
     let h = 1e-3;
     let (mut state, mut qddot, mut v) = (vec![0.0; 2 * n], vec![0.0; n], vec![0.0; n]);
@@ -362,22 +362,40 @@ fn distance(a: &[f64], b: &[f64]) -> f64 {
         .sqrt()
 }
 
-/// The value references of `fmu`'s `base[1]` to `base[n]` for each base.
-fn references(fmu: &ftc_master::Fmu, n: usize, bases: &[&str]) -> Vec<u32> {
-    let names: Vec<String> = bases
-        .iter()
-        .flat_map(|b| (1..=n).map(move |i| format!("{b}[{i}]")))
-        .collect();
-    fmu.value_references(&names.iter().map(String::as_str).collect::<Vec<_>>())
-        .unwrap()
+/// The value references a hand-written master reads and sets on a pair of
+/// `n` joints.
+struct PairReferences {
+    arm_state: Vec<u32>,
+    arm_qddot: Vec<u32>,
+    arm_v: Vec<u32>,
+    inputs: Vec<u32>,
+    torque: Vec<u32>,
+    in_force: u32,
 }
 
-/// The controller's motion inputs, in the order of their blocks.
-fn motion_inputs() -> Vec<&'static str> {
-    ftc_fmu::variables::InputKind::MOTION
-        .iter()
-        .map(|kind| kind.name())
-        .collect()
+impl PairReferences {
+    fn of(controller: &ftc_master::Fmu, arm: &ftc_master::Fmu, n: usize) -> Self {
+        let references = |fmu: &ftc_master::Fmu, bases: &[&str]| {
+            let names: Vec<String> = bases
+                .iter()
+                .flat_map(|b| (1..=n).map(move |i| format!("{b}[{i}]")))
+                .collect();
+            fmu.value_references(&names.iter().map(String::as_str).collect::<Vec<_>>())
+                .unwrap()
+        };
+        let motion: Vec<&str> = ftc_fmu::variables::InputKind::MOTION
+            .iter()
+            .map(|kind| kind.name())
+            .collect();
+        PairReferences {
+            arm_state: references(arm, &["q", "qdot"]),
+            arm_qddot: references(arm, &["qddot"]),
+            arm_v: references(arm, &["v"]),
+            inputs: references(controller, &motion),
+            torque: references(controller, &["v"]),
+            in_force: controller.value_reference("acceleration_in_force").unwrap(),
+        }
+    }
 }
 
 /// The controller FMU `write_controller` writes and the arm FMU of
@@ -771,13 +789,14 @@ fn without_qddot_through_a_changing_order(
     use ftc_sim::reference::{Reference, ReferenceSample};
 
     let n = scenario.dof();
-    let arm_state = references(arm_fmu, n, &["q", "qdot"]);
-    let arm_v = references(arm_fmu, n, &["v"]);
-    let inputs = references(controller_fmu, n, &motion_inputs());
-    let torque = references(controller_fmu, n, &["v"]);
-    let in_force = controller_fmu
-        .value_reference("acceleration_in_force")
-        .unwrap();
+    let PairReferences {
+        arm_state,
+        arm_v,
+        inputs,
+        torque,
+        in_force,
+        ..
+    } = PairReferences::of(controller_fmu, arm_fmu, n);
 
     let h = 1e-3;
     let (mut state, mut v) = (vec![0.0; 2 * n], vec![0.0; n]);

@@ -457,10 +457,10 @@ impl Controller {
 
     /// How the last step took `q''`.
     pub fn acceleration_taken(&self) -> AccelerationTaken {
-        let (source, timing) = self.acceleration_in_force();
         if self.report().estimate_corrected {
             return AccelerationTaken::EstimatedAndCorrected;
         }
+        let (source, timing) = self.acceleration_in_force();
         AccelerationTaken::of(source, timing)
     }
 
@@ -786,24 +786,25 @@ impl Controller {
                         }
                     }
                 }
-                None if identifies_from_means => {
+                // The response learns from q'' where it is measured and the
+                // step corrects it, from q' alone where it is estimated (and
+                // corrected only once the means show the torque handed out).
+                None if identifies_from_means
+                    || (corrects && p.jump_estimate == JumpEstimate::Identified) =>
+                {
                     let (next, scratch) = (&mut self.response_next, &mut self.response_scratch);
                     next.copy_from(&state.response);
-                    next.observe_means(m.t, &m.qdot[..n], applied, h, scratch);
-                    if corrects_estimate {
+                    if identifies_from_means {
+                        next.observe_means(m.t, &m.qdot[..n], applied, h, scratch);
+                    } else {
+                        next.observe(&m.qdot[..n], &m.qddot[..n], applied, h, scratch);
+                    }
+                    if corrects {
                         let bounds = (p.lambda_min_inv_m, p.lambda_max_inv_m);
                         next.respond(jump, self.mu, bounds, scratch);
                     } else {
                         jump.iter_mut().for_each(|c| *c /= self.mu);
                     }
-                    self.response_observed = true;
-                }
-                None if corrects && p.jump_estimate == JumpEstimate::Identified => {
-                    let (next, scratch) = (&mut self.response_next, &mut self.response_scratch);
-                    next.copy_from(&state.response);
-                    next.observe(&m.qdot[..n], &m.qddot[..n], applied, h, scratch);
-                    let bounds = (p.lambda_min_inv_m, p.lambda_max_inv_m);
-                    next.respond(jump, self.mu, bounds, scratch);
                     self.response_observed = true;
                 }
                 None => jump.iter_mut().for_each(|c| *c /= self.mu),
