@@ -194,7 +194,7 @@ fn an_arm_that_reports_no_acceleration_is_followed_from_qdot() {
         ("2-DOF", TWO_LINK, "jacobi", 9.34e-6),
         ("2-DOF", TWO_LINK, "gauss-seidel", 9.33e-6),
         ("7-link", SEVEN_LINK, "jacobi", 6.65e-5),
-        ("7-link", SEVEN_LINK, "gauss-seidel", 2.87e-2),
+        ("7-link", SEVEN_LINK, "gauss-seidel", 5.04e-5),
     ] {
         let cosimulation = format!("master = \"{master}\"\nqddot = \"not-connected\"");
         let late = late_error(folder.path(), scenario, &cosimulation, "");
@@ -776,7 +776,7 @@ fn a_master_that_ramps_the_torque_is_followed_with_the_defaults() {
 /// What a master that steps in Jacobi order, as a Gauss-Seidel master that
 /// steps the controller first from 2 s, and in Jacobi order again from 4 s,
 /// never handing `qddot`, got on `scenario`'s arm: how long after each
-/// change `acceleration_in_force` read 3, 0 and 3 (and kept it for a
+/// change `acceleration_in_force` read 3, 4 and 3 (and kept it for a
 /// second), `max ||e||` on [1, 2], [3, 4] and [5, 6] s, and the largest
 /// torque step after the first 10 ms.
 fn without_qddot_through_a_changing_order(
@@ -834,7 +834,7 @@ fn without_qddot_through_a_changing_order(
     (
         [
             record.followed_at(0.0, 3.0),
-            record.followed_at(2.0, 0.0),
+            record.followed_at(2.0, 4.0),
             record.followed_at(4.0, 3.0),
         ],
         errors,
@@ -844,8 +844,9 @@ fn without_qddot_through_a_changing_order(
 
 /// The 7-joint arm with the scalar estimate and no `qddot`, under a master
 /// that changes its order at 2 s and back at 4 s: the estimate is corrected
-/// to the torque acting now only while the arm holds the torque handed out,
-/// each change is followed within 50 ms, and the arm is not lost.
+/// to the torque acting now while the arm holds the torque handed out, has
+/// the jumps of the torque each step computes taken out while it holds that
+/// torque, each change is followed within 50 ms, and the arm is not lost.
 #[test]
 fn an_arm_without_qddot_is_followed_when_the_master_changes_its_order() {
     let folder = tempfile::tempdir().unwrap();
@@ -861,23 +862,23 @@ fn an_arm_without_qddot_is_followed_when_the_master_changes_its_order() {
         &arm_fmu,
     );
     println!("followed after {delays:?} s; ||e|| on [1, 2], [3, 4], [5, 6] s {errors:?}; largest torque step {largest_step:.3} N m");
-    // The manual quotes: the estimate corrected after 11 ms, no longer 5 ms
-    // after the order changed, again 82 ms after it changed back; 1.50e-3 on
-    // [5, 6] s, 1.46e-2 on [3, 4] s; the largest torque step 2.07 N m, the
-    // start's.
-    let [corrected, uncorrected, corrected_again] = delays;
+    // The manual quotes: the estimate corrected after 11 ms, its jumps taken
+    // out 7 ms after the order changed, corrected again 8 ms after it
+    // changed back; 6.17e-5 on [3, 4] s, 5.68e-5 on [5, 6] s; the largest
+    // torque step 2.07 N m, the start's.
+    let [corrected, of_the_step, corrected_again] = delays;
     assert!(corrected.is_some_and(|d| d <= 0.015), "{delays:?}");
-    assert!(uncorrected.is_some_and(|d| d <= 0.008), "{delays:?}");
-    assert!(corrected_again.is_some_and(|d| d <= 0.1), "{delays:?}");
-    assert_at(
-        errors[2],
-        1.50e-3,
-        "7-link, qddot not connected, order changed back at 4 s",
-    );
+    assert!(of_the_step.is_some_and(|d| d <= 0.011), "{delays:?}");
+    assert!(corrected_again.is_some_and(|d| d <= 0.012), "{delays:?}");
     assert_at(
         errors[1],
-        1.46e-2,
+        6.17e-5,
         "7-link, qddot not connected, Gauss-Seidel from 2 s",
+    );
+    assert_at(
+        errors[2],
+        5.68e-5,
+        "7-link, qddot not connected, order changed back at 4 s",
     );
     assert!(largest_step <= 1.5 * 2.07, "{largest_step} N m");
 }

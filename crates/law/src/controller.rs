@@ -120,9 +120,12 @@ pub struct StepReport {
     /// added to [`StepReport::qddot_jump`] (docs/law.md section 9). 0
     /// otherwise.
     pub jump_miss: Vec<f64>,
-    /// The step corrected `q''` estimated from `q'` to the torque acting
-    /// now with the response identified from `q'` (docs/law.md section 8).
-    pub estimate_corrected: bool,
+    /// Which torque the step means showed the arm holding, where the step
+    /// aligned `q''` estimated from `q'` with it through the response
+    /// identified from `q'` (docs/law.md section 8): corrected to the torque
+    /// acting now (the torque handed out), or the jump of the torque it
+    /// computed taken out of the next estimate (the torque of the step).
+    pub estimate_aligned: Option<TorqueHeld>,
     pub e: Vec<f64>,
     pub e_dot: Vec<f64>,
     pub e_ddot: Vec<f64>,
@@ -159,7 +162,7 @@ impl StepReport {
             qddot: vec![0.0; n],
             qddot_jump: vec![0.0; n],
             jump_miss: vec![0.0; n],
-            estimate_corrected: false,
+            estimate_aligned: None,
             e: vec![0.0; n],
             e_dot: vec![0.0; n],
             e_ddot: vec![0.0; n],
@@ -457,8 +460,10 @@ impl Controller {
 
     /// How the last step took `q''`.
     pub fn acceleration_taken(&self) -> AccelerationTaken {
-        if self.report().estimate_corrected {
-            return AccelerationTaken::EstimatedAndCorrected;
+        match self.report().estimate_aligned {
+            Some(TorqueHeld::HandedOut) => return AccelerationTaken::EstimatedAndCorrected,
+            Some(_) => return AccelerationTaken::EstimatedWithItsJumps,
+            None => {}
         }
         let (source, timing) = self.acceleration_in_force();
         AccelerationTaken::of(source, timing)
@@ -573,6 +578,26 @@ impl Controller {
             *output = within(limit, v + ahead * vdot);
         }
         report.saturated = saturated;
+        // Held over the step being taken, the torque just computed jumps at
+        // its start: the next estimate takes that jump out of the means.
+        if report.estimate_aligned == Some(TorqueHeld::OfTheStep) {
+            for ((jump, y), y_before) in report
+                .qddot_jump
+                .iter_mut()
+                .zip(&state.output)
+                .zip(&report.output_start)
+            {
+                *jump = y - y_before;
+            }
+            let p = &self.parameters;
+            state.response.respond(
+                TorqueHeld::OfTheStep,
+                &mut report.qddot_jump,
+                self.mu,
+                (p.lambda_min_inv_m, p.lambda_max_inv_m),
+                &mut self.response_scratch,
+            );
+        }
         Ok(())
     }
 
@@ -678,17 +703,25 @@ impl Controller {
         let (source, timing) = coupling.resolve(p.estimation.acceleration, p.acceleration_timing);
         let torque_output = coupling.torque_output(p.torque_output, p.inertia_estimate);
         let discretization = coupling.discretization(p.discretization, p.inertia_estimate);
-        // Once the step means show the arm holding the torque handed out
-        // over each step, and no master ramps it, the estimate is corrected
-        // to the torque acting now as a measured q'' is: no longer a step
-        // behind, the law reaches as told.
+        // Once the step means show which torque the arm holds over each
+        // step, and no master ramps it, the estimate is aligned with it: where
+        // the torque handed out, corrected to the torque acting now as a
+        // measured q'' is; where the torque of the step, the next estimate
+        // takes the jump of the torque this step computes (see step). No
+        // longer a step behind, the law reaches as told.
         let identifies_from_means = identifies_from_means(p, source);
-        let corrects_estimate = identifies_from_means
-            && !m.torque_ramped
-            && state.response.means_timing() == Some(TorqueHeld::HandedOut);
-        r.estimate_corrected = corrects_estimate;
+        let aligned = match state.response.means_timing() {
+            Some(held @ (TorqueHeld::HandedOut | TorqueHeld::OfTheStep))
+                if identifies_from_means && !m.torque_ramped =>
+            {
+                Some(held)
+            }
+            _ => None,
+        };
+        r.estimate_aligned = aligned;
+        let corrects_estimate = aligned == Some(TorqueHeld::HandedOut);
         let reaching_steps = match (p.estimation.acceleration, source, discretization) {
-            _ if corrects_estimate => {
+            _ if aligned.is_some() => {
                 let since = f64::from(state.response.points_since_timing_found());
                 let left = (1.0 - since / CORRECTED_REACH_RAMP).max(0.0);
                 let told = p.reaching_steps;
@@ -801,7 +834,7 @@ impl Controller {
                     }
                     if corrects {
                         let bounds = (p.lambda_min_inv_m, p.lambda_max_inv_m);
-                        next.respond(jump, self.mu, bounds, scratch);
+                        next.respond(TorqueHeld::HandedOut, jump, self.mu, bounds, scratch);
                     } else {
                         jump.iter_mut().for_each(|c| *c /= self.mu);
                     }

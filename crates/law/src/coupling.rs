@@ -186,6 +186,10 @@ pub enum AccelerationTaken {
     /// arm's response identified from `q'`: the step means show the arm
     /// holding the torque handed out over each step.
     EstimatedAndCorrected,
+    /// Estimated from `q'`, the jumps of the torque each step computes
+    /// taken out of the estimate with the arm's response identified from
+    /// `q'`: the step means show the arm holding that torque over the step.
+    EstimatedWithItsJumps,
 }
 
 impl AccelerationTaken {
@@ -206,6 +210,7 @@ impl AccelerationTaken {
             AccelerationTaken::UnderPreviousTorque => 1,
             AccelerationTaken::UnderCurrentTorque => 2,
             AccelerationTaken::EstimatedAndCorrected => 3,
+            AccelerationTaken::EstimatedWithItsJumps => 4,
         }
     }
 
@@ -222,6 +227,9 @@ impl AccelerationTaken {
             }
             AccelerationTaken::EstimatedAndCorrected => {
                 "qddot is not the arm's acceleration (not connected): the law estimates it from qdot, and as the arm holds the torque handed out over each step, corrects the estimate to the torque acting now with the arm's response identified from qdot"
+            }
+            AccelerationTaken::EstimatedWithItsJumps => {
+                "qddot is not the arm's acceleration (not connected): the law estimates it from qdot, and as the arm holds over each step the torque computed in it (Gauss-Seidel order), takes that torque's jumps out of the estimate with the arm's response identified from qdot"
             }
         }
     }

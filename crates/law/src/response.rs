@@ -327,13 +327,25 @@ impl TorqueResponse {
     /// its size, and its component along `change`, must lie within
     /// `[lambda_min / 2, 2 lambda_max]` times the change's size.
     /// `scratch` holds `n` numbers.
-    pub fn respond(&self, change: &mut [f64], mu: f64, bounds: (f64, f64), scratch: &mut [f64]) {
+    pub fn respond(
+        &self,
+        held: TorqueHeld,
+        change: &mut [f64],
+        mu: f64,
+        bounds: (f64, f64),
+        scratch: &mut [f64],
+    ) {
         let n = self.dof();
+        let b = match held {
+            TorqueHeld::HandedOut => &self.b,
+            TorqueHeld::OfTheStep => &self.means.others[0].0,
+            TorqueHeld::Ramped => &self.means.others[1].0,
+        };
         let original = &mut scratch[..n];
         original.copy_from_slice(change);
         let (mut size, mut response, mut along) = (0.0, 0.0, 0.0);
         for (i, c) in change.iter_mut().enumerate() {
-            *c = self.b[i * n..(i + 1) * n]
+            *c = b[i * n..(i + 1) * n]
                 .iter()
                 .zip(original.iter())
                 .map(|(b, o)| b * o)
