@@ -730,30 +730,43 @@ fn the_torque_output_follows_a_master_that_changes_its_order() {
 
 /// Under a first-order hold the pair's Gauss-Seidel and dependency-order
 /// masters pass `v`'s derivative on and the arm FMU ramps the torque: with
-/// the defaults, docs/manual.md's figures (qddot connected, and the URDF
-/// arms without it). Gauss-Seidel's ramp is the tool's own loop's, so its
-/// figure is that loop's to rounding.
+/// the defaults, docs/manual.md's figures with `qddot` connected and without
+/// it. Gauss-Seidel's ramp is the tool's own loop's, so its figure is that
+/// loop's to rounding.
 #[test]
 fn a_master_that_ramps_the_torque_is_followed_with_the_defaults() {
     let folder = tempfile::tempdir().unwrap();
     let (panda, ur5) = (common::urdf_arm("panda"), common::urdf_arm("ur5"));
-    let rows: [(&str, &str, [f64; 2], Option<f64>); 4] = [
-        ("2-DOF", TWO_LINK, [1.40e-7, 1.75e-7], None),
-        ("7-joint", SEVEN_LINK, [5.03e-5, 5.05e-5], None),
-        ("Panda", &panda, [1.82e-7, 1.19e-6], Some(4.60e-4)),
-        ("UR5", &ur5, [8.79e-8, 5.26e-7], Some(3.58e-4)),
+    // Gauss-Seidel, then dependency order: qddot connected, then not.
+    let rows: [(&str, &str, [f64; 2], [f64; 2]); 4] = [
+        ("2-DOF", TWO_LINK, [1.40e-7, 1.75e-7], [9.14e-6, 5.60e-7]),
+        (
+            "7-joint",
+            SEVEN_LINK,
+            [5.03e-5, 5.05e-5],
+            [6.22e-5, 5.97e-5],
+        ),
+        ("Panda", &panda, [1.82e-7, 1.19e-6], [4.60e-4, 4.60e-4]),
+        ("UR5", &ur5, [8.79e-8, 5.26e-7], [3.58e-4, 3.58e-4]),
     ];
-    for (arm, scenario, quoted, without_qddot) in rows {
+    for (arm, scenario, connected, not_connected) in rows {
         let ramped = scenario.replace("hold = \"zero-order\"", "hold = \"first-order\"");
         assert_ne!(ramped, scenario, "{arm}: the scenario states its hold");
-        for (master, quoted) in ["gauss-seidel", "dependency-order"].into_iter().zip(quoted) {
-            let late = late_error(
-                folder.path(),
-                &ramped,
-                &format!("master = \"{master}\""),
-                "",
-            );
-            assert_at(late, quoted, &format!("{arm}, {master}, first-order hold"));
+        for (master, [with_qddot, without_qddot]) in
+            ["gauss-seidel", "dependency-order"].into_iter().zip([
+                [connected[0], not_connected[0]],
+                [connected[1], not_connected[1]],
+            ])
+        {
+            for (qddot, quoted) in [("connected", with_qddot), ("not-connected", without_qddot)] {
+                let cosimulation = format!("master = \"{master}\"\nqddot = \"{qddot}\"");
+                let late = late_error(folder.path(), &ramped, &cosimulation, "");
+                assert_at(
+                    late,
+                    quoted,
+                    &format!("{arm}, {master}, first-order hold, qddot {qddot}"),
+                );
+            }
         }
         let in_process = late_error(folder.path(), &ramped, "master = \"in-process\"", "");
         let gauss_seidel = late_error(folder.path(), &ramped, "master = \"gauss-seidel\"", "");
@@ -761,15 +774,6 @@ fn a_master_that_ramps_the_torque_is_followed_with_the_defaults() {
             (gauss_seidel - in_process).abs() <= 1e-6 * in_process,
             "{arm}: Gauss-Seidel {gauss_seidel:e}, the tool's loop {in_process:e}"
         );
-        if let Some(quoted) = without_qddot {
-            let cosimulation = "master = \"gauss-seidel\"\nqddot = \"not-connected\"";
-            let late = late_error(folder.path(), &ramped, cosimulation, "");
-            assert_at(
-                late,
-                quoted,
-                &format!("{arm}, first-order hold, qddot not connected"),
-            );
-        }
     }
 }
 

@@ -510,7 +510,7 @@ const ROWS: &[Row] = &[
     output(
         OutputKind::AccelerationInForce,
         None,
-        "how the last step took q'': 0 estimated from q' (qddot not connected, or told so), 1 the qddot input, taken under the torque of the step that ended (Jacobi order) and corrected, 2 the qddot input, taken under the torque acting now and used as it is, 3 estimated from q' and corrected to the torque acting now with the arm's response identified from q' (the arm holds the torque handed out over each step), 4 estimated from q', the jumps of the torque each step computes taken out with the arm's response identified from q' (the arm holds over each step the torque computed in it)",
+        "how the last step took q'': 0 estimated from q' (qddot not connected, or told so), 1 the qddot input, taken under the torque of the step that ended (Jacobi order) and corrected, 2 the qddot input, taken under the torque acting now and used as it is, 3 estimated from q' and corrected to the torque acting now with the arm's response identified from q' (the arm holds the torque handed out over each step), 4 estimated from q', what the torque each step computes moves the step means by taken out with the arm's response identified from q' (the arm holds over each step the torque computed in it, or a first-order hold ramps it)",
     ),
     output(
         OutputKind::TorqueOutputInForce,

@@ -368,7 +368,7 @@ impl Controller {
             torque_limits: vec![0.0; n],
             response_next: TorqueResponse::new(n, parameters.mu()),
             response_observed: false,
-            response_scratch: vec![0.0; 5 * n],
+            response_scratch: vec![0.0; 6 * n],
             predicted: vec![0.0; n],
             disturbance_gain: disturbance_gain(parameters.rho()),
             applied_change: vec![0.0; n],
@@ -578,9 +578,13 @@ impl Controller {
             *output = within(limit, v + ahead * vdot);
         }
         report.saturated = saturated;
-        // Held over the step being taken, the torque just computed jumps at
-        // its start: the next estimate takes that jump out of the means.
-        if report.estimate_aligned == Some(TorqueHeld::OfTheStep) {
+        // Held over the step being taken or ramped to, the torque just
+        // computed moves the next step's mean: the next estimate takes that
+        // move out of the means' change.
+        if let Some(
+            held @ (TorqueHeld::OfTheStep | TorqueHeld::Ramped | TorqueHeld::Extrapolated),
+        ) = report.estimate_aligned
+        {
             for ((jump, y), y_before) in report
                 .qddot_jump
                 .iter_mut()
@@ -590,8 +594,11 @@ impl Controller {
                 *jump = y - y_before;
             }
             let p = &self.parameters;
+            state
+                .response
+                .change_between_means(held, &mut report.qddot_jump);
             state.response.respond(
-                TorqueHeld::OfTheStep,
+                held,
                 &mut report.qddot_jump,
                 self.mu,
                 (p.lambda_min_inv_m, p.lambda_max_inv_m),
@@ -704,20 +711,17 @@ impl Controller {
         let torque_output = coupling.torque_output(p.torque_output, p.inertia_estimate);
         let discretization = coupling.discretization(p.discretization, p.inertia_estimate);
         // Once the step means show which torque the arm holds over each
-        // step, and no master ramps it, the estimate is aligned with it: where
-        // the torque handed out, corrected to the torque acting now as a
-        // measured q'' is; where the torque of the step, the next estimate
-        // takes the jump of the torque this step computes (see step). No
-        // longer a step behind, the law reaches as told.
+        // step, the estimate is aligned with it: where the torque handed out
+        // and no master ramps it, corrected to the torque acting now as a
+        // measured q'' is; where the torque of the step, or a ramp a master
+        // that reads the torque's rate makes, the next estimate takes out
+        // what the torque this step computes moves the means by (see step).
+        // No longer a step behind, the law reaches as told.
         let identifies_from_means = identifies_from_means(p, source);
-        let aligned = match state.response.means_timing() {
-            Some(held @ (TorqueHeld::HandedOut | TorqueHeld::OfTheStep))
-                if identifies_from_means && !m.torque_ramped =>
-            {
-                Some(held)
-            }
-            _ => None,
-        };
+        let aligned = state.response.means_timing().filter(|&held| {
+            let ramps = matches!(held, TorqueHeld::Ramped | TorqueHeld::Extrapolated);
+            identifies_from_means && ramps == m.torque_ramped
+        });
         r.estimate_aligned = aligned;
         let corrects_estimate = aligned == Some(TorqueHeld::HandedOut);
         let reaching_steps = match (p.estimation.acceleration, source, discretization) {
@@ -828,7 +832,7 @@ impl Controller {
                     let (next, scratch) = (&mut self.response_next, &mut self.response_scratch);
                     next.copy_from(&state.response);
                     if identifies_from_means {
-                        next.observe_means(m.t, &m.qdot[..n], applied, h, scratch);
+                        next.observe_means(m.t, &m.qdot[..n], applied, h, m.torque_ramped, scratch);
                     } else {
                         next.observe(&m.qdot[..n], &m.qddot[..n], applied, h, scratch);
                     }

@@ -97,6 +97,10 @@ pub enum TorqueHeld {
     OfTheStep,
     /// Ramped, without jumps (a first-order hold).
     Ramped,
+    /// Ramped on from the torque handed out at the rate of the step before
+    /// (a first-order hold under a master that sets every input before any
+    /// FMU steps: dependency order), as only the step means tell it.
+    Extrapolated,
 }
 
 /// What the master hands, as the law last inferred it.
@@ -186,9 +190,10 @@ pub enum AccelerationTaken {
     /// arm's response identified from `q'`: the step means show the arm
     /// holding the torque handed out over each step.
     EstimatedAndCorrected,
-    /// Estimated from `q'`, the jumps of the torque each step computes
-    /// taken out of the estimate with the arm's response identified from
-    /// `q'`: the step means show the arm holding that torque over the step.
+    /// Estimated from `q'`, what the torque each step computes moves the
+    /// step means by taken out of the estimate with the arm's response
+    /// identified from `q'`: the means show the arm holding that torque over
+    /// the step, or ramping it.
     EstimatedWithItsJumps,
 }
 
@@ -229,7 +234,7 @@ impl AccelerationTaken {
                 "qddot is not the arm's acceleration (not connected): the law estimates it from qdot, and as the arm holds the torque handed out over each step, corrects the estimate to the torque acting now with the arm's response identified from qdot"
             }
             AccelerationTaken::EstimatedWithItsJumps => {
-                "qddot is not the arm's acceleration (not connected): the law estimates it from qdot, and as the arm holds over each step the torque computed in it (Gauss-Seidel order), takes that torque's jumps out of the estimate with the arm's response identified from qdot"
+                "qddot is not the arm's acceleration (not connected): the law estimates it from qdot, and as the arm holds over each step the torque computed in it (Gauss-Seidel order), or as a first-order hold ramps the torque, takes what the torque each step computes moves the step means by out of the estimate with the arm's response identified from qdot"
             }
         }
     }

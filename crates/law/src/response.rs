@@ -22,8 +22,12 @@
 //! them that holds over each step the torque computed in it (a Gauss-Seidel
 //! master that steps the controller first), a third against the mean of the
 //! two, as an arm shows them that ramps the torque over the step (a
-//! first-order hold): whichever predicts them clearly better than the
-//! others says which torque the arm holds ([`TorqueResponse::means_timing`]).
+//! first-order hold under a Gauss-Seidel master), a fourth against one and
+//! a half times the change less half the one before, as an arm shows them
+//! that ramps on at the last step's rate from the torque handed out (a
+//! first-order hold under a master that sets every input before any FMU
+//! steps): whichever predicts them clearly better than the others says
+//! which torque the arm holds ([`TorqueResponse::means_timing`]).
 
 use crate::coupling::TorqueHeld;
 use crate::last_point::LastPoint;
@@ -64,9 +68,11 @@ struct MeanPoints {
     /// from the mean over the step before.
     mean: Vec<f64>,
     mean_change: Vec<f64>,
-    /// The torque's change at the last point, and at the one before.
+    /// The torque's change at the last point, and at the one before, and
+    /// the change of that change over the point before.
     change: Vec<f64>,
     change_before: Vec<f64>,
+    change_change_before: Vec<f64>,
     /// The time of the last point, and the step taken from it.
     at: f64,
     step: f64,
@@ -76,13 +82,16 @@ struct MeanPoints {
     /// torque's changes a point later, as an arm that holds over each step
     /// the torque computed in it shows them (a Gauss-Seidel master that
     /// steps the controller first), and to the mean of the two, as an arm
-    /// that ramps the torque over the step shows them (a first-order hold).
-    others: [(Vec<f64>, Vec<f64>); 2],
-    /// The squared errors the three fits predicted the differences with,
-    /// before they learnt from them (handed out, of the step, ramped), and
+    /// that ramps the torque over the step shows them (a first-order hold),
+    /// and to one and a half of them less half the one before, as an arm
+    /// shows them that ramps on at the rate of the step before.
+    others: [(Vec<f64>, Vec<f64>); 3],
+    /// The squared errors the four fits predicted the differences with,
+    /// before they learnt from them (handed out, of the step, ramped,
+    /// extrapolated), and
     /// the differences' own squared size, smoothed; and how many points the
     /// fits have learnt from.
-    misses: [f64; 4],
+    misses: [f64; 5],
     learnt: u32,
     /// The torque the arm was last found to hold, and the points learnt
     /// from when it was.
@@ -98,11 +107,16 @@ impl MeanPoints {
             mean_change: vec![0.0; n],
             change: vec![0.0; n],
             change_before: vec![0.0; n],
+            change_change_before: vec![0.0; n],
             at: 0.0,
             step: 0.0,
             seen: 0,
-            others: [starting_fit(n, mu), starting_fit(n, mu)],
-            misses: [0.0; 4],
+            others: [
+                starting_fit(n, mu),
+                starting_fit(n, mu),
+                starting_fit(n, mu),
+            ],
+            misses: [0.0; 5],
             learnt: 0,
             timing: None,
             found_at: 0,
@@ -116,6 +130,7 @@ impl MeanPoints {
             &self.mean_change,
             &self.change,
             &self.change_before,
+            &self.change_change_before,
         ]
         .iter()
         .all(|v| v.len() == n)
@@ -131,6 +146,8 @@ impl MeanPoints {
         self.mean_change.copy_from_slice(&other.mean_change);
         self.change.copy_from_slice(&other.change);
         self.change_before.copy_from_slice(&other.change_before);
+        self.change_change_before
+            .copy_from_slice(&other.change_change_before);
         self.at = other.at;
         self.step = other.step;
         self.seen = other.seen;
@@ -150,12 +167,14 @@ impl MeanPoints {
     /// others; kept until another fit that explains them predicts them as
     /// much better than its. Where the torque is smooth, the differences are
     /// down at the rule's `O(h^2 q^(4))` and no fit explains them: nothing is
-    /// found or overturned there.
-    fn timing_found(&self) -> Option<TorqueHeld> {
-        const HELD: [TorqueHeld; 3] = [
+    /// found or overturned there. The ramp on at the last step's rate is
+    /// weighed only where a master reads that rate (`torque_ramped`).
+    fn timing_found(&self, torque_ramped: bool) -> Option<TorqueHeld> {
+        const HELD: [TorqueHeld; 4] = [
             TorqueHeld::HandedOut,
             TorqueHeld::OfTheStep,
             TorqueHeld::Ramped,
+            TorqueHeld::Extrapolated,
         ];
         if self.learnt < TIMING_POINTS {
             return None;
@@ -163,12 +182,13 @@ impl MeanPoints {
         let [misses @ .., size] = self.misses;
         let explains = |i: usize| misses[i] < UNEXPLAINED * size;
         let better = |i: usize, j: usize| explains(i) && misses[i] < TIMING_RATIO * misses[j];
-        if let Some(best) = (0..3).find(|&i| (0..3).all(|j| j == i || better(i, j))) {
+        let cases = if torque_ramped { 4 } else { 3 };
+        if let Some(best) = (0..cases).find(|&i| (0..cases).all(|j| j == i || better(i, j))) {
             return Some(HELD[best]);
         }
         let found = self.timing?;
         let at = HELD.iter().position(|&held| held == found)?;
-        (!(0..3).any(|j| better(j, at))).then_some(found)
+        (!(0..cases).any(|j| better(j, at))).then_some(found)
     }
 }
 
@@ -245,24 +265,26 @@ impl TorqueResponse {
     /// means' second difference, then records this point, the torque's
     /// `change` here and `h`. Where the last point recorded is not the one
     /// a step before (the means were not taken meanwhile), they start over,
-    /// and so does the timing. `scratch` holds `5 n` numbers.
+    /// and so does the timing. `scratch` holds `6 n` numbers.
     pub fn observe_means(
         &mut self,
         t: f64,
         qdot: &[f64],
         change: &[f64],
         h: f64,
+        torque_ramped: bool,
         scratch: &mut [f64],
     ) {
         let n = self.dof();
-        let (x, rest) = scratch[..5 * n].split_at_mut(n);
+        let (x, rest) = scratch[..6 * n].split_at_mut(n);
         let (x_late, rest) = rest.split_at_mut(n);
         let (x_ramped, rest) = rest.split_at_mut(n);
+        let (x_extrapolated, rest) = rest.split_at_mut(n);
         let (observed, px) = rest.split_at_mut(n);
         let points = &mut self.means;
         if points.seen > 0 && (t - points.at - points.step).abs() > 0.5 * points.step {
             points.seen = 0;
-            points.misses = [0.0; 4];
+            points.misses = [0.0; 5];
             points.learnt = 0;
             points.timing = None;
             points.found_at = 0;
@@ -275,6 +297,8 @@ impl TorqueResponse {
                 x[i] = points.change[i] - points.change_before[i];
                 x_late[i] = change[i] - points.change[i];
                 x_ramped[i] = 0.5 * (x[i] + x_late[i]);
+                x_extrapolated[i] = 1.5 * x[i] - 0.5 * points.change_change_before[i];
+                points.change_change_before[i] = x[i];
                 points.mean[i] = mean;
                 points.mean_change[i] = mean_change;
             }
@@ -287,20 +311,23 @@ impl TorqueResponse {
         points.change.copy_from_slice(change);
         let step = std::mem::replace(&mut points.step, h);
         if learns {
-            let [(b_late, p_late), (b_ramped, p_ramped)] = &mut points.others;
+            let [(b_late, p_late), (b_ramped, p_ramped), (b_on, p_on)] = &mut points.others;
             let missed = [
                 fit(&mut self.b, &mut self.p, x, observed, step, px),
                 fit(b_late, p_late, x_late, observed, step, px),
                 fit(b_ramped, p_ramped, x_ramped, observed, step, px),
+                fit(b_on, p_on, x_extrapolated, observed, step, px),
             ];
-            if let [Some(handed_out), Some(of_the_step), Some(ramped)] = missed {
+            if let [Some(handed_out), Some(of_the_step), Some(interpolated), Some(extrapolated)] =
+                missed
+            {
                 let size = observed.iter().map(|o| o * o).sum();
-                let now = [handed_out, of_the_step, ramped, size];
+                let now = [handed_out, of_the_step, interpolated, extrapolated, size];
                 for (smoothed, now) in points.misses.iter_mut().zip(now) {
                     *smoothed += TIMING_GAIN * (now - *smoothed);
                 }
                 points.learnt = points.learnt.saturating_add(1);
-                let found = points.timing_found();
+                let found = points.timing_found(torque_ramped);
                 if found != points.timing {
                     points.timing = found;
                     points.found_at = points.learnt;
@@ -322,6 +349,30 @@ impl TorqueResponse {
         self.means.timing
     }
 
+    /// The torque's `change` the step just computed replaced by the change
+    /// it makes between this step's mean and the next one's beyond the
+    /// smooth part, in torque (what [`TorqueResponse::respond`] with the fit
+    /// of `held` turns into the jump the next estimate takes out): where the
+    /// arm holds over each step the torque computed in it, that change;
+    /// where it ramps over the step to it, half the change at this point
+    /// less half of it; where it ramps on at the rate of the step before,
+    /// two and a half times the change at this point, less half the one
+    /// before, less twice it.
+    pub fn change_between_means(&self, held: TorqueHeld, change: &mut [f64]) {
+        let points = &self.means;
+        for ((c, now), before) in change
+            .iter_mut()
+            .zip(&points.change)
+            .zip(&points.change_before)
+        {
+            *c = match held {
+                TorqueHeld::HandedOut | TorqueHeld::OfTheStep => *c,
+                TorqueHeld::Ramped => 0.5 * (now - *c),
+                TorqueHeld::Extrapolated => 2.5 * now - 0.5 * before - 2.0 * *c,
+            };
+        }
+    }
+
     /// `change` replaced by `B change`, or by `change / mu` when `B change`
     /// is not what an inverse inertia within the declared bounds can give:
     /// its size, and its component along `change`, must lie within
@@ -340,6 +391,7 @@ impl TorqueResponse {
             TorqueHeld::HandedOut => &self.b,
             TorqueHeld::OfTheStep => &self.means.others[0].0,
             TorqueHeld::Ramped => &self.means.others[1].0,
+            TorqueHeld::Extrapolated => &self.means.others[2].0,
         };
         let original = &mut scratch[..n];
         original.copy_from_slice(change);
