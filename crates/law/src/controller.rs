@@ -123,8 +123,9 @@ pub struct StepReport {
     /// Which torque the step means showed the arm holding, where the step
     /// aligned `q''` estimated from `q'` with it through the response
     /// identified from `q'` (docs/law.md section 8): corrected to the torque
-    /// acting now (the torque handed out), or the jump of the torque it
-    /// computed taken out of the next estimate (the torque of the step).
+    /// acting now (the torque handed out), or with what the torque it
+    /// computed moves the means by taken out of the next estimate (the
+    /// torque of the step, or a ramp).
     pub estimate_aligned: Option<TorqueHeld>,
     pub e: Vec<f64>,
     pub e_dot: Vec<f64>,
@@ -578,34 +579,39 @@ impl Controller {
             *output = within(limit, v + ahead * vdot);
         }
         report.saturated = saturated;
-        // Held over the step being taken or ramped to, the torque just
-        // computed moves the next step's mean: the next estimate takes that
-        // move out of the means' change.
-        if let Some(
-            held @ (TorqueHeld::OfTheStep | TorqueHeld::Ramped | TorqueHeld::Extrapolated),
-        ) = report.estimate_aligned
-        {
-            for ((jump, y), y_before) in report
-                .qddot_jump
-                .iter_mut()
-                .zip(&state.output)
-                .zip(&report.output_start)
-            {
-                *jump = y - y_before;
-            }
-            let p = &self.parameters;
-            state
-                .response
-                .change_between_means(held, &mut report.qddot_jump);
-            state.response.respond(
-                held,
-                &mut report.qddot_jump,
-                self.mu,
-                (p.lambda_min_inv_m, p.lambda_max_inv_m),
-                &mut self.response_scratch,
-            );
-        }
+        self.record_means_jump();
         Ok(())
+    }
+
+    /// Where the arm holds over each step the torque computed in it, or a
+    /// master ramps it, the torque this step computed moves the next step's
+    /// mean: its response, into the report's `qddot_jump`, is what the next
+    /// estimate takes out of the means' change (docs/law.md section 8).
+    fn record_means_jump(&mut self) {
+        let report = &mut self.reports[self.current];
+        let Some(held @ (TorqueHeld::OfTheStep | TorqueHeld::Ramped | TorqueHeld::Extrapolated)) =
+            report.estimate_aligned
+        else {
+            return;
+        };
+        let response = &self.state.response;
+        for ((jump, y), y_before) in report
+            .qddot_jump
+            .iter_mut()
+            .zip(&self.state.output)
+            .zip(&report.output_start)
+        {
+            *jump = y - y_before;
+        }
+        response.change_between_means(held, &mut report.qddot_jump);
+        let p = &self.parameters;
+        response.respond(
+            held,
+            &mut report.qddot_jump,
+            self.mu,
+            (p.lambda_min_inv_m, p.lambda_max_inv_m),
+            &mut self.response_scratch,
+        );
     }
 
     /// After a start of zeros, a point no arm at rest at 0 could reach in a
