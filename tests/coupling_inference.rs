@@ -273,11 +273,7 @@ fn through_a_changing_master(
             arm.get_real(&arm_qddot, &mut qddot).unwrap();
         }
         scenario.trajectory.sample_into(t, &mut r);
-        let mut values = state.clone();
-        values.extend_from_slice(&qddot);
-        for block in [&r.q, &r.qdot, &r.qddot, &r.qdddot] {
-            values.extend_from_slice(block);
-        }
+        let values = controller_inputs(&state, &qddot, &r);
         controller.set_real(&inputs, &values).unwrap();
         controller.do_step(t, h).unwrap();
         arm.do_step(t, h).unwrap();
@@ -351,6 +347,21 @@ impl Record {
             })
             .map(|i| codes[i].0 - switch)
     }
+}
+
+/// The controller's inputs in the order of [`PairReferences`]' `inputs`:
+/// the arm's `q` and `q'` (`state`), `q''`, and the reference's four blocks.
+fn controller_inputs(
+    state: &[f64],
+    qddot: &[f64],
+    r: &ftc_sim::reference::ReferenceSample,
+) -> Vec<f64> {
+    let mut values = state.to_vec();
+    values.extend_from_slice(qddot);
+    for block in [&r.q, &r.qdot, &r.qddot, &r.qdddot] {
+        values.extend_from_slice(block);
+    }
+    values
 }
 
 /// `||a - b||`.
@@ -806,15 +817,12 @@ fn without_qddot_through_a_changing_order(
     let (mut state, mut v) = (vec![0.0; 2 * n], vec![0.0; n]);
     let mut r = ReferenceSample::zeros(n);
     let (mut record, mut errors) = (Record::default(), [0.0f64; 3]);
+    let unconnected = vec![0.0; n];
     for k in 0..6000 {
         let t = k as f64 * h;
         arm.get_real(&arm_state, &mut state).unwrap();
         scenario.trajectory.sample_into(t, &mut r);
-        let mut values = state.clone();
-        values.extend(std::iter::repeat_n(0.0, n));
-        for block in [&r.q, &r.qdot, &r.qddot, &r.qdddot] {
-            values.extend_from_slice(block);
-        }
+        let values = controller_inputs(&state, &unconnected, &r);
         if (2.0..4.0).contains(&t) {
             controller.set_real(&inputs, &values).unwrap();
             controller.do_step(t, h).unwrap();

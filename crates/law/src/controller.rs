@@ -264,10 +264,10 @@ const AT_REST_TOLERANCE: f64 = 1e-6;
 const ESTIMATED_REACHING_STEPS: f64 = 3.0;
 
 /// The points over which the reach falls from [`ESTIMATED_REACHING_STEPS`]
-/// to the one told once the estimate is corrected to the torque acting now:
-/// at once, the `s` the slower reach left would be taken out in a few steps
-/// of several N m.
-const CORRECTED_REACH_RAMP: f64 = 100.0;
+/// to the one told once the estimate is aligned with the torque the arm
+/// holds: at once, the `s` the slower reach left would be taken out in a few
+/// steps of several N m.
+const ALIGNED_REACH_RAMP: f64 = 100.0;
 
 /// The same for the predictive rule, whose disturbance estimate, averaged
 /// over [`ESTIMATED_DISTURBANCE_GAIN`]'s twenty steps, lags `w`: reached
@@ -721,7 +721,7 @@ impl Controller {
         // and no master ramps it, corrected to the torque acting now as a
         // measured q'' is; where the torque of the step, or a ramp a master
         // that reads the torque's rate makes, the next estimate takes out
-        // what the torque this step computes moves the means by (see step).
+        // what the torque this step computes moves the means by (record_means_jump).
         // No longer a step behind, the law reaches as told.
         let identifies_from_means = identifies_from_means(p, source);
         let aligned = state.response.means_timing().filter(|&held| {
@@ -733,7 +733,7 @@ impl Controller {
         let reaching_steps = match (p.estimation.acceleration, source, discretization) {
             _ if aligned.is_some() => {
                 let since = f64::from(state.response.points_since_timing_found());
-                let left = (1.0 - since / CORRECTED_REACH_RAMP).max(0.0);
+                let left = (1.0 - since / ALIGNED_REACH_RAMP).max(0.0);
                 let told = p.reaching_steps;
                 told + left * (ESTIMATED_REACHING_STEPS - told).max(0.0)
             }
