@@ -34,6 +34,18 @@ const SEVEN_LINK: &str = include_str!("../figures/scenarios/seven_link.toml");
 /// `[cosimulation]` and `[controller]` lines given (added to the scenario's
 /// own `[controller]` table where it ends in one).
 fn late_error(folder: &Path, scenario: &str, cosimulation: &str, controller: &str) -> f64 {
+    simulated_json(folder, scenario, cosimulation, controller)["late_error"]
+        .as_f64()
+        .unwrap()
+}
+
+/// What `simulate --json` prints for the run [`late_error`] makes.
+fn simulated_json(
+    folder: &Path,
+    scenario: &str,
+    cosimulation: &str,
+    controller: &str,
+) -> serde_json::Value {
     let path = folder.join("scenario.toml");
     let table = if scenario.contains("\n[controller]\n") {
         ""
@@ -50,7 +62,7 @@ fn late_error(folder: &Path, scenario: &str, cosimulation: &str, controller: &st
     let stdout = String::from_utf8_lossy(&output.stdout);
     let run: serde_json::Value = serde_json::from_str(&stdout).unwrap();
     assert_eq!(run["status"], "ok", "{cosimulation}: {stdout}");
-    run["late_error"].as_f64().unwrap()
+    run
 }
 
 fn assert_at(figure: f64, quoted: f64, row: &str) {
@@ -191,10 +203,10 @@ fn a_light_wrist_is_held_with_the_defaults() {
 fn an_arm_that_reports_no_acceleration_is_followed_from_qdot() {
     let folder = tempfile::tempdir().unwrap();
     for (arm, scenario, master, quoted) in [
-        ("2-DOF", TWO_LINK, "jacobi", 9.34e-6),
-        ("2-DOF", TWO_LINK, "gauss-seidel", 9.33e-6),
-        ("7-link", SEVEN_LINK, "jacobi", 6.65e-5),
-        ("7-link", SEVEN_LINK, "gauss-seidel", 5.04e-5),
+        ("2-DOF", TWO_LINK, "jacobi", 1.05e-5),
+        ("2-DOF", TWO_LINK, "gauss-seidel", 1.25e-5),
+        ("7-link", SEVEN_LINK, "jacobi", 6.56e-5),
+        ("7-link", SEVEN_LINK, "gauss-seidel", 4.99e-5),
     ] {
         let cosimulation = format!("master = \"{master}\"\nqddot = \"not-connected\"");
         let late = late_error(folder.path(), scenario, &cosimulation, "");
@@ -204,6 +216,32 @@ fn an_arm_that_reports_no_acceleration_is_followed_from_qdot() {
             &format!("{arm}, {master}, qddot not connected"),
         );
     }
+}
+
+/// The 7-joint arm started at the torque that holds it, its torque smooth
+/// from the start, so that the step means cannot show which torque it holds
+/// for a long time: without `qddot` under the Jacobi master the law on the
+/// estimate as it is does not ring (the peak error stays near 1e-4).
+#[test]
+fn an_arm_started_at_the_torque_that_holds_it_is_followed_from_qdot() {
+    let folder = tempfile::tempdir().unwrap();
+    let held = SEVEN_LINK.replace("[bounds]", "[initial]\nv = \"gravity\"\n[bounds]");
+    let run = simulated_json(
+        folder.path(),
+        &held,
+        "master = \"jacobi\"\nqddot = \"not-connected\"",
+        "",
+    );
+    let late = run["late_error"].as_f64().unwrap();
+    let peak = run["summary"]["peak_error"].as_f64().unwrap();
+    println!("late {late:e}, peak {peak:e}");
+    // The manual quotes 6.38e-5 on [3, 6] s and a peak of 9.51e-5.
+    assert_at(
+        late,
+        6.38e-5,
+        "7-link started at its gravity torque, qddot not connected",
+    );
+    assert_at(peak, 9.51e-5, "the same, peak");
 }
 
 /// How a hand-written master hands the arm's `qddot` to the controller.
@@ -750,7 +788,7 @@ fn a_master_that_ramps_the_torque_is_followed_with_the_defaults() {
     let (panda, ur5) = (common::urdf_arm("panda"), common::urdf_arm("ur5"));
     // Gauss-Seidel, then dependency order: qddot connected, then not.
     let rows: [(&str, &str, [f64; 2], [f64; 2]); 4] = [
-        ("2-DOF", TWO_LINK, [1.40e-7, 1.75e-7], [9.14e-6, 5.60e-7]),
+        ("2-DOF", TWO_LINK, [1.40e-7, 1.75e-7], [6.83e-6, 8.73e-7]),
         (
             "7-joint",
             SEVEN_LINK,
@@ -875,22 +913,22 @@ fn an_arm_without_qddot_is_followed_when_the_master_changes_its_order() {
     );
     println!("followed after {delays:?} s; ||e|| on [1, 2], [3, 4], [5, 6] s {errors:?}; largest torque step {largest_step:.3} N m");
     // The manual quotes: the estimate corrected after 11 ms, its jumps taken
-    // out 7 ms after the order changed, corrected again 8 ms after it
-    // changed back; 6.17e-5 on [3, 4] s, 5.68e-5 on [5, 6] s; the largest
-    // torque step 2.07 N m, the start's.
+    // out 8 ms after the order changed, corrected again 8 ms after it
+    // changed back; 5.30e-5 on [3, 4] s, 5.63e-5 on [5, 6] s; the largest
+    // torque step 2.95 N m, the start's.
     let [corrected, of_the_step, corrected_again] = delays;
     assert!(corrected.is_some_and(|d| d <= 0.015), "{delays:?}");
     assert!(of_the_step.is_some_and(|d| d <= 0.011), "{delays:?}");
     assert!(corrected_again.is_some_and(|d| d <= 0.012), "{delays:?}");
     assert_at(
         errors[1],
-        6.17e-5,
+        5.30e-5,
         "7-link, qddot not connected, Gauss-Seidel from 2 s",
     );
     assert_at(
         errors[2],
-        5.68e-5,
+        5.63e-5,
         "7-link, qddot not connected, order changed back at 4 s",
     );
-    assert!(largest_step <= 1.5 * 2.07, "{largest_step} N m");
+    assert!(largest_step <= 1.5 * 2.95, "{largest_step} N m");
 }

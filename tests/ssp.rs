@@ -574,7 +574,7 @@ fn cofmpy_couples_the_file_s_fmus() {
 
 /// A scenario whose arm reports no acceleration writes a file without the
 /// `qddot` connections, and the controller in it goes on from `qdot` as in
-/// the pair (docs/manual.md: 9.34e-6 on [3, 6] s under the Jacobi master).
+/// the pair (README.md: 9.09e-6 on [3, 6] s under the Jacobi master).
 #[test]
 fn a_scenario_without_qddot_writes_a_file_without_it() {
     let mut scenario = section7();
@@ -594,5 +594,5 @@ fn a_scenario_without_qddot_writes_a_file_without_it() {
     let late = through_ssp(&path, Coupling::Jacobi, 1e-3)
         .unwrap()
         .max_error_after(3.0);
-    common::assert_within(late, 9.34e-6, 1.5, "the 2-DOF file without qddot");
+    common::assert_within(late, 9.09e-6, 1.5, "the 2-DOF file without qddot");
 }

@@ -18,6 +18,8 @@ use std::sync::{Mutex, OnceLock};
 pub enum Base {
     /// A scenario file, relative to the repository.
     File(&'static str),
+    /// A scenario file with the keys of a TOML text set.
+    FileWith(&'static str, &'static str),
     /// The scenario of a real arm (`panda`, `ur5`), as `examples/urdf/scenario.py` prints it.
     Urdf(&'static str),
 }
@@ -29,11 +31,20 @@ pub struct Figures {
     pub late: f64,
     /// `max ||e||` over [4 s, 6 s].
     pub from_four: f64,
+    /// `max ||e||` over the run.
+    pub peak: f64,
     /// The largest change of the torque in one step, N m.
     pub step: f64,
+    /// The same after the first 10 ms, once the FMU has inferred its
+    /// coupling.
+    pub settled_step: f64,
     /// The torque's total variation, N m.
     pub variation: f64,
 }
+
+/// s: when the FMU has inferred its coupling, and a torque step counts as
+/// settled.
+const SETTLED: f64 = 0.01;
 
 impl Figures {
     /// The figures of `trace`, a run of `duration` seconds.
@@ -42,7 +53,9 @@ impl Figures {
         Figures {
             late: trace.max_error_after(duration / 2.0),
             from_four: trace.max_error_after(4.0),
+            peak: summary.peak_error,
             step: summary.max_torque_step,
+            settled_step: trace.largest_torque_step_after(SETTLED),
             variation: summary.total_variation,
         }
     }
@@ -58,7 +71,7 @@ fn python() -> String {
 
 fn base_text(base: Base) -> Result<(String, PathBuf), String> {
     match base {
-        Base::File(relative) => {
+        Base::File(relative) | Base::FileWith(relative, _) => {
             let path = root().join(relative);
             let text =
                 std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
@@ -105,8 +118,14 @@ pub fn scenario(base: Base, set: &str) -> Result<(Scenario, String), String> {
         toml::from_str(&text).map_err(|e| e.to_string())
     };
     let mut table: toml::Table = parsed.map_err(|e| format!("{}: {e}", path.display()))?;
-    let overrides: toml::Table = toml::from_str(set).map_err(|e| format!("{set:?}: {e}"))?;
-    merge(&mut table, overrides);
+    let keys = match base {
+        Base::FileWith(_, keys) => keys,
+        _ => "",
+    };
+    for set in [keys, set] {
+        let overrides: toml::Table = toml::from_str(set).map_err(|e| format!("{set:?}: {e}"))?;
+        merge(&mut table, overrides);
+    }
     let merged = toml::to_string(&table).map_err(|e| e.to_string())?;
     let scenario = Scenario::parse(&merged, "toml", &path).map_err(|e| e.to_string())?;
     Ok((scenario, merged))
@@ -184,12 +203,10 @@ pub fn fmpy_ssp(base: Base, set: &str) -> Result<Figures, String> {
 
 /// A run of cofmpy (`tests/python/cofmpy_ssp.py`, in the environment
 /// `tests/install.sh` makes for it): its figures, `max ||q(t) - q_d(t + h)||`
-/// on [3, 6] s (the reference cofmpy hands the controller), and the largest
-/// torque step after the first 10 ms.
+/// on [3, 6] s (the reference cofmpy hands the controller).
 pub struct CofmpyRun {
     pub figures: Figures,
     pub ahead: f64,
-    pub settled_step: f64,
 }
 
 /// The scenario's SSP file's FMUs coupled by cofmpy.
@@ -202,9 +219,11 @@ pub fn cofmpy_ssp(base: Base, set: &str) -> Result<CofmpyRun, String> {
     });
     let stdout = python_ssp(&interpreter, "cofmpy_ssp.py", base, set)?;
     Ok(CofmpyRun {
-        figures: printed_figures(&stdout)?,
+        figures: Figures {
+            settled_step: printed(&stdout, "largest torque step after 10 ms:")?,
+            ..printed_figures(&stdout)?
+        },
         ahead: printed(&stdout, "largest ||q(t) - q_d(t + h)|| on [3, 6] s:")?,
-        settled_step: printed(&stdout, "largest torque step after 10 ms:")?,
     })
 }
 
@@ -212,7 +231,9 @@ fn printed_figures(stdout: &str) -> Result<Figures, String> {
     Ok(Figures {
         late: printed(stdout, "largest ||e|| on [3, 6] s:")?,
         from_four: f64::NAN,
+        peak: f64::NAN,
         step: printed(stdout, "largest torque step:")?,
+        settled_step: f64::NAN,
         variation: f64::NAN,
     })
 }

@@ -15,6 +15,7 @@ const TABLES: &[(&str, Builder)] = &[
     ("coupling", coupling),
     ("coupling-inferred", coupling_inferred),
     ("coupling-first-order", coupling_first_order),
+    ("coupling-held-start", coupling_held_start),
     ("acceleration-timing", acceleration_timing),
     ("jump-estimate", jump_estimate),
     ("pair", pair),
@@ -33,6 +34,11 @@ pub fn names() -> impl Iterator<Item = &'static str> {
 
 const TWO_LINK: Base = Base::File("examples/scenarios/two_link_sines.json");
 const THREE_LINK: Base = Base::File("examples/scenarios/three_link.toml");
+/// The same arm and reference, every choice at its default.
+const THREE_LINK_DEFAULTS: Base = Base::FileWith(
+    "examples/scenarios/three_link.toml",
+    "hold = \"zero-order\"\n[controller]\ndiscretization = \"inferred\"\n",
+);
 const SEVEN_LINK: Base = Base::File("figures/scenarios/seven_link.toml");
 const PANDA: Base = Base::Urdf("panda");
 const UR5: Base = Base::Urdf("ur5");
@@ -230,6 +236,7 @@ fn coupling() -> Result<String, String> {
 fn coupling_inferred() -> Result<String, String> {
     let arms = [
         ("2-DOF reference arm", TWO_LINK),
+        ("3-link arm, point to point", THREE_LINK_DEFAULTS),
         ("7-joint tapered planar arm", SEVEN_LINK),
         ("Franka Panda, nominal model packaged", PANDA),
         ("UR5, nominal model packaged", UR5),
@@ -242,8 +249,8 @@ fn coupling_inferred() -> Result<String, String> {
     let told = |arm: usize, master: usize| {
         match (arm, master) {
         (0, 0) => "acceleration_timing = \"previous-torque\"\njump_estimate = \"inertia\"",
-        (1, 0) => "acceleration_timing = \"previous-torque\"\njump_estimate = \"identified\"",
-        (0 | 1, _) => "acceleration_timing = \"current\"",
+        (1 | 2, 0) => "acceleration_timing = \"previous-torque\"\njump_estimate = \"identified\"",
+        (0..=2, _) => "acceleration_timing = \"current\"",
         (_, 0) => "acceleration_timing = \"previous-torque\"\ndiscretization = \"predictive\"\ntorque_output = \"held-mean\"",
         (_, 1) => "acceleration_timing = \"current\"\ndiscretization = \"predictive\"\ntorque_output = \"step-mean\"",
         _ => "acceleration_timing = \"current\"\ndiscretization = \"predictive\"\ntorque_output = \"held-mean\"",
@@ -294,6 +301,7 @@ fn told_row(
         late(&by_hand),
         format!("`{}`", setting.replace('\n', "`, `")),
         ratio(&defaults, &by_hand),
+        cell(&defaults, |f| newton_metres(f.settled_step)),
     ])
 }
 
@@ -307,6 +315,7 @@ fn told_table(rows: Vec<Vec<String>>) -> String {
             "told",
             "told setting",
             "defaults / told",
+            "largest torque step after 10 ms, defaults",
         ],
         rows,
     )
@@ -318,6 +327,7 @@ fn told_table(rows: Vec<Vec<String>>) -> String {
 fn coupling_first_order() -> Result<String, String> {
     let arms = [
         ("2-DOF reference arm", TWO_LINK, "acceleration_timing = \"current\""),
+        ("3-link arm, point to point", THREE_LINK_DEFAULTS, "acceleration_timing = \"current\""),
         ("7-joint tapered planar arm", SEVEN_LINK, "acceleration_timing = \"current\""),
         (
             "Franka Panda, nominal model packaged",
@@ -347,6 +357,46 @@ fn coupling_first_order() -> Result<String, String> {
         }
     }
     Ok(told_table(table))
+}
+
+/// The 7-joint arm started at the torque that holds it, under every master
+/// and hold, `qddot` connected and not, every choice at its default.
+fn coupling_held_start() -> Result<String, String> {
+    let held = "[initial]\nv = \"gravity\"\n";
+    let runs = [
+        ("Jacobi", JACOBI, ""),
+        ("Gauss-Seidel", GAUSS_SEIDEL, ""),
+        ("dependency order (OMSimulator's)", DEPENDENCY_ORDER, ""),
+        ("Gauss-Seidel, first-order hold", GAUSS_SEIDEL, FIRST_ORDER),
+        (
+            "dependency order, first-order hold",
+            DEPENDENCY_ORDER,
+            FIRST_ORDER,
+        ),
+    ];
+    let mut table = Vec::new();
+    for (qddot, more) in [("connected", ""), ("not connected", NOT_CONNECTED)] {
+        for (master, set, hold) in runs {
+            let run = simulated(SEVEN_LINK, &format!("{hold}{held}{set}{more}"))?;
+            table.push(vec![
+                master.into(),
+                qddot.into(),
+                late(&run),
+                cell(&run, |f| error(f.peak)),
+                cell(&run, |f| newton_metres(f.settled_step)),
+            ]);
+        }
+    }
+    Ok(markdown(
+        &[
+            "master",
+            "`qddot`",
+            "`‖e‖` on [3, 6] s",
+            "peak `‖e‖`",
+            "largest torque step after 10 ms",
+        ],
+        table,
+    ))
 }
 
 /// Each of the two timings told, right and wrong, under the two orders.
@@ -692,7 +742,7 @@ fn cofmpy() -> Result<String, String> {
                 error(run.ahead),
                 error(rust.late),
                 newton_metres(run.figures.step),
-                newton_metres(run.settled_step),
+                newton_metres(run.figures.settled_step),
             ]);
         }
     }

@@ -260,8 +260,12 @@ const AT_REST_TOLERANCE: f64 = 1e-6;
 
 /// The steps the implicit rule reaches `s = 0` over, at least, while the
 /// inferred source has the law estimate `q''` from `q'`: the estimate is half
-/// a step old, and a deadbeat reach on it rings on arms of many joints.
-const ESTIMATED_REACHING_STEPS: f64 = 3.0;
+/// a step old, and a deadbeat reach on it rings on arms of many joints. A
+/// slower one rings too, at a few Hz, where the torque is too smooth for the
+/// step means to show which torque the arm holds (an arm started at the
+/// torque that holds it): `mu I` already reaches the heavy joints many
+/// times slower than told.
+const ESTIMATED_REACHING_STEPS: f64 = 2.0;
 
 /// The points over which the reach falls from [`ESTIMATED_REACHING_STEPS`]
 /// to the one told once the estimate is aligned with the torque the arm

@@ -268,6 +268,22 @@ impl Trace {
         }
     }
 
+    /// The largest change of a joint's torque over one step that ends after
+    /// `t`.
+    pub fn largest_torque_step_after(&self, t: f64) -> f64 {
+        self.samples
+            .windows(2)
+            .filter(|pair| pair[1].t > t + 1e-12)
+            .flat_map(|pair| {
+                pair[0]
+                    .v()
+                    .iter()
+                    .zip(pair[1].v())
+                    .map(|(a, b)| (b - a).abs())
+            })
+            .fold(0.0, f64::max)
+    }
+
     /// The largest `||e||` at or after `t`.
     pub fn max_error_after(&self, t: f64) -> f64 {
         self.samples
