@@ -199,6 +199,39 @@ fn a_light_wrist_is_held_with_the_defaults() {
     assert_at(late, 3.90e-4, "xArm 7, Jacobi, defaults");
 }
 
+/// The same wrist where the torque reached is handed out (the torque output
+/// without `qddot`, or told with it): half a step of its torque rate off the
+/// law's, and lost, as the manual says.
+#[test]
+fn a_light_wrist_is_lost_where_the_torque_reached_is_handed_out() {
+    let folder = tempfile::tempdir().unwrap();
+    let scenario = common::urdf_arm("xarm7");
+    for (cosimulation, controller, quoted) in [
+        (
+            "master = \"jacobi\"\nqddot = \"not-connected\"",
+            "",
+            5.38e-1,
+        ),
+        (
+            "master = \"jacobi\"",
+            "torque_output = \"reached\"",
+            3.29e-1,
+        ),
+        (
+            "master = \"jacobi\"\nqddot = \"not-connected\"",
+            "torque_output = \"held-mean\"",
+            5.42e-1,
+        ),
+    ] {
+        let late = late_error(folder.path(), &scenario, cosimulation, controller);
+        assert_at(
+            late,
+            quoted,
+            &format!("xArm 7, {cosimulation}, {controller}"),
+        );
+    }
+}
+
 #[test]
 fn an_arm_that_reports_no_acceleration_is_followed_from_qdot() {
     let folder = tempfile::tempdir().unwrap();
