@@ -234,35 +234,49 @@ fn coupling() -> Result<String, String> {
 /// Every choice at its default against the best setting told by hand, under
 /// each master of the tool, `qddot` connected and not.
 fn coupling_inferred() -> Result<String, String> {
+    let current = || "acceleration_timing = \"current\"".to_string();
+    let previous = |jump: &str| {
+        format!("acceleration_timing = \"previous-torque\"\njump_estimate = \"{jump}\"")
+    };
+    let scalar = |jump: &str| [previous(jump), current(), current()];
+    let model = || {
+        [
+            ("previous-torque", "held-mean"),
+            ("current", "step-mean"),
+            ("current", "held-mean"),
+        ]
+        .map(|(timing, output)| {
+            format!("acceleration_timing = \"{timing}\"\ndiscretization = \"predictive\"\ntorque_output = \"{output}\"")
+        })
+    };
+    // Each arm with the setting told under each master, in their order.
     let arms = [
-        ("2-DOF reference arm", TWO_LINK),
-        ("3-link arm, point to point", THREE_LINK_DEFAULTS),
-        ("7-joint tapered planar arm", SEVEN_LINK),
-        ("Franka Panda, nominal model packaged", PANDA),
-        ("UR5, nominal model packaged", UR5),
+        ("2-DOF reference arm", TWO_LINK, scalar("inertia")),
+        (
+            "3-link arm, point to point",
+            THREE_LINK_DEFAULTS,
+            scalar("identified"),
+        ),
+        (
+            "7-joint tapered planar arm",
+            SEVEN_LINK,
+            scalar("identified"),
+        ),
+        ("Franka Panda, nominal model packaged", PANDA, model()),
+        ("UR5, nominal model packaged", UR5, model()),
     ];
     let masters = [
         ("Jacobi", JACOBI),
         ("Gauss-Seidel", GAUSS_SEIDEL),
         ("dependency order (OMSimulator's)", DEPENDENCY_ORDER),
     ];
-    let told = |arm: usize, master: usize| {
-        match (arm, master) {
-        (0, 0) => "acceleration_timing = \"previous-torque\"\njump_estimate = \"inertia\"",
-        (1 | 2, 0) => "acceleration_timing = \"previous-torque\"\njump_estimate = \"identified\"",
-        (0..=2, _) => "acceleration_timing = \"current\"",
-        (_, 0) => "acceleration_timing = \"previous-torque\"\ndiscretization = \"predictive\"\ntorque_output = \"held-mean\"",
-        (_, 1) => "acceleration_timing = \"current\"\ndiscretization = \"predictive\"\ntorque_output = \"step-mean\"",
-        _ => "acceleration_timing = \"current\"\ndiscretization = \"predictive\"\ntorque_output = \"held-mean\"",
-    }
-    };
     let mut table = Vec::new();
-    for (a, (arm, base)) in arms.iter().enumerate() {
-        for (m, (master, set)) in masters.iter().enumerate() {
-            table.push(told_row(arm, master, "connected", *base, set, told(a, m))?);
+    for (arm, base, told) in &arms {
+        for ((master, set), told) in masters.iter().zip(told) {
+            table.push(told_row(arm, master, "connected", *base, set, told)?);
         }
     }
-    for (arm, base) in arms {
+    for (arm, base, _) in arms {
         for (master, set) in &masters[..2] {
             let set = format!("{set}{NOT_CONNECTED}");
             table.push(told_row(
