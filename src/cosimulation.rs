@@ -482,23 +482,13 @@ pub fn through_pair<'a>(
         coupling,
     )
     .map_err(|e| e.to_string())?;
-    if scenario.pair_hold == Hold::FirstOrder {
-        if coupling == Coupling::Jacobi {
-            return Err(
-                "hold = \"first-order\" under the Jacobi master: it can only extrapolate the \
-                 controller's last ramp a step late, which the law does not follow; use \
-                 Gauss-Seidel or dependency order, or hold = \"zero-order\""
-                    .into(),
-            );
-        }
-        if system.hold_first_order() == 0 {
-            return Err(
-                "hold = \"first-order\": the pair's torque cannot ramp, since this master passes \
-                 output derivatives between FMI 2.0 FMUs only; use hold = \"zero-order\", or \
-                 master = \"in-process\""
-                    .into(),
-            );
-        }
+    if scenario.pair_hold == Hold::FirstOrder && system.hold_first_order() == 0 {
+        return Err(
+            "hold = \"first-order\": the pair's torque cannot ramp, since this master passes \
+             output derivatives between FMI 2.0 FMUs only; use hold = \"zero-order\", or \
+             master = \"in-process\""
+                .into(),
+        );
     }
     let nominal = scenario
         .nominal

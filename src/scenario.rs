@@ -269,7 +269,8 @@ struct ScenarioFile {
 #[serde(rename_all = "kebab-case")]
 pub enum Master {
     /// The pair of FMUs, stepped in Jacobi order: the arm's `qddot` is the one
-    /// of the step just ended.
+    /// of the step just ended. Under first-order hold the arm continues the
+    /// torque handed out at the point at the rate of the step before.
     #[default]
     Jacobi,
     /// The pair of FMUs in Gauss-Seidel order, the controller first: its
@@ -758,36 +759,8 @@ impl Context<'_> {
                  ([arm] kind = \"urdf\") and a nominal model ([model])",
             );
         }
-        let mean = match parameters.torque_output {
-            TorqueOutput::HeldMean => Some("held-mean"),
-            TorqueOutput::StepMean => Some("step-mean"),
-            TorqueOutput::Reached | TorqueOutput::Inferred => None,
-        };
         let hold = file.hold.unwrap_or(Hold::FirstOrder);
         let pair_hold = file.hold.unwrap_or(Hold::ZeroOrder);
-        let hold_of_the_run = match file.cosimulation.master {
-            Master::InProcess => hold,
-            _ => pair_hold,
-        };
-        if let Some(mean) = mean.filter(|_| hold_of_the_run == Hold::FirstOrder) {
-            return self.fail(
-                "controller.torque_output",
-                format!(
-                    "is \"{mean}\", a torque for a master that holds it, but hold = \"first-order\" \
-                     ramps it: set hold = \"zero-order\" or torque_output = \"inferred\""
-                ),
-            );
-        }
-        if file.hold == Some(Hold::FirstOrder) && file.cosimulation.master == Master::Jacobi {
-            return self.fail(
-                "cosimulation.master",
-                "is \"jacobi\" (the default), but hold = \"first-order\": a Jacobi master can only \
-                 extrapolate the controller's last ramp a step late, which the law does not follow; \
-                 set master = \"gauss-seidel\" \
-                 (the arm ramps over the step that computed the torque), \"dependency-order\" or \
-                 \"in-process\", or hold = \"zero-order\"",
-            );
-        }
         let gauss_seidel = file.cosimulation.master == Master::GaussSeidel;
         if parameters.torque_output == TorqueOutput::HeldMean && gauss_seidel {
             return self.fail(

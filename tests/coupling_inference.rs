@@ -810,37 +810,54 @@ fn the_torque_output_follows_a_master_that_changes_its_order() {
     assert!(late < 1e-3, "{late:e}");
 }
 
-/// Under a first-order hold the pair's Gauss-Seidel and dependency-order
-/// masters pass `v`'s derivative on and the arm FMU ramps the torque: with
-/// the defaults, docs/manual.md's figures with `qddot` connected and without
-/// it. Gauss-Seidel's ramp is the tool's own loop's, so its figure is that
-/// loop's to rounding.
+/// Under a first-order hold the pair's masters pass `v`'s derivative on and
+/// the arm FMU ramps the torque: with the defaults, `qddot` connected and
+/// not, docs/manual.md's figures (its 2-DOF rows are of the arm without this
+/// one's disturbance). Gauss-Seidel's ramp is the tool's
+/// own loop's, so its figure is that loop's to rounding. Under the Jacobi
+/// master an arm with a nominal model is handed the mean to hold, with no
+/// rate, so the hold does not matter: the run is the zero-order one bit for
+/// bit.
 #[test]
 fn a_master_that_ramps_the_torque_is_followed_with_the_defaults() {
     let folder = tempfile::tempdir().unwrap();
     let (panda, ur5) = (common::urdf_arm("panda"), common::urdf_arm("ur5"));
-    // Gauss-Seidel, then dependency order: qddot connected, then not.
-    let rows: [(&str, &str, [f64; 2], [f64; 2]); 4] = [
-        ("2-DOF", TWO_LINK, [1.40e-7, 1.75e-7], [6.83e-6, 8.73e-7]),
+    let masters = ["jacobi", "gauss-seidel", "dependency-order"];
+    // Per master: qddot connected, then not.
+    let rows: [(&str, &str, [f64; 3], [f64; 3]); 4] = [
+        (
+            "2-DOF",
+            TWO_LINK,
+            [1.84e-7, 1.40e-7, 1.75e-7],
+            [8.73e-7, 6.83e-6, 8.73e-7],
+        ),
         (
             "7-joint",
             SEVEN_LINK,
-            [5.03e-5, 5.05e-5],
-            [6.22e-5, 5.97e-5],
+            [5.05e-5, 5.03e-5, 5.05e-5],
+            [5.89e-5, 5.88e-5, 5.89e-5],
         ),
-        ("Panda", &panda, [1.82e-7, 1.19e-6], [4.60e-4, 4.60e-4]),
-        ("UR5", &ur5, [8.79e-8, 5.26e-7], [3.58e-4, 3.58e-4]),
+        (
+            "Panda",
+            &panda,
+            [3.48e-6, 1.82e-7, 1.19e-6],
+            [4.60e-4, 4.60e-4, 4.60e-4],
+        ),
+        (
+            "UR5",
+            &ur5,
+            [3.83e-6, 8.79e-8, 5.26e-7],
+            [3.58e-4, 3.58e-4, 3.58e-4],
+        ),
     ];
     for (arm, scenario, connected, not_connected) in rows {
         let ramped = scenario.replace("hold = \"zero-order\"", "hold = \"first-order\"");
         assert_ne!(ramped, scenario, "{arm}: the scenario states its hold");
-        for (master, [with_qddot, without_qddot]) in
-            ["gauss-seidel", "dependency-order"].into_iter().zip([
-                [connected[0], not_connected[0]],
-                [connected[1], not_connected[1]],
-            ])
-        {
-            for (qddot, quoted) in [("connected", with_qddot), ("not-connected", without_qddot)] {
+        for (k, master) in masters.into_iter().enumerate() {
+            for (qddot, quoted) in [
+                ("connected", connected[k]),
+                ("not-connected", not_connected[k]),
+            ] {
                 let cosimulation = format!("master = \"{master}\"\nqddot = \"{qddot}\"");
                 let late = late_error(folder.path(), &ramped, &cosimulation, "");
                 assert_at(
@@ -856,6 +873,15 @@ fn a_master_that_ramps_the_torque_is_followed_with_the_defaults() {
             (gauss_seidel - in_process).abs() <= 1e-6 * in_process,
             "{arm}: Gauss-Seidel {gauss_seidel:e}, the tool's loop {in_process:e}"
         );
+        if scenario.contains("[model]") {
+            let held = late_error(folder.path(), scenario, "master = \"jacobi\"", "");
+            let ramps = late_error(folder.path(), &ramped, "master = \"jacobi\"", "");
+            assert_eq!(
+                ramps.to_bits(),
+                held.to_bits(),
+                "{arm}: Jacobi, {ramps:e} ramped, {held:e} held"
+            );
+        }
     }
 }
 

@@ -69,17 +69,16 @@ fn defaults_fill_what_a_file_leaves_out() {
     assert_eq!(scenario.name, "my");
     assert_eq!(scenario.config.steps, StepSchedule::Fixed(1e-3));
     assert_eq!(scenario.config.substeps, 4);
-    // Without a hold the tool's loop ramps the torque and a pair holds it,
-    // so that the mean to hold is the pair's to ask for.
+    // Without a hold the tool's loop ramps the torque and a pair holds it.
+    // A mean to hold is handed out with no rate, so either takes it.
     assert_eq!(scenario.config.hold, Hold::FirstOrder);
     assert_eq!(scenario.pair_hold, Hold::ZeroOrder);
     let held_mean = "[controller]\ntorque_output = \"held-mean\"\n";
     assert!(parse(&format!("{MINIMAL}{held_mean}")).is_ok());
-    refused(
-        &format!("{MINIMAL}{held_mean}[cosimulation]\nmaster = \"in-process\"\n"),
-        "controller.torque_output",
-        "set hold = \"zero-order\"",
-    );
+    assert!(parse(&format!(
+        "{MINIMAL}{held_mean}[cosimulation]\nmaster = \"in-process\"\n"
+    ))
+    .is_ok());
     assert_eq!(
         scenario.parameters,
         ftc_fmu::parameters::start_parameters(false)
@@ -221,18 +220,6 @@ fn values_out_of_range_are_refused() {
         "kind = \"planar\"\nlinks = [{ mass = 1.0, length = 0.5 }, { mass = 0.0, length = 0.5 }]",
     );
     refused(&planar, "arm.links[1].mass", "> 0");
-    refused(
-        &format!(
-            "hold = \"first-order\"\n{MINIMAL}\n[controller]\ntorque_output = \"held-mean\"\n"
-        ),
-        "controller.torque_output",
-        "set hold = \"zero-order\" or torque_output = \"inferred\"",
-    );
-    refused(
-        &format!("hold = \"first-order\"\n{MINIMAL}"),
-        "cosimulation.master",
-        "set master = \"gauss-seidel\"",
-    );
     refused(
         &format!("hold = \"zero-order\"\n{MINIMAL}\n[cosimulation]\nmaster = \"gauss-seidel\"\n[controller]\ntorque_output = 1\n"),
         "controller.torque_output",

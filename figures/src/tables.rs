@@ -335,36 +335,43 @@ fn told_table(rows: Vec<Vec<String>>) -> String {
     )
 }
 
-/// The same matrix under first-order hold, for the pair's masters that
-/// ramp the torque over the step: Gauss-Seidel from the torque at the
-/// step's start, dependency order from the torque handed out at it.
+/// The same matrix under first-order hold: the arm ramps the torque over
+/// the step, under Gauss-Seidel from the torque at the step's start, under
+/// the Jacobi master and dependency order from the torque handed out at it,
+/// at the rate of the step before.
 fn coupling_first_order() -> Result<String, String> {
     let arms = [
-        ("2-DOF reference arm", TWO_LINK, "acceleration_timing = \"current\""),
-        ("3-link arm, point to point", THREE_LINK_DEFAULTS, "acceleration_timing = \"current\""),
-        ("7-joint tapered planar arm", SEVEN_LINK, "acceleration_timing = \"current\""),
-        (
-            "Franka Panda, nominal model packaged",
-            PANDA,
-            "acceleration_timing = \"current\"\ndiscretization = \"predictive\"\ntorque_output = \"reached\"",
-        ),
-        (
-            "UR5, nominal model packaged",
-            UR5,
-            "acceleration_timing = \"current\"\ndiscretization = \"predictive\"\ntorque_output = \"reached\"",
-        ),
+        ("2-DOF reference arm", TWO_LINK, false),
+        ("3-link arm, point to point", THREE_LINK_DEFAULTS, false),
+        ("7-joint tapered planar arm", SEVEN_LINK, false),
+        ("Franka Panda, nominal model packaged", PANDA, true),
+        ("UR5, nominal model packaged", UR5, true),
     ];
+    // Each master's timing, and the output the predictive rule needs there.
     let masters = [
-        ("Gauss-Seidel", GAUSS_SEIDEL),
-        ("dependency order (OMSimulator's)", DEPENDENCY_ORDER),
+        ("Jacobi", JACOBI, "previous-torque", "held-mean"),
+        ("Gauss-Seidel", GAUSS_SEIDEL, "current", "reached"),
+        (
+            "dependency order (OMSimulator's)",
+            DEPENDENCY_ORDER,
+            "current",
+            "reached",
+        ),
     ];
     let mut table = Vec::new();
-    for (arm, base, told) in arms {
-        for (qddot, more, setting) in [
-            ("connected", "", told),
-            ("not connected", NOT_CONNECTED, ESTIMATED),
-        ] {
-            for (master, set) in masters {
+    for (arm, base, model) in arms {
+        for (qddot, more) in [("connected", ""), ("not connected", NOT_CONNECTED)] {
+            for (master, set, timing, output) in masters {
+                let mut told = format!("acceleration_timing = \"{timing}\"");
+                if model {
+                    told +=
+                        &format!("\ndiscretization = \"predictive\"\ntorque_output = \"{output}\"");
+                }
+                let setting = if more.is_empty() {
+                    told.as_str()
+                } else {
+                    ESTIMATED
+                };
                 let set = format!("{FIRST_ORDER}{set}{more}");
                 table.push(told_row(arm, master, qddot, base, &set, setting)?);
             }
@@ -381,6 +388,7 @@ fn coupling_held_start() -> Result<String, String> {
         ("Jacobi", JACOBI, ""),
         ("Gauss-Seidel", GAUSS_SEIDEL, ""),
         ("dependency order (OMSimulator's)", DEPENDENCY_ORDER, ""),
+        ("Jacobi, first-order hold", JACOBI, FIRST_ORDER),
         ("Gauss-Seidel, first-order hold", GAUSS_SEIDEL, FIRST_ORDER),
         (
             "dependency order, first-order hold",

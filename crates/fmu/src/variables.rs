@@ -380,7 +380,7 @@ const ROWS: &[Row] = &[
     parameter(
         Field::TorqueOutput,
         None,
-        "0: the output v is the torque reached at the step's end, v(t + h), to ramp with its derivative (first-order hold); 1: v(t + h) + h v'/2, the mean over the next step of the torque continued at its rate, for a master that holds each output over the step from the point it is handed out at (zero-order hold: a Jacobi master, dependency order); 2: v(t + h) - h v'/2, the mean of the torque over the step just taken, for a master that has the arm hold each output over the step that computed it (Gauss-Seidel, this FMU stepped first); 3 (the start value): inferred from the signals with a nominal model (inertia_estimate = 1 or 2) while qddot carries the arm's acceleration, 1 or 2 for the master's hold, 0 where it ramps the torque; 0 otherwise",
+        "0: the output v is the torque reached at the step's end, v(t + h), to ramp with its derivative (first-order hold); 1: v(t + h) + h v'/2, the mean over the next step of the torque continued at its rate, for a master that holds each output over the step from the point it is handed out at (zero-order hold: a Jacobi master, dependency order); 2: v(t + h) - h v'/2, the mean of the torque over the step just taken, for a master that has the arm hold each output over the step that computed it (Gauss-Seidel, this FMU stepped first); 1 and 2 hand out a derivative of 0, so that a first-order hold holds them; 3 (the start value): inferred from the signals with a nominal model (inertia_estimate = 1 or 2) while qddot carries the arm's acceleration, 1 or 2 for the master's hold, 0 where it ramps the torque but 1 in Jacobi order; 0 otherwise",
     ),
     parameter(
         Field::Law(Parameter::LipschitzAcceleration),

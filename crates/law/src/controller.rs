@@ -1,7 +1,8 @@
 //! The sampled law of docs/law.md section 6, one communication step at a time.
 
 use super::coupling::{
-    jump_case, AccelerationTaken, Coupling, CouplingInForce, CouplingInference, TorqueHeld,
+    jump_case, AccelerationTaken, Coupling, CouplingInForce, CouplingInference, TorqueChange,
+    TorqueHeld,
 };
 use super::parameters::{
     AccelerationSource, AccelerationTiming, Discretization, Exponents, InertiaEstimate,
@@ -147,6 +148,10 @@ pub struct StepReport {
     pub v_start: Vec<f64>,
     /// The torque handed out at the start of the step.
     pub output_start: Vec<f64>,
+    /// Its rate handed out there ([`Controller::torque_rate`]).
+    pub rate_start: Vec<f64>,
+    /// A master read that rate ([`Measurement::torque_ramped`]).
+    pub torque_ramped: bool,
     pub e_norm: f64,
     pub s_norm: f64,
     /// Joints whose torque ended the step at its limit.
@@ -176,6 +181,8 @@ impl StepReport {
             h: 0.0,
             v_start: vec![0.0; n],
             output_start: vec![0.0; n],
+            rate_start: vec![0.0; n],
+            torque_ramped: false,
             e_norm: 0.0,
             s_norm: 0.0,
             saturated: 0,
@@ -326,6 +333,10 @@ pub struct Controller {
     disturbance_gain: f64,
     /// The change of the torque handed out at the step's start.
     applied_change: Vec<f64>,
+    /// The torque the arm held as it reached the step's start, and its jump
+    /// there ([`jump_from_the_ramp`]).
+    torque_before_jump: Vec<f64>,
+    torque_jump: Vec<f64>,
     /// `z` as it was, while a step that starts the law over is evaluated.
     z_before_start: Vec<f64>,
     /// `Mh^-1` times the torque's change at the last point, then at this
@@ -377,6 +388,8 @@ impl Controller {
             predicted: vec![0.0; n],
             disturbance_gain: disturbance_gain(parameters.rho()),
             applied_change: vec![0.0; n],
+            torque_before_jump: vec![0.0; n],
+            torque_jump: vec![0.0; n],
             z_before_start: vec![0.0; n],
             nominal_jumps: vec![0.0; 2 * n],
             coupling_next: CouplingInference::new(n),
@@ -460,7 +473,18 @@ impl Controller {
         self.coupling().torque_output(
             self.parameters.torque_output,
             self.parameters.inertia_estimate,
+            self.report().torque_ramped,
         )
+    }
+
+    /// The rate of joint `i`'s torque output, for a master that ramps it:
+    /// the last step's `v'`, or 0 where the output is a mean to hold.
+    pub fn torque_rate(&self, i: usize) -> f64 {
+        if self.torque_output_in_force().hands_out_a_rate() {
+            self.report().vdot[i]
+        } else {
+            0.0
+        }
     }
 
     /// How the last step took `q''`.
@@ -664,6 +688,7 @@ impl Controller {
     /// `norm` sums them), so that one step walks the inputs three times.
     fn evaluate(&mut self, m: &Measurement, h: f64) -> Result<(), StepError> {
         let infers = self.infers();
+        let rate_handed_out = self.torque_output_in_force().hands_out_a_rate();
         let p = &self.parameters;
         let n = self.n;
         let state = &self.state;
@@ -691,6 +716,21 @@ impl Controller {
         {
             *a = if state.started { y - y_before } else { 0.0 };
         }
+        let (before_jump, torque_jump) = (
+            &mut self.torque_before_jump[..n],
+            &mut self.torque_jump[..n],
+        );
+        jump_from_the_ramp(
+            last,
+            &state.output,
+            m.torque_ramped,
+            before_jump,
+            torque_jump,
+        );
+        if !state.started {
+            torque_jump.fill(0.0);
+        }
+        let (before_jump, torque_jump) = (&*before_jump, &*torque_jump);
         let coupling = if infers {
             let next = &mut self.coupling_next;
             next.copy_from(&state.coupling);
@@ -698,27 +738,26 @@ impl Controller {
                 Some(_) => {
                     let (before, now) = self.nominal_jumps[..2 * n].split_at_mut(n);
                     before.copy_from_slice(next.last_change());
-                    now.copy_from_slice(applied);
+                    now.copy_from_slice(torque_jump);
                     cholesky_solve(&self.cholesky_scratch, n, before);
                     cholesky_solve(&self.cholesky_scratch, n, now);
                     Some([&*before, &*now])
                 }
                 None => None,
             };
-            next.observe(
-                &m.qdot[..n],
-                &m.qddot[..n],
-                applied,
-                h,
-                p.lambda_min_inv_m,
+            let change = TorqueChange {
+                torque: torque_jump,
                 nominal_jumps,
-            );
+                ramped: m.torque_ramped,
+            };
+            next.observe(&m.qdot[..n], &m.qddot[..n], &change, h, p.lambda_min_inv_m);
             next.verdict()
         } else {
             Coupling::START
         };
         let (source, timing) = coupling.resolve(p.estimation.acceleration, p.acceleration_timing);
-        let torque_output = coupling.torque_output(p.torque_output, p.inertia_estimate);
+        let torque_output =
+            coupling.torque_output(p.torque_output, p.inertia_estimate, m.torque_ramped);
         let discretization = coupling.discretization(p.discretization, p.inertia_estimate);
         // Once the step means show which torque the arm holds over each
         // step, the estimate is aligned with it: where the torque handed out
@@ -764,16 +803,14 @@ impl Controller {
         // torque handed out over the step that ended; the scalar Mh is too
         // far from M^-1 to, the response identified from q' is not.
         let measured_under = match (source, timing, torque_output) {
-            (AccelerationSource::Input, AccelerationTiming::PreviousTorque, _) => {
-                Some(&last.output_start)
-            }
+            (AccelerationSource::Input, AccelerationTiming::PreviousTorque, _) => Some(before_jump),
             (
                 AccelerationSource::Input,
                 AccelerationTiming::Current,
                 TorqueOutput::HeldMean | TorqueOutput::StepMean,
-            ) => Some(&state.output),
+            ) => Some(&state.output[..]),
             (AccelerationSource::StepMeans, _, _) if m_hat.is_some() || corrects_estimate => {
-                Some(&last.output_start)
+                Some(&last.output_start[..])
             }
             _ => None,
         };
@@ -815,7 +852,7 @@ impl Controller {
                     // The miss seen along the last change or this one is
                     // carried to v - y in the ratio of the two changes.
                     let tracked = jump_seen.map(|(at, sign)| {
-                        let seen_change = [state.coupling.last_change(), &*applied][at];
+                        let seen_change = [state.coupling.last_change(), torque_jump][at];
                         (at, sign, change_ratio(jump, seen_change))
                     });
                     cholesky_solve(&self.cholesky_scratch, n, jump);
@@ -844,7 +881,7 @@ impl Controller {
                     if identifies_from_means {
                         next.observe_means(m.t, &m.qdot[..n], applied, h, m.torque_ramped, scratch);
                     } else {
-                        next.observe(&m.qdot[..n], &m.qddot[..n], applied, h, scratch);
+                        next.observe(&m.qdot[..n], &m.qddot[..n], torque_jump, h, scratch);
                     }
                     if corrects {
                         let bounds = (p.lambda_min_inv_m, p.lambda_max_inv_m);
@@ -971,6 +1008,12 @@ impl Controller {
         let (u, vdot, v_start) = (&mut r.u[..n], &mut r.vdot[..n], &mut r.v_start[..n]);
         let v = &state.v[..n];
         r.output_start[..n].copy_from_slice(&state.output[..n]);
+        if rate_handed_out {
+            r.rate_start[..n].copy_from_slice(&last.vdot[..n]);
+        } else {
+            r.rate_start[..n].fill(0.0);
+        }
+        r.torque_ramped = m.torque_ramped;
         match p.inertia_estimate {
             InertiaEstimate::Scalar => {
                 for i in 0..n {
@@ -1045,6 +1088,24 @@ fn change_ratio(now: &[f64], before: &[f64]) -> f64 {
         (along / size).clamp(-2.0, 2.0)
     } else {
         0.0
+    }
+}
+
+/// The torque the arm held as it reached this point, and the jump from it
+/// to `output`, handed out here: the torque handed out at the last point,
+/// continued at the rate handed out with it where a master ramps the torque
+/// (`ramped`), so that only a departure from the ramp is a jump.
+fn jump_from_the_ramp(
+    last: &StepReport,
+    output: &[f64],
+    ramped: bool,
+    before_jump: &mut [f64],
+    jump: &mut [f64],
+) {
+    for (i, (before, jump)) in before_jump.iter_mut().zip(jump.iter_mut()).enumerate() {
+        let rate = if ramped { last.rate_start[i] } else { 0.0 };
+        *before = last.output_start[i] + last.h * rate;
+        *jump = output[i] - *before;
     }
 }
 

@@ -21,7 +21,12 @@
 //! first case, but that torque is the law's newest.
 //!
 //! Here `d_k = y_k - y_(k-1)` is the torque's change at `t_k`, far above the
-//! rule's own `O(h^2)` error. `M^-1` is positive definite, so the normalized
+//! rule's own `O(h^2)` error. Where a master ramps the torque, `d_k` is its
+//! jump from where the arm's last ramp got to (`y_k - y_(k-1) - h y'_(k-1)`,
+//! [`TorqueChange`]): none under Gauss-Seidel, the torque's second difference
+//! where the arm continues the ramp handed out at a point (the Jacobi
+//! master, dependency order), small enough that a case is taken on it only
+//! at a higher score. `M^-1` is positive definite, so the normalized
 //! correlations of `r` with `d_k` and with `d_(k+1)` tell the cases apart:
 //! the first is the larger in the first case, the second in the last, and
 //! the second is negative in the second case. Only the first case needs the
@@ -69,6 +74,10 @@ pub const MEMORY: f64 = 8.0;
 /// which that case is taken, if it leads the others' by the margin.
 const DECISIVE: f64 = 0.5;
 const MARGIN: f64 = 0.05;
+/// The same score where a master ramps the torque: the jumps there are the
+/// torque's departures from the ramp, second differences about as small as
+/// the rule's own error and noise, so the evidence must be clearer.
+const DECISIVE_RAMPED: f64 = 0.7;
 /// The smoothed sums kept for each joint.
 const SUMS: usize = 5;
 /// Points at which the input did not change while `q'` did, after which it
@@ -147,14 +156,27 @@ impl Coupling {
     /// The torque output in force with this inference, for the declared one
     /// and the inertia estimate: a mean over a step only where a nominal
     /// model predicts the ramp well and the acceleration handed shows which
-    /// torque the arm holds.
-    pub fn torque_output(self, declared: TorqueOutput, inertia: InertiaEstimate) -> TorqueOutput {
+    /// torque the arm holds. Where a master ramps the torque (`ramped`), the
+    /// torque reached, but for the Jacobi order: that master could only
+    /// continue the last ramp a step late, so it is handed the mean to hold,
+    /// with no rate ([`TorqueOutput::hands_out_a_rate`]).
+    pub fn torque_output(
+        self,
+        declared: TorqueOutput,
+        inertia: InertiaEstimate,
+        ramped: bool,
+    ) -> TorqueOutput {
         if declared != TorqueOutput::Inferred {
             return declared;
         }
+        let jacobi = self.timing == AccelerationTiming::PreviousTorque;
         match (inertia, self.measured, self.held) {
-            (InertiaEstimate::Model, true, TorqueHeld::HandedOut) => TorqueOutput::HeldMean,
-            (InertiaEstimate::Model, true, TorqueHeld::OfTheStep) => TorqueOutput::StepMean,
+            (InertiaEstimate::Model, true, TorqueHeld::HandedOut) if !ramped || jacobi => {
+                TorqueOutput::HeldMean
+            }
+            (InertiaEstimate::Model, true, TorqueHeld::OfTheStep) if !ramped => {
+                TorqueOutput::StepMean
+            }
             _ => TorqueOutput::Reached,
         }
     }
@@ -265,6 +287,17 @@ pub fn jump_case(timing: AccelerationTiming, held: TorqueHeld) -> Option<(usize,
     }
 }
 
+/// The torque's change at a point, as the arm met it: the jump from the
+/// torque it held to the one handed out, or where a master ramps the torque
+/// (`ramped`), from the one its ramp reached; with a nominal model
+/// (`nominal_jumps`), `Mh^-1` times the last point's change and this one.
+#[derive(Debug, Clone, Copy)]
+pub struct TorqueChange<'a> {
+    pub torque: &'a [f64],
+    pub nominal_jumps: Option<[&'a [f64]; 2]>,
+    pub ramped: bool,
+}
+
 /// The evidence: the last point's signals and the smoothed sums.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CouplingInference {
@@ -335,29 +368,26 @@ impl CouplingInference {
     /// At a new point, with `q'`, the `qddot` input and the torque's
     /// `change` here: weighs the step that ended here, then records this
     /// point and `h`, the step to be taken from it. `response_floor` is the
-    /// declared lower bound of the eigenvalues of `M^-1`; `nominal_jumps`,
-    /// `Mh^-1` times the last point's change and times `change`, where a
-    /// nominal model gives them.
+    /// declared lower bound of the eigenvalues of `M^-1`.
     pub fn observe(
         &mut self,
         qdot: &[f64],
         qddot: &[f64],
-        change: &[f64],
+        change: &TorqueChange,
         h: f64,
         response_floor: f64,
-        nominal_jumps: Option<[&[f64]; 2]>,
     ) {
         if self.last.recorded {
-            self.weigh(qdot, qddot, change, response_floor, nominal_jumps);
+            self.weigh(qdot, qddot, change, response_floor);
         }
-        self.last.record(qdot, qddot, change, h);
+        self.last.record(qdot, qddot, change.torque, h);
     }
 
     /// The timing and the torque held that the evidence points to: the case
     /// whose correlation is decisive and leads the others' by the margin;
     /// the ones in force while none does, or before both changes have been
     /// seen.
-    fn order(&self, response_floor: f64) -> (AccelerationTiming, TorqueHeld) {
+    fn order(&self, response_floor: f64, decisive: f64) -> (AccelerationTiming, TorqueHeld) {
         let (previous, current, seen) = self.correlations();
         let in_force = (self.verdict.timing, self.verdict.held);
         if !seen {
@@ -381,7 +411,7 @@ impl CouplingInference {
                 previous.max(-current.abs()),
             )
         };
-        if scores[best] < DECISIVE || scores[best] < runner_up + MARGIN {
+        if scores[best] < decisive || scores[best] < runner_up + MARGIN {
             return in_force;
         }
         match best {
@@ -481,15 +511,9 @@ impl CouplingInference {
         (step, same, moved)
     }
 
-    fn weigh(
-        &mut self,
-        qdot: &[f64],
-        qddot: &[f64],
-        change: &[f64],
-        response_floor: f64,
-        nominal_jumps: Option<[&[f64]; 2]>,
-    ) {
-        let (step, same, moved) = self.step_terms(qdot, qddot, change);
+    fn weigh(&mut self, qdot: &[f64], qddot: &[f64], change: &TorqueChange, response_floor: f64) {
+        let nominal_jumps = change.nominal_jumps;
+        let (step, same, moved) = self.step_terms(qdot, qddot, change.torque);
         // A start point of zeros is a master that had not connected its
         // inputs yet (fmpy's SSP runner starts every connection at 0, the
         // arm's torque too): neither that step nor the next, over which the
@@ -556,7 +580,12 @@ impl CouplingInference {
                 (AccelerationTiming::Current, TorqueHeld::OfTheStep)
             }
         } else {
-            self.order(response_floor)
+            let decisive = if change.ramped {
+                DECISIVE_RAMPED
+            } else {
+                DECISIVE
+            };
+            self.order(response_floor, decisive)
         };
         // An input not connected says nothing of the torque held.
         let held = if measured {

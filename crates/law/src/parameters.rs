@@ -89,6 +89,12 @@ pub enum TorqueOutput {
 }
 
 impl TorqueOutput {
+    /// Whether the output comes with its rate `v'` for a master to ramp it:
+    /// a mean is to be held over its step, so its rate is 0.
+    pub fn hands_out_a_rate(self) -> bool {
+        matches!(self, TorqueOutput::Reached | TorqueOutput::Inferred)
+    }
+
     /// What the output handed out is, for a log.
     pub fn describe(self) -> &'static str {
         match self {

@@ -101,6 +101,7 @@ impl Instance {
                 &report.disturbance,
                 &report.v_start,
                 &report.output_start,
+                &report.rate_start,
             ]
             .iter()
             .all(|v| v.len() == n)

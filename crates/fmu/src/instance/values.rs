@@ -407,8 +407,9 @@ impl Instance {
         Ok(Status::Ok)
     }
 
-    /// `dv/dt` over the last step (0 before the first): `v` is linear in each
-    /// step. A master that reads it ramps the torque, which the law is told.
+    /// `dv/dt` over the last step (0 before the first, and for a mean to
+    /// hold): `v` is linear in each step. A master that reads it ramps the
+    /// torque, which the law is told.
     pub fn get_real_output_derivatives(
         &mut self,
         value_references: &[u32],
@@ -433,7 +434,7 @@ impl Instance {
         }
         for (&vr, value) in value_references.iter().zip(values.iter_mut()) {
             if let Location::Output(OutputKind::Torque, i) = self.access[vr as usize].location {
-                *value = self.controller.as_ref().map_or(0.0, |c| c.report().vdot[i]);
+                *value = self.controller.as_ref().map_or(0.0, |c| c.torque_rate(i));
             }
         }
         self.torque_rate_read = true;
