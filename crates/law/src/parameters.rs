@@ -83,8 +83,8 @@ pub enum TorqueOutput {
     /// calls for, as inferred from the signals ([`crate::coupling`]):
     /// [`Self::HeldMean`] where the arm holds each output over the step from
     /// the point it is handed out at, [`Self::StepMean`] where over the step
-    /// that computed it, [`Self::Reached`] where the master ramps it;
-    /// [`Self::Reached`] otherwise.
+    /// that computed it, [`Self::Reached`] where the master ramps it (but
+    /// [`Self::HeldMean`] in Jacobi order); [`Self::Reached`] otherwise.
     Inferred,
 }
 
