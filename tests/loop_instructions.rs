@@ -14,8 +14,10 @@ use std::process::Command;
 const PAIR: f64 = 161.6e6;
 const IN_PROCESS: f64 = 135.5e6;
 /// docs/performance.md, "A campaign's run": the UR5 of `examples/urdf` under
-/// the Jacobi master.
+/// the Jacobi master, the arm's 4 RK4 sub-steps a step, and the 1 of
+/// `examples/campaign/urdf.toml`.
 const UR5_PAIR: f64 = 1.14e9;
+const UR5_PAIR_ONE_SUBSTEP: f64 = 436e6;
 
 fn assert_at(measured: f64, claimed: f64, what: &str) {
     assert!(
@@ -80,9 +82,13 @@ fn the_pair_loop_costs_at_most_twice_the_in_process_loop() {
 )]
 fn the_ur5_pair_loop_costs_what_the_docs_say() {
     let folder = tempfile::tempdir().unwrap();
-    let scenario = folder.path().join("ur5.toml");
-    std::fs::write(&scenario, common::urdf_arm("ur5")).unwrap();
-    let pair = loop_instructions(&scenario);
-    println!("UR5 pair {pair:.4e}");
-    assert_at(pair, UR5_PAIR, "UR5 pair");
+    let base = common::urdf_arm("ur5");
+    let four = folder.path().join("ur5.toml");
+    let one = folder.path().join("ur5_one_substep.toml");
+    std::fs::write(&four, &base).unwrap();
+    std::fs::write(&one, format!("substeps = 1\n{base}")).unwrap();
+    let (four, one) = (loop_instructions(&four), loop_instructions(&one));
+    println!("UR5 pair {four:.4e}, with one sub-step {one:.4e}");
+    assert_at(four, UR5_PAIR, "UR5 pair");
+    assert_at(one, UR5_PAIR_ONE_SUBSTEP, "UR5 pair with one sub-step");
 }

@@ -24,7 +24,10 @@ takes, URDF arms included) and the ranges:
     payload = [0.0, 0.5]           # kg on the last body (at the tip, or the base's [arm] payload_at)
     disturbance_gain = [0.0, 2.0]  # the scenario's disturbance amplitudes times this
     initial_error = [-0.1, 0.1]    # added to each joint's initial position, rad
+    [base]                # set on the base scenario for every run (its tables merged key by key)
+    substeps = 1                   # the true arm's RK4 steps per control step
 
+`--base KEY=VALUE` (TOML values, repeatable) sets one more, over the file's.
 The bounds the controller is given hold for the whole family: those the tool
 samples for the base arm (`bounds --scenario`, without the payload and with
 the largest), the eigenvalue bounds widened by the mass range, `c3, c4, c5`
@@ -75,9 +78,39 @@ def load_scenario(path):
         return tomllib.load(f) if path.suffix == ".toml" else json.load(f)
 
 
-def family_base(scenario_path, campaign, tool):
-    """The base scenario with its file paths made absolute and the family's
-    bounds in [controller]."""
+def merged(scenario, settings):
+    """`scenario` with `settings` set on it, tables merged key by key."""
+    for key, value in settings.items():
+        if isinstance(value, dict) and isinstance(scenario.get(key), dict):
+            merged(scenario[key], value)
+        else:
+            scenario[key] = value
+    return scenario
+
+
+def base_setting(text):
+    """`KEY=VALUE` of --base as {KEY: VALUE}, VALUE in TOML syntax."""
+    key, separator, value = text.partition("=")
+    if not separator or not key.strip():
+        raise argparse.ArgumentTypeError(f"{text!r}: expected KEY=VALUE, such as substeps=4")
+    try:
+        return {key.strip(): tomllib.loads(f"value = {value}")["value"]}
+    except tomllib.TOMLDecodeError as e:
+        raise argparse.ArgumentTypeError(f"{text!r}: the value is not TOML ({e})") from None
+
+
+def sampled_bounds(tool, scenario):
+    """The bounds `bounds --scenario` samples for the scenario dictionary."""
+    with tempfile.TemporaryDirectory() as folder:
+        path = os.path.join(folder, "scenario.json")
+        with open(path, "w") as f:
+            json.dump(scenario, f)
+        return tool_json(tool, "bounds", "--scenario", path, "--json")
+
+
+def family_base(scenario_path, campaign, tool, settings=()):
+    """The base scenario with its file paths made absolute, the campaign's
+    [base] and `settings` set on it, and the family's bounds in [controller]."""
     base = load_scenario(scenario_path)
     arm = base.setdefault("arm", {})
     if "file" in arm:
@@ -85,17 +118,15 @@ def family_base(scenario_path, campaign, tool):
     trajectory = base.get("trajectory", {})
     if "file" in trajectory:
         trajectory["file"] = str((scenario_path.parent / trajectory["file"]).resolve())
+    for setting in [campaign.get("base", {}), *settings]:
+        merged(base, setting)
+    arm = base["arm"]
     vary = campaign["vary"]
-    sampled = tool_json(tool, "bounds", "--scenario", str(scenario_path), "--json")
+    sampled = sampled_bounds(tool, base)
     heaviest = vary.get("payload", [0.0, 0.0])[1]
     if heaviest > 0.0:
         # The payload lowers the eigenvalues of M^-1: the bounds hold over both ends.
-        with tempfile.TemporaryDirectory() as folder:
-            loaded = dict(base, arm=dict(arm, payload=heaviest))
-            path = os.path.join(folder, "heaviest.json")
-            with open(path, "w") as f:
-                json.dump(loaded, f)
-            carrying = tool_json(tool, "bounds", "--scenario", path, "--json")
+        carrying = sampled_bounds(tool, dict(base, arm=dict(arm, payload=heaviest)))
         sampled = {key: (min if key == "lambda_min_invM" else max)(sampled[key], carrying[key]) for key in sampled}
     low, high = vary.get("mass_scale", [1.0, 1.0])
     gain = max(1.0, vary.get("disturbance_gain", [1.0, 1.0])[1])
@@ -270,6 +301,8 @@ def main():
                              "the scheduler's, and print its address")
     parser.add_argument("--tool", default="finite-time-controller")
     parser.add_argument("--scenario", help="the base scenario, instead of the campaign file's")
+    parser.add_argument("--base", type=base_setting, action="append", default=[], metavar="KEY=VALUE",
+                        help="set on the base scenario for every run, over the campaign file's [base]")
     parser.add_argument("--batch", type=int, default=20, metavar="RUNS", help="runs per Dask task")
     parser.add_argument("--per-run-process", action="store_true",
                         help="one `simulate --json` process per run instead of a worker process per Dask worker")
@@ -288,7 +321,7 @@ def main():
     with open(campaign_path, "rb") as f:
         campaign = tomllib.load(f)
     scenario_path = Path(args.scenario) if args.scenario else campaign_path.parent / campaign["campaign"]["scenario"]
-    base = family_base(scenario_path.resolve(), campaign, args.tool)
+    base = family_base(scenario_path.resolve(), campaign, args.tool, args.base)
     n = joints_of(base)
     out = Path(args.out)
     (out / "scenarios").mkdir(parents=True, exist_ok=True)
