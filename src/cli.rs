@@ -843,10 +843,21 @@ fn simulate(run: &ScenarioRun, fmi: FmiVersion) -> Result<String, String> {
     let label = CONTROLLERS[0];
     let plots = write_plots(&folder, "", &[(label, &trace)]);
     Ok(format!(
-        "{description}\n{}\nwrote to {}: trace.csv; {plots}\n",
+        "{description}\n{}{}\nwrote to {}: trace.csv; {plots}\n",
         report::summary_table(&[(label, Ok(trace.summary()))]),
+        logged_lines(&trace),
         folder.display()
     ))
+}
+
+/// What the FMUs logged during the run, one indented line each after a
+/// heading (nothing when they logged nothing).
+fn logged_lines(trace: &Trace) -> String {
+    if trace.log.is_empty() {
+        return String::new();
+    }
+    let lines: String = trace.log.iter().map(|line| format!("  {line}\n")).collect();
+    format!("\nlogged during the run:\n{lines}")
 }
 
 /// The scenario's law run through the controller FMU of version `fmi`

@@ -2,7 +2,7 @@
 //! loop), and the same scenario with this law and every baseline controller
 //! side by side.
 
-use crate::cosimulation::{through_pair, ControllerFmu};
+use crate::cosimulation::{logged, through_pair, ControllerFmu, CONTROLLER};
 use crate::fmu_controller::FmuController;
 use crate::scenario::Scenario;
 use ftc_law::{Discretization, Parameters};
@@ -95,7 +95,9 @@ pub fn through_fmu(
         .instantiate(&scenario.name, false)
         .map_err(|e| e.to_string())?;
     let mut controller = FmuController::new(fmu, &slave, parameters, &scenario.config.v0)?;
-    closed_loop(&mut controller, scenario, progress)
+    let mut trace = closed_loop(&mut controller, scenario, progress)?;
+    trace.log.extend(logged(CONTROLLER, slave.log()));
+    Ok(trace)
 }
 
 /// The scenario with `parameters`, through an instance of the FMI 3.0 FMU
@@ -110,7 +112,9 @@ pub fn through_fmu3(
         .instantiate(&scenario.name, false)
         .map_err(|e| e.to_string())?;
     let mut controller = FmuController::new3(fmu, &slave, parameters, &scenario.config.v0)?;
-    closed_loop(&mut controller, scenario, progress)
+    let mut trace = closed_loop(&mut controller, scenario, progress)?;
+    trace.log.extend(logged(CONTROLLER, slave.log()));
+    Ok(trace)
 }
 
 /// The labels of [`compare`]'s runs, in order.

@@ -19,7 +19,7 @@ use ftc_master::fmi3::{Elements, Fmu3};
 use ftc_master::ssp::{
     identifier, ComponentSource, Parameter, ParameterValue, SspFile, SystemStructure,
 };
-use ftc_master::{Component, Connection, Coupling, Fmu, Member, Port, System};
+use ftc_master::{Component, Connection, Coupling, Fmu, LogRecord, Member, Port, System};
 use ftc_sim::reference::{Reference, ReferenceSample};
 use ftc_sim::{Hold, Sample, StepSchedule, Trace};
 use std::path::Path;
@@ -334,7 +334,12 @@ pub fn through_ssp_from(
         }
         system.step(t, h).map_err(|e| format!("at t = {t}: {e}"))?;
     }
-    Ok(Trace { samples })
+    let mut log = Vec::new();
+    for name in [CONTROLLER, ARM, TRAJECTORY] {
+        let member = system.component(name).expect("checked above");
+        log.extend(logged(name, member.log()));
+    }
+    Ok(Trace { samples, log })
 }
 
 /// What a run records of the controller after each step: `v`, `s` and `kappa`.
@@ -540,7 +545,19 @@ pub fn through_pair<'a>(
         system.step(t, h).map_err(|e| format!("at t = {t}: {e}"))?;
         progress(t + h);
     }
-    Ok(Trace { samples })
+    let mut log = Vec::new();
+    for name in [CONTROLLER, ARM] {
+        let member = system.component(name).expect("the pair has both");
+        log.extend(logged(name, member.log()));
+    }
+    Ok(Trace { samples, log })
+}
+
+/// `records` as lines of a trace's log, each naming `component`.
+pub fn logged(component: &str, records: Vec<LogRecord>) -> impl Iterator<Item = String> + '_ {
+    records
+        .into_iter()
+        .map(move |record| format!("{component}: {record}"))
 }
 
 /// Every connected input from its producer's output at the start time,

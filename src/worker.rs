@@ -20,9 +20,9 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// A run's outcome as `simulate --json` and the worker print it: the
-/// scenario's name, `status` ("ok" or "error"), the summary and the largest
-/// `||e||` over the second half of a run that finished, the message of one
-/// that did not; `loop_seconds`, the time the FMUs took to instantiate,
+/// scenario's name, `status` ("ok" or "error"), the summary, the largest
+/// `||e||` over the second half and what the FMUs logged of a run that
+/// finished, the message of one that did not; `loop_seconds`, the time the FMUs took to instantiate,
 /// initialize and step, and `seconds`, the whole run's since `start`.
 pub fn run_object(
     scenario: &Scenario,
@@ -37,6 +37,7 @@ pub fn run_object(
             object["summary"] =
                 serde_json::to_value(trace.summary()).expect("a summary serializes");
             object["late_error"] = trace.max_error_after(scenario.config.duration / 2.0).into();
+            object["log"] = trace.log.into();
         }
         Err(message) => {
             object["status"] = "error".into();

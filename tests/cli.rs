@@ -431,6 +431,13 @@ fn package_and_simulate_with_fmi_3() {
         for timing in ["seconds", "loop_seconds"] {
             object.as_object_mut().unwrap().remove(timing);
         }
+        // The log names the FMI call that logged: the same messages otherwise.
+        let log = object["log"].as_array().unwrap().iter();
+        let log: Vec<String> = log
+            .map(|line| line.as_str().unwrap().replace("fmi3DoStep", "fmi2DoStep"))
+            .collect();
+        assert!(!log.is_empty(), "{stdout}");
+        object["log"] = log.into();
         object
     })
     .collect();

@@ -201,7 +201,7 @@ fn a_light_wrist_is_held_with_the_defaults() {
 
 /// The same wrist where the torque reached is handed out (the torque output
 /// without `qddot`, or told with it): half a step of its torque rate off the
-/// law's, and lost, as the manual says.
+/// law's, and lost, as the manual says, with a warning that the error grew.
 #[test]
 fn a_light_wrist_is_lost_where_the_torque_reached_is_handed_out() {
     let folder = tempfile::tempdir().unwrap();
@@ -223,11 +223,22 @@ fn a_light_wrist_is_lost_where_the_torque_reached_is_handed_out() {
             5.42e-1,
         ),
     ] {
-        let late = late_error(folder.path(), &scenario, cosimulation, controller);
-        assert_at(
-            late,
-            quoted,
-            &format!("xArm 7, {cosimulation}, {controller}"),
+        let run = simulated_json(folder.path(), &scenario, cosimulation, controller);
+        let row = format!("xArm 7, {cosimulation}, {controller}");
+        assert_at(run["late_error"].as_f64().unwrap(), quoted, &row);
+        // The manual quotes: a warning 2.1 s after the start that ||e|| is
+        // still above 0.1 rad.
+        let log = run["log"].as_array().unwrap();
+        let warned_at = log.iter().find_map(|line| {
+            let line = line.as_str().unwrap();
+            let late =
+                line.starts_with("controller: Warning") && line.contains("s after the start");
+            let at = line.split_once("at t = ")?.1.split_once(':')?.0;
+            late.then(|| at.parse::<f64>().unwrap())
+        });
+        assert!(
+            warned_at.is_some_and(|t| (2.0..2.2).contains(&t)),
+            "{row}: {log:?}"
         );
     }
 }
@@ -357,7 +368,7 @@ fn through_a_changing_master(
     let warnings = controller
         .log()
         .into_iter()
-        .filter(|record| record.message.contains("the master's coupling changed"))
+        .filter(|record| record.message.contains("the coupling in force changed"))
         .map(|record| record.message)
         .collect();
     Followed {

@@ -227,7 +227,7 @@ fn a_state_of_another_format_version_is_refused_by_its_header() {
         error
             .messages
             .iter()
-            .any(|m| m.contains("format version 1, this FMU reads 7")),
+            .any(|m| m.contains("format version 1, this FMU reads 8")),
         "{error}"
     );
 }

@@ -69,7 +69,8 @@ def figures_of(result, success):
     settle = dict((f"{t:g}", s) for t, s in summary["settling"])
     row = {"status": "ok", "error": "", "late_error": result["late_error"], "final_error": summary["final_error"],
            "max_torque_step": summary["max_torque_step"], "total_variation": summary["total_variation"],
-           "settle_1e-3": settle.get("0.001")}
+           "settle_1e-3": settle.get("0.001"),
+           "warnings": "; ".join(line for line in result.get("log", []) if ": Warning [" in line)}
     if not result["late_error"] <= success:
         row["status"] = "failed"
         row["error"] = f"max ||e|| over the second half {result['late_error']:.3e} above {success:g}"

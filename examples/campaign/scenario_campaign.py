@@ -34,7 +34,9 @@ the largest), the eigenvalue bounds widened by the mass range, `c3, c4, c5`
 and the disturbance terms scaled by its largest factors. Each run's scenario is kept (OUT/scenarios/) so that any run
 can be repeated with `simulate --scenario`. Results go to OUT/results.csv as
 they arrive; a failed run is recorded with the FMU's message; a restart skips
-the runs in the file. At the end OUT holds summary.json (with where the
+the runs in the file; a run's warnings column holds what the FMUs warned
+of (a coupling that changed, an error that grew, a torque that chatters). At
+the end OUT holds summary.json (with where the
 workers' time went: the runs' loops, the runs outside them, between runs),
 distributions.png and worst.md (the 10 worst runs, with the command that
 repeats each). With --verify K, K runs are repeated through `simulate --json`,
@@ -67,7 +69,7 @@ from campaign_worker import figures_of, run_batch, tool_json
 PARAMETERS = ["disturbance_gain", "mass_scales", "payload", "initial_error"]
 FIGURES = ["late_error", "final_error", "settle_1e-3", "max_torque_step", "total_variation"]
 METRICS = FIGURES + ["loop_seconds", "seconds"]
-COLUMNS = ["run", "seed", "status", "error"] + PARAMETERS + METRICS
+COLUMNS = ["run", "seed", "status", "error", "warnings"] + PARAMETERS + METRICS
 # The Rust master and fmpy couple the same FMUs; their figures part only by
 # the last bits of fmpy's reference, computed in Python.
 CROSS_CHECK_TOLERANCE = 1e-10
@@ -192,7 +194,11 @@ def done_runs(path):
     if not path.exists():
         return set()
     with open(path, newline="") as f:
-        return {int(row["run"]) for row in csv.DictReader(f)}
+        reader = csv.DictReader(f)
+        if reader.fieldnames != COLUMNS:
+            raise SystemExit(f"{path}: its columns are not this campaign's ({', '.join(COLUMNS)}); "
+                             "move it away to run the campaign again")
+        return {int(row["run"]) for row in reader}
 
 
 def summarize(rows, wall_seconds, new_rows, workers):
@@ -209,6 +215,7 @@ def summarize(rows, wall_seconds, new_rows, workers):
         "ok": sum(r["status"] == "ok" for r in rows),
         "failed": sum(r["status"] == "failed" for r in rows),
         "errors": sum(r["status"] == "error" for r in rows),
+        "warned": sum(bool(r.get("warnings")) for r in rows),
         "workers": workers,
         "new_runs": len(new_rows),
         "wall_seconds": wall_seconds,
@@ -393,6 +400,8 @@ def main():
     if summary["worst_late_error"] is not None:
         print(f"worst max ||e|| over the second half: {summary['worst_late_error']:.3e} "
               f"(run {summary['worst_late_error_run']}); the 10 worst in {out / 'worst.md'}")
+    if summary["warned"]:
+        print(f"{summary['warned']} runs logged a warning: the warnings column of {results}")
     failed = False
     if args.verify:
         print(f"{verified} runs repeated through simulate --json: {verified - differing} with the same figures to the bit")

@@ -11,12 +11,12 @@ pub use ftc_fmi2_export::checksum_of;
 
 const FORMAT: StateFormat = StateFormat {
     tag: *b"FTCS",
-    version: 7,
+    version: 8,
 };
 
 const FMI3_FORMAT: StateFormat = StateFormat {
     tag: *b"FTC3",
-    version: 3,
+    version: 4,
 };
 
 pub fn serialize(snapshot: &Snapshot) -> Vec<u8> {

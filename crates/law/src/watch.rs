@@ -18,6 +18,11 @@ use std::fmt;
 const ERROR_GROWTH: f64 = 10.0;
 /// rad: an error this small at the start is not a scale to grow from.
 const ERROR_FLOOR: f64 = 0.01;
+/// s after the start by which `||e||` is within `ERROR_GROWTH * ERROR_FLOOR`
+/// for good: the law reaches the reference in finite time, well within this
+/// on the arms it is built for, so a loop still that far off (a joint that
+/// swings, or one lost after it settled) warns, however large its start.
+const LATE: f64 = 2.0;
 /// How far `kappa` may grow past its largest value in the first steps before
 /// a warning.
 const GAIN_GROWTH: f64 = 1e4;
@@ -40,6 +45,11 @@ pub enum Symptom {
         from: f64,
         to: f64,
     },
+    /// `||e||` was `error` at `after` s from the start, later than `LATE`.
+    ErrorLate {
+        error: f64,
+        after: f64,
+    },
     GainGrew {
         from: f64,
         to: f64,
@@ -60,6 +70,10 @@ impl fmt::Display for Symptom {
             Symptom::ErrorGrew { from, to } => write!(
                 f,
                 "the tracking error ||e|| grew from {from:.3e} to {to:.3e} rad"
+            ),
+            Symptom::ErrorLate { error, after } => write!(
+                f,
+                "the tracking error ||e|| is {error:.3e} rad {after:.3} s after the start"
             ),
             Symptom::GainGrew { from, to } => {
                 write!(f, "the robust gain kappa grew from {from:.3e} to {to:.3e}")
@@ -97,6 +111,8 @@ pub struct DivergenceWatch {
     steps: u32,
     /// The largest `(||e||, kappa)` of the first steps.
     first: (f64, f64),
+    /// s since the first step.
+    elapsed: f64,
     /// The torque at the start of the last step and of the current window,
     /// each joint's travel in the window, and the largest `|v_i|` seen.
     torque: Vec<f64>,
@@ -113,6 +129,7 @@ impl DivergenceWatch {
         DivergenceWatch {
             steps: 0,
             first: (0.0, 0.0),
+            elapsed: 0.0,
             torque: vec![0.0; n],
             window_start: vec![0.0; n],
             travel: vec![0.0; n],
@@ -130,6 +147,7 @@ impl DivergenceWatch {
     pub fn observe(&mut self, report: &StepReport) -> Option<Symptom> {
         let chatter = self.watch_torque(&report.v_start);
         let (e, kappa) = (report.e_norm, report.kappa);
+        self.elapsed += report.h;
         if self.steps < FIRST_STEPS {
             self.steps += 1;
             self.first = (self.first.0.max(e), self.first.1.max(kappa));
@@ -139,11 +157,15 @@ impl DivergenceWatch {
             return None;
         }
         let (first_e, first_kappa) = self.first;
-        let error_scale = first_e.max(ERROR_FLOOR);
-        let symptom = if e > ERROR_GROWTH * error_scale {
+        let symptom = if e > ERROR_GROWTH * first_e.max(ERROR_FLOOR) {
             Some(Symptom::ErrorGrew {
                 from: first_e,
                 to: e,
+            })
+        } else if self.elapsed >= LATE && e > ERROR_GROWTH * ERROR_FLOOR {
+            Some(Symptom::ErrorLate {
+                error: e,
+                after: self.elapsed,
             })
         } else if first_kappa > 0.0 && kappa > GAIN_GROWTH * first_kappa {
             Some(Symptom::GainGrew {

@@ -28,6 +28,12 @@ pub struct CallError {
     pub messages: Vec<String>,
 }
 
+impl fmt::Display for LogRecord {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{:?} [{}] {}", self.status, self.category, self.message)
+    }
+}
+
 impl fmt::Display for CallError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{} returned {:?}", self.function, self.status)?;

@@ -9,7 +9,7 @@
 //! derivative along, so that the input ramps over the step.
 
 use crate::fmi3::Elements;
-use crate::{CallError, Slave};
+use crate::{CallError, LogRecord, Slave};
 use fmi_schema::fmi2::{Causality, ScalarVariableElement};
 use ftc_fmi2::Status;
 use std::collections::BTreeSet;
@@ -94,6 +94,14 @@ struct Scalar {
 }
 
 impl<'fmu> Member<'fmu> {
+    /// Everything the FMU has logged so far.
+    pub fn log(&self) -> Vec<LogRecord> {
+        match self {
+            Member::Fmi2(slave) => slave.log(),
+            Member::Fmi3(elements) => elements.slave().log(),
+        }
+    }
+
     fn scalar(&self, port: &Port) -> Result<Scalar, SystemError> {
         let missing = || {
             SystemError::Build(format!(

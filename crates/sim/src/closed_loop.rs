@@ -197,6 +197,9 @@ impl Sample {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trace {
     pub samples: Vec<Sample>,
+    /// What the controller (and the arm, where it is an FMU) logged during
+    /// the run, in order, each line naming who logged it.
+    pub log: Vec<String>,
 }
 
 /// The figures the issues and the README quote.
@@ -452,7 +455,10 @@ pub fn simulate_observed(
         None,
         None,
     ));
-    Ok(Trace { samples })
+    Ok(Trace {
+        samples,
+        log: Vec::new(),
+    })
 }
 
 /// RK4 of `(q, q')` over `[t, t + h]` with `substeps` steps, the torque

@@ -162,6 +162,7 @@ impl Instance {
             .as_ref()
             .filter(|c| c.coupling_inferred())
             .map(|c| (c.coupling_in_force(), f64::NEG_INFINITY));
+        self.coupling_pending = None;
         Ok(())
     }
 }

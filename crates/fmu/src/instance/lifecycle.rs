@@ -7,6 +7,11 @@ use super::*;
 /// inference settling, not the master changing.
 const SETTLING: f64 = 0.01;
 
+/// s a changed coupling stays in force after settling before it is logged
+/// (with the time it changed): the inference revises a verdict for a step or
+/// three now and then and goes back, which is no change to report.
+const CONFIRMING: f64 = 0.005;
+
 impl Instance {
     /// Checks the parameters as a whole and starts the law at `v = v_start`.
     pub fn exit_initialization_mode(&mut self) -> Result<(), FmiError> {
@@ -24,6 +29,7 @@ impl Instance {
         self.controller = Some(controller);
         self.watch = DivergenceWatch::new(self.n);
         self.coupling_logged = None;
+        self.coupling_pending = None;
         Ok(())
     }
 
@@ -154,28 +160,45 @@ impl Instance {
     /// Logs how `q''` is taken and which torque is handed out once they are
     /// first inferred, and again when they change: as an event while the
     /// inference settles (the first [`SETTLING`] s after its first verdict),
-    /// as a warning after that. Formatted only for a logger that takes it:
-    /// the steps of a master without one allocate nothing.
+    /// as a warning after that, once the change has held for [`CONFIRMING`]
+    /// s. Formatted only for a logger that takes it: the steps of a master
+    /// without one allocate nothing.
     fn log_coupling(&mut self, taken: CouplingInForce, t: f64) {
         let call = self.calls.do_step;
-        let (status, category, message) = match self.coupling_logged {
-            None => (Status::Ok, Category::Events, ""),
-            Some((logged, _)) if logged == taken => return,
-            Some((_, first)) if t < first + SETTLING => {
-                (Status::Ok, Category::Events, "revised while settling: ")
+        let (status, category, message, since) = match self.coupling_logged {
+            None => (Status::Ok, Category::Events, "", t),
+            Some((logged, _)) if logged == taken => {
+                self.coupling_pending = None;
+                return;
             }
-            Some(_) => (
-                Status::Warning,
-                Category::Warning,
-                "the master's coupling changed: ",
-            ),
+            Some((_, first)) if t < first + SETTLING => {
+                (Status::Ok, Category::Events, "revised while settling: ", t)
+            }
+            Some(_) => match self.coupling_pending {
+                Some((pending, since)) if pending == taken => {
+                    if t < since + CONFIRMING {
+                        return;
+                    }
+                    (
+                        Status::Warning,
+                        Category::Warning,
+                        "the coupling in force changed: ",
+                        since,
+                    )
+                }
+                _ => {
+                    self.coupling_pending = Some((taken, t));
+                    return;
+                }
+            },
         };
+        self.coupling_pending = None;
         if self.session.logs(category) {
             self.log(
                 status,
                 category,
                 &format!(
-                    "{call}: at t = {t}: {message}{}; {}",
+                    "{call}: at t = {since}: {message}{}; {}",
                     taken.acceleration.describe(),
                     taken.torque_output.describe()
                 ),

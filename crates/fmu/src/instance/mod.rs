@@ -54,6 +54,8 @@ pub struct Instance {
     /// How `q''` was taken as last logged, and when the coupling was first
     /// inferred.
     coupling_logged: Option<(CouplingInForce, f64)>,
+    /// A change of the coupling not logged yet, and since when it has held.
+    coupling_pending: Option<(CouplingInForce, f64)>,
     /// The nominal model packaged in the FMU, if it has one.
     nominal: Option<NominalModel>,
     /// The master has read the torque's rate: it ramps the torque over each
@@ -123,6 +125,7 @@ impl Instance {
             used_candidate: Vec::new(),
             watch: DivergenceWatch::new(0),
             coupling_logged: None,
+            coupling_pending: None,
             nominal,
             torque_rate_read: false,
             calls,
@@ -147,6 +150,7 @@ impl Instance {
         self.used_candidate = vec![0.0; 4 * n];
         self.watch = DivergenceWatch::new(n);
         self.coupling_logged = None;
+        self.coupling_pending = None;
     }
 
     pub fn log(&self, status: Status, category: Category, message: &str) {
