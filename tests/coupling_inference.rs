@@ -188,15 +188,23 @@ fn urdf_arms_with_a_nominal_model_take_the_rules_each_master_needs() {
 
 /// The xArm 7, whose wrist's inertia (1.4e-4 kg m^2) is 3100 times below
 /// its base's, under the Panda's disturbances, its nominal model 10 % off:
-/// with the defaults `e''(t0)` fades out of `s` and the model's misses of
-/// the arm's jumps are learnt (docs/law.md sections 4 and 9); without them
-/// the wrist swings 12.7 rad and is at 0.1 on [3, 6] s.
+/// with the defaults `e''(t0)` fades out of `s` (the wrist's within a few
+/// steps, docs/law.md section 4) and the model's misses of the arm's jumps
+/// are learnt (section 9); without them the wrist swings 12.7 rad and is at
+/// 0.1 on [3, 6] s.
 #[test]
 fn a_light_wrist_is_held_with_the_defaults() {
     let folder = tempfile::tempdir().unwrap();
     let scenario = common::urdf_arm("xarm7");
-    let late = late_error(folder.path(), &scenario, "master = \"jacobi\"", "");
+    let run = simulated_json(folder.path(), &scenario, "master = \"jacobi\"", "");
+    let late = run["late_error"].as_f64().unwrap();
     assert_at(late, 3.90e-4, "xArm 7, Jacobi, defaults");
+    // 0.132 at the start; with the wrist's e''(t0) faded over the heavy
+    // joints' 50 ms the peak was 0.81.
+    let peak = run["summary"]["peak_error"].as_f64().unwrap();
+    assert_at(peak, 1.47e-1, "xArm 7, Jacobi, defaults: peak");
+    let step = run["summary"]["max_torque_step"].as_f64().unwrap();
+    assert_at(step, 0.083, "xArm 7, Jacobi, defaults: largest torque step");
 }
 
 /// The same wrist where the torque reached is handed out (the torque output

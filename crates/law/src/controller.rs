@@ -80,9 +80,9 @@ pub struct ControllerState {
     pub e_ddot_0: Vec<f64>,
     /// The time of the first point, `t0`.
     pub t0: f64,
-    /// How long `e''(t0)` takes to fade out of `s`, in s: 0 (it stays)
-    /// with the scalar estimate.
-    pub fade: f64,
+    /// How long each joint's `e''(t0)` takes to fade out of `s`, in s: 0
+    /// (it stays) with the scalar estimate.
+    pub fade: Vec<f64>,
     pub started: bool,
     /// The first point's `q`, `q'` and `q''` were all zero: a master that had
     /// not connected its inputs yet, unless the next point is where an arm
@@ -285,15 +285,21 @@ const ALIGNED_REACH_RAMP: f64 = 100.0;
 /// faster, `s` rings against that lag.
 const ESTIMATED_PREDICTIVE_REACHING_STEPS: f64 = 8.0;
 
-/// How long, in s, a nominal model takes `e''(t0)` out of `s` at least
-/// (docs/law.md section 4): an arm whose start torque does not cancel the
-/// disturbance starts with the acceleration that torque leaves, which the
-/// sliding chain would otherwise carry into the error.
+/// How long, in s, a nominal model takes `e''(t0)` out of `s` at most
+/// where that takes [`FADE_GENTLE_STEP`] a step or less out of every
+/// joint's torque (docs/law.md section 4): an arm whose start torque does
+/// not cancel the disturbance starts with the acceleration that torque
+/// leaves, which the sliding chain would otherwise carry into the error.
 const START_FADE: f64 = 0.05;
 
-/// The torque, in N m (N for a prismatic joint), the fade may take out of
-/// a joint's torque per step: a start far from the torque the arm needs
-/// (a master that starts every connection at 0) fades for longer.
+/// The torque, in N m (N for a prismatic joint), a fade of up to
+/// [`START_FADE`] takes out of a joint's torque per step: a light joint's
+/// `e''(t0)`, which moves the torques little, fades within a few steps.
+const FADE_GENTLE_STEP: f64 = 0.02;
+
+/// The torque a longer fade takes out per step: a start far from the
+/// torque the arm needs (a master that starts every connection at 0)
+/// fades for longer.
 const FADE_TORQUE_STEP: f64 = 0.25;
 
 /// The smoothing gain of [`StepReport::jump_miss`]: about ten steps.
@@ -364,7 +370,7 @@ impl Controller {
                 z: vec![0.0; n],
                 e_ddot_0: vec![0.0; n],
                 t0: 0.0,
-                fade: 0.0,
+                fade: vec![0.0; n],
                 started: false,
                 zero_start: false,
                 v: v_start.to_vec(),
@@ -572,7 +578,9 @@ impl Controller {
         if !state.started {
             state.e_ddot_0.copy_from_slice(&report.e_ddot);
             state.t0 = m.t;
-            state.fade = fade_duration(nominal, &report.e_ddot, h);
+            for (i, fade) in state.fade.iter_mut().enumerate() {
+                *fade = fade_duration(nominal, &report.e_ddot, i, h);
+            }
             // Set at the first point; judged at the next (starts_over).
             state.zero_start =
                 !starts_over && m.q.iter().chain(m.qdot).chain(m.qddot).all(|&x| x == 0.0);
@@ -929,22 +937,22 @@ impl Controller {
         let (powers_dot, rest) = rest.split_at(n);
         let powers_e = &rest[..n];
         let (psi, s, u0) = (&mut r.psi[..n], &mut r.s[..n], &mut r.u0[..n]);
-        let (z, e_ddot_0) = (&state.z[..n], &state.e_ddot_0[..n]);
         let q_d_dddot = &m.q_d_dddot[..n];
         let (mut s_squared, mut u0_squared) = (0.0, 0.0);
         let mut finite = true;
         // Scalars read into locals: the stores into the report's vectors could
         // alias them for all the compiler knows, and it would reload them.
         let (k1, k2, k3, started, mu) = (p.k1, p.k2, p.k3, state.started, self.mu);
-        let (elapsed, fade) = if started {
-            (m.t - state.t0, state.fade)
-        } else {
-            (0.0, fade_duration(m_hat, e_ddot, h))
-        };
-        let (weight, weight_rate) = start_weight(fade, elapsed);
+        let (z, e_ddot_0, fade) = (&state.z[..n], &state.e_ddot_0[..n], &state.fade[..n]);
+        let elapsed = if started { m.t - state.t0 } else { 0.0 };
         for i in 0..n {
             psi[i] = k3 * powers_ddot[i] + k2 * powers_dot[i] + k1 * powers_e[i];
-            let start = if started { e_ddot_0[i] } else { e_ddot[i] };
+            let (start, fade) = if started {
+                (e_ddot_0[i], fade[i])
+            } else {
+                (e_ddot[i], fade_duration(m_hat, e_ddot, i, h))
+            };
+            let (weight, weight_rate) = start_weight(fade, elapsed);
             s[i] = e_ddot[i] - weight * start + z[i];
             u0[i] = q_d_dddot[i] - psi[i] + weight_rate * start;
             s_squared += s[i] * s[i];
@@ -1044,25 +1052,23 @@ impl Controller {
     }
 }
 
-/// How long `e''(t0)` fades out of `s` (docs/law.md section 4), from the
-/// nominal inertia `m_hat` at the first point: [`START_FADE`], or longer
-/// where `Mh e''(t0)` would take more than [`FADE_TORQUE_STEP`] a step out
-/// of a joint's torque; 0 (no fade) with the scalar estimate.
-fn fade_duration(m_hat: Option<&[f64]>, e_ddot_0: &[f64], h: f64) -> f64 {
+/// How long `joint`'s `e''(t0)` fades out of `s` (docs/law.md section 4),
+/// from the nominal inertia `m_hat` at the first point: as fast as
+/// [`FADE_GENTLE_STEP`] a step allows, over two steps at least and
+/// [`START_FADE`] at most, or longer where its part of `Mh e''(t0)` would
+/// take more than [`FADE_TORQUE_STEP`] a step out of a joint's torque; 0
+/// (no fade) with the scalar estimate.
+fn fade_duration(m_hat: Option<&[f64]>, e_ddot_0: &[f64], joint: usize, h: f64) -> f64 {
     let Some(m_hat) = m_hat else {
         return 0.0;
     };
-    let torque = m_hat
-        .chunks_exact(e_ddot_0.len())
-        .map(|row| {
-            row.iter()
-                .zip(e_ddot_0)
-                .map(|(m, a)| m * a)
-                .sum::<f64>()
-                .abs()
-        })
-        .fold(0.0, f64::max);
-    START_FADE.max(h * torque / FADE_TORQUE_STEP)
+    let n = e_ddot_0.len();
+    let largest_coupling = m_hat[joint * n..(joint + 1) * n]
+        .iter()
+        .fold(0.0, |largest: f64, m| largest.max(m.abs()));
+    let torque = largest_coupling * e_ddot_0[joint].abs();
+    let gentle = START_FADE.min(h * torque / FADE_GENTLE_STEP);
+    (2.0 * h).max(gentle).max(h * torque / FADE_TORQUE_STEP)
 }
 
 /// The weight `phi` of `e''(t0)` in `s` at `elapsed` s after the first

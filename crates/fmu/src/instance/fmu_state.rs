@@ -88,6 +88,7 @@ impl Instance {
             let lengths_ok = [
                 &state.z,
                 &state.e_ddot_0,
+                &state.fade,
                 &state.v,
                 &state.output,
                 &report.qddot,
