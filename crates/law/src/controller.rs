@@ -1063,6 +1063,7 @@ fn fade_duration(m_hat: Option<&[f64]>, e_ddot_0: &[f64], joint: usize, h: f64) 
         return 0.0;
     };
     let n = e_ddot_0.len();
+    // The joint's column of `Mh`, read as its row: `Mh` is symmetric.
     let largest_coupling = m_hat[joint * n..(joint + 1) * n]
         .iter()
         .fold(0.0, |largest: f64, m| largest.max(m.abs()));
