@@ -334,11 +334,7 @@ pub fn through_ssp_from(
         }
         system.step(t, h).map_err(|e| format!("at t = {t}: {e}"))?;
     }
-    let mut log = Vec::new();
-    for name in [CONTROLLER, ARM, TRAJECTORY] {
-        let member = system.component(name).expect("checked above");
-        log.extend(logged(name, member.log()));
-    }
+    let log = members_log(&system, &[CONTROLLER, ARM, TRAJECTORY]);
     Ok(Trace { samples, log })
 }
 
@@ -545,12 +541,20 @@ pub fn through_pair<'a>(
         system.step(t, h).map_err(|e| format!("at t = {t}: {e}"))?;
         progress(t + h);
     }
-    let mut log = Vec::new();
-    for name in [CONTROLLER, ARM] {
-        let member = system.component(name).expect("the pair has both");
-        log.extend(logged(name, member.log()));
-    }
+    let log = members_log(&system, &[CONTROLLER, ARM]);
     Ok(Trace { samples, log })
+}
+
+/// What the members `names` of `system` logged, as lines of a trace's log,
+/// member after member.
+fn members_log(system: &System, names: &[&str]) -> Vec<String> {
+    names
+        .iter()
+        .flat_map(|&name| {
+            let member = system.component(name).expect("the system has its members");
+            logged(name, member.log())
+        })
+        .collect()
 }
 
 /// `records` as lines of a trace's log, each naming `component`.

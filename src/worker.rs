@@ -22,8 +22,9 @@ use std::time::Instant;
 /// A run's outcome as `simulate --json` and the worker print it: the
 /// scenario's name, `status` ("ok" or "error"), the summary, the largest
 /// `||e||` over the second half and what the FMUs logged of a run that
-/// finished, the message of one that did not; `loop_seconds`, the time the FMUs took to instantiate,
-/// initialize and step, and `seconds`, the whole run's since `start`.
+/// finished, the message of one that did not; `loop_seconds`, the time the
+/// FMUs took to instantiate, initialize and step, and `seconds`, the whole
+/// run's since `start`.
 pub fn run_object(
     scenario: &Scenario,
     outcome: Result<Trace, String>,
